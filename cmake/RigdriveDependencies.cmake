@@ -1,0 +1,12 @@
+# Every dependency is a Debian package; scripts/install-deps installs them all.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(CLI11 REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+if(RIGDRIVE_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(RIGDRIVE_BENCH)
+  find_package(benchmark REQUIRED)
+endif()

@@ -1,0 +1,15 @@
+# libFuzzer harnesses: fuzz/fuzz_*.cpp each become a fuzzer linked against the library.
+# Configure with CXX=clang++ -DRIGDRIVE_FUZZ=ON; scripts/fuzz runs them for a bounded time.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "RIGDRIVE_FUZZ needs clang (libFuzzer); configure with CXX=clang++")
+endif()
+target_compile_options(rigdrive PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+target_link_options(rigdrive PUBLIC -fsanitize=address,undefined)
+file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+foreach(src IN LISTS fuzz_sources)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name} PRIVATE rigdrive::rigdrive)
+endforeach()

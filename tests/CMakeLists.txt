@@ -1,0 +1,41 @@
+# One GoogleTest executable per part: tests/<part>/*.cpp become test_<part>, labelled "unit"
+# unless the folder's tests.cmake says otherwise. A folder may add its own ctest entries (Python
+# cross-checks, integration runs) in tests/<part>/tests.cmake, included after the executable exists.
+include(GoogleTest)
+set(RIGDRIVE_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
+# ../shared/data holds files written by other tools; CI and every session have it beside the repo.
+get_filename_component(RIGDRIVE_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
+find_program(RIGDRIVE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+
+file(GLOB test_parts LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(part_dir IN LISTS test_parts)
+  if(NOT IS_DIRECTORY ${part_dir})
+    continue()
+  endif()
+  get_filename_component(part ${part_dir} NAME)
+  if(part STREQUAL "vm" OR part STREQUAL "data" OR part STREQUAL "support")
+    continue()
+  endif()
+  file(GLOB part_sources CONFIGURE_DEPENDS ${part_dir}/*.cpp)
+  if(part_sources)
+    set(target test_${part})
+    add_executable(${target} ${part_sources})
+    target_link_libraries(${target} PRIVATE rigdrive::rigdrive rigdrive_options GTest::gtest GTest::gtest_main GTest::gmock)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+    target_compile_definitions(${target} PRIVATE
+      RIGDRIVE_TEST_DATA_DIR="${RIGDRIVE_TEST_DATA_DIR}"
+      RIGDRIVE_SHARED_DATA_DIR="${RIGDRIVE_SHARED_DATA_DIR}"
+      RIGDRIVE_SYSTEM_PYTHON="${RIGDRIVE_SYSTEM_PYTHON}"
+      RIGDRIVE_TEST_SCRIPTS_DIR="${part_dir}"
+      RIGDRIVE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    set(RIGDRIVE_TEST_LABELS unit)
+    set(RIGDRIVE_TEST_TIMEOUT 300)
+    if(EXISTS ${part_dir}/tests.cmake)
+      include(${part_dir}/tests.cmake)
+    endif()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
+      PROPERTIES LABELS "${RIGDRIVE_TEST_LABELS}" TIMEOUT ${RIGDRIVE_TEST_TIMEOUT})
+  elseif(EXISTS ${part_dir}/tests.cmake)
+    include(${part_dir}/tests.cmake)
+  endif()
+endforeach()
