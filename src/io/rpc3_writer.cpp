@@ -1,0 +1,318 @@
+// RPC III writer: MTS's layout (rpc3.hpp), the last group padded to full size, per-channel
+// integer scaling chosen so that nothing clips, and a report of what the quantization cost.
+
+#include "rigdrive/io/rpc3.hpp"
+
+#include "number_text.hpp"
+#include "rigdrive/io/atomic_file.hpp"
+#include "rpc3_format.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace rigdrive::io {
+namespace {
+
+using detail::parse_double;
+
+[[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("write_rpc3: " + what); }
+
+// "%.6E" with an upper-case exponent, as RPC III headers carry reals (e.g. 7.384259E-03).
+std::string e_format(double x, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*E", digits, x);
+  return buf;
+}
+
+// Seven significant digits are what MTS and nCode write; DELTA_T gets as many as it needs to
+// read back exactly (1/204.8 s = 4.8828125E-03 must not become 204.80001 Hz).
+std::string exact_e_format(double x) {
+  for (int digits = 6; digits < 17; ++digits) {
+    const std::string s = e_format(x, digits);
+    if (parse_double(s) == x) return s;
+  }
+  return e_format(x, 16);
+}
+
+// SCALE for a channel whose largest magnitude is `peak`: the scale as written in the header (so
+// quantizing with it matches what any reader reconstructs), never so small that peak / scale
+// exceeds INT_FULL_SCALE.
+double choose_scale(double peak, double int_full_scale) {
+  if (peak == 0.0) return *parse_double(e_format(1.0 / int_full_scale, 6));  // all-zero channel: any scale is exact
+  double target = peak / int_full_scale;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const double written = *parse_double(e_format(target, 6));
+    if (written > 0.0 && peak / written <= int_full_scale) return written;
+    target *= 1.0 + 2e-6;
+  }
+  return *parse_double(e_format(target, 16));
+}
+
+bool is_owned_key(const std::string& key) {
+  static const std::array<const char*, 17> owned = {
+      "FORMAT",  "NUM_HEADER_BLOCKS", "NUM_PARAMS",    "FILE_TYPE",     "TIME_TYPE", "DELTA_T",
+      "CHANNELS", "DATE",             "OPERATION",     "DATA_TYPE",     "INT_FULL_SCALE",
+      "PTS_PER_FRAME", "PTS_PER_GROUP", "FRAMES",     "SAMPLES",       "HALF_FRAMES", "REPEATS"};
+  for (const char* k : owned) {
+    if (key == k) return true;
+  }
+  for (const char* prefix : {"DESC.CHAN_", "UNITS.CHAN_", "SCALE.CHAN_", "LOWER_LIMIT.CHAN_", "UPPER_LIMIT.CHAN_"}) {
+    if (key.rfind(prefix, 0) == 0) return true;
+  }
+  return false;
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%H:%M:%S %d-%b-%Y", &tm);
+  return buf;
+}
+
+// Multi-word descriptions go in double quotes (MTS); the reader strips them again.
+std::string quoted_if_spaced(const std::string& s) {
+  if (s.find(' ') != std::string::npos && !(s.size() >= 2 && s.front() == '"' && s.back() == '"')) {
+    return "\"" + s + "\"";
+  }
+  return s;
+}
+
+void validate(const signal::TimeHistory& th, const Rpc3WriteOptions& o) {
+  if (th.channels() < 1 || th.channels() > rpc3::kMaxChannels) {
+    invalid("channel count " + std::to_string(th.channels()) + " outside [1, " + std::to_string(rpc3::kMaxChannels) + "]");
+  }
+  if (th.samples() < 1) invalid("the time history has no samples");
+  if (!(th.sample_rate() > 0.0) || !std::isfinite(th.sample_rate())) {
+    invalid("sample rate " + detail::format_double(th.sample_rate()) + " Hz is not positive and finite");
+  }
+  const long long ppf = o.pts_per_frame;
+  if (ppf < 2 || ppf > 16384 || (ppf & (ppf - 1)) != 0) {
+    invalid("pts_per_frame " + std::to_string(ppf) + " is not a power of two in [2, 16384]");
+  }
+  if (o.frames_per_group < 1 || o.frames_per_group * ppf > rpc3::kMaxPtsPerGroup) {
+    invalid("frames_per_group " + std::to_string(o.frames_per_group) + " out of range");
+  }
+  if (o.int_full_scale < 1 || o.int_full_scale > 32767) {
+    invalid("int_full_scale " + std::to_string(o.int_full_scale) + " outside [1, 32767]");
+  }
+  if (!o.limits.empty() && static_cast<Eigen::Index>(o.limits.size()) != th.channels()) {
+    invalid(std::to_string(o.limits.size()) + " limit pairs for " + std::to_string(th.channels()) + " channels");
+  }
+  for (Eigen::Index c = 0; c < th.channels(); ++c) {
+    if (!th.channel(c).allFinite()) {
+      Eigen::Index bad = 0;
+      while (std::isfinite(th(bad, c))) ++bad;
+      invalid("channel " + std::to_string(c + 1) + " (" + th.info(c).name + ") has a non-finite value at sample " +
+              std::to_string(bad));
+    }
+    if (o.floating_point && th.channel(c).cwiseAbs().maxCoeff() > std::numeric_limits<float>::max()) {
+      invalid("channel " + std::to_string(c + 1) + " (" + th.info(c).name + ") exceeds the float32 range");
+    }
+  }
+}
+
+class HeaderBuilder {
+ public:
+  void add(const std::string& key, const std::string& value) {
+    if (key.empty() || key.size() >= rpc3::kKeyBytes) {
+      invalid("header key '" + key + "' must have 1 to " + std::to_string(rpc3::kKeyBytes - 1) + " characters");
+    }
+    if (value.size() >= rpc3::kValueBytes) {
+      invalid("header value of " + key + " has " + std::to_string(value.size()) + " characters, at most " +
+              std::to_string(rpc3::kValueBytes - 1) + " fit");
+    }
+    records_.push_back({key, value});
+  }
+  std::vector<Rpc3Record>& records() { return records_; }
+
+ private:
+  std::vector<Rpc3Record> records_;
+};
+
+}  // namespace
+
+double QuantizationReport::worst_max_error_over_rms() const {
+  double worst = 0.0;
+  for (const auto& c : channels) worst = std::max(worst, c.max_error_over_rms);
+  return worst;
+}
+
+std::vector<std::uint8_t> encode_rpc3(const signal::TimeHistory& th, const Rpc3WriteOptions& o,
+                                      QuantizationReport* report) {
+  validate(th, o);
+  const Eigen::Index n = th.samples();
+  const Eigen::Index channels = th.channels();
+  const long long ppf = o.pts_per_frame;
+  const long long ppg = ppf * o.frames_per_group;
+  const long long frames = (static_cast<long long>(n) + ppf - 1) / ppf;
+  const long long groups = (frames + o.frames_per_group - 1) / o.frames_per_group;
+  const double ifs = static_cast<double>(o.int_full_scale);
+
+  std::vector<double> scales(static_cast<std::size_t>(channels), 1.0);
+  if (!o.floating_point) {
+    for (Eigen::Index c = 0; c < channels; ++c) {
+      scales[static_cast<std::size_t>(c)] = choose_scale(th.channel(c).cwiseAbs().maxCoeff(), ifs);
+    }
+  }
+
+  HeaderBuilder h;
+  h.add("FORMAT", o.endian == Rpc3Endian::Big ? "BINARY_IEEE_BIG_END" : "BINARY_IEEE_LITTLE_END");
+  h.add("NUM_HEADER_BLOCKS", "0");  // filled in below, once the record count is known
+  h.add("NUM_PARAMS", "0");
+  h.add("FILE_TYPE", "TIME_HISTORY");
+  h.add("TIME_TYPE", o.time_type == Rpc3TimeType::Drive ? "DRIVE" : "RESPONSE");
+  h.add("DELTA_T", exact_e_format(th.delta_t()));
+  h.add("CHANNELS", std::to_string(channels));
+  const std::string date = o.date ? *o.date : utc_now();
+  if (!date.empty()) h.add("DATE", date);
+  if (!o.operation.empty()) h.add("OPERATION", o.operation);
+  h.add("DATA_TYPE", o.floating_point ? "FLOATING_POINT" : "SHORT_INTEGER");
+  if (!o.floating_point) h.add("INT_FULL_SCALE", std::to_string(o.int_full_scale));
+  h.add("PTS_PER_FRAME", std::to_string(ppf));
+  h.add("PTS_PER_GROUP", std::to_string(ppg));
+  h.add("FRAMES", std::to_string(frames));
+  if (frames * ppf != static_cast<long long>(n)) h.add("SAMPLES", std::to_string(n));
+  h.add("HALF_FRAMES", o.extra.get("HALF_FRAMES").value_or("0"));
+  h.add("REPEATS", o.extra.get("REPEATS").value_or("1"));
+  for (Eigen::Index c = 0; c < channels; ++c) {
+    const long long k = c + 1;
+    const auto& info = th.info(c);
+    h.add(channel_key("DESC", k), quoted_if_spaced(info.name.empty() ? "CH" + std::to_string(k) : info.name));
+    h.add(channel_key("UNITS", k), quoted_if_spaced(info.unit));
+    h.add(channel_key("SCALE", k), o.floating_point ? "1.0" : e_format(scales[static_cast<std::size_t>(c)], 6));
+    std::string lower = "-1.0";
+    std::string upper = "1.0";
+    if (!o.limits.empty()) {
+      lower = e_format(o.limits[static_cast<std::size_t>(c)].first, 6);
+      upper = e_format(o.limits[static_cast<std::size_t>(c)].second, 6);
+    } else {
+      lower = o.extra.get(channel_key("LOWER_LIMIT", k)).value_or(lower);
+      upper = o.extra.get(channel_key("UPPER_LIMIT", k)).value_or(upper);
+    }
+    h.add(channel_key("LOWER_LIMIT", k), lower);
+    h.add(channel_key("UPPER_LIMIT", k), upper);
+  }
+  for (const auto& r : o.extra.records()) {
+    if (!is_owned_key(r.key)) h.add(r.key, r.value);
+  }
+  auto& records = h.records();
+  const long long num_params = static_cast<long long>(records.size());
+  const long long header_blocks = (num_params + rpc3::kRecordsPerBlock - 1) / rpc3::kRecordsPerBlock;
+  records[1].value = std::to_string(header_blocks);
+  records[2].value = std::to_string(num_params);
+
+  const std::size_t value_bytes = o.floating_point ? 4 : 2;
+  const long long per_channel_last = o.short_last_group ? (frames - (groups - 1) * o.frames_per_group) * ppf : ppg;
+  const std::size_t header_bytes = static_cast<std::size_t>(header_blocks) * rpc3::kBlockBytes;
+  const std::size_t data_values =
+      static_cast<std::size_t>(((groups - 1) * ppg + per_channel_last) * static_cast<long long>(channels));
+  std::vector<std::uint8_t> out(header_bytes + data_values * value_bytes, 0);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    std::uint8_t* p = out.data() + i * rpc3::kRecordBytes;
+    std::copy(records[i].key.begin(), records[i].key.end(), p);
+    std::copy(records[i].value.begin(), records[i].value.end(), p + rpc3::kKeyBytes);
+  }
+
+  const bool big = o.endian == Rpc3Endian::Big;
+  std::uint8_t* p = out.data() + header_bytes;
+  for (long long g = 0; g < groups; ++g) {
+    const long long stored = g + 1 == groups ? per_channel_last : ppg;
+    for (Eigen::Index c = 0; c < channels; ++c) {
+      const double scale = scales[static_cast<std::size_t>(c)];
+      for (long long i = 0; i < stored; ++i, p += value_bytes) {
+        const long long s = g * ppg + i;
+        double x = 0.0;
+        if (s < n) {
+          x = th(static_cast<Eigen::Index>(s), c);
+        } else if (o.padding == Rpc3Padding::LastValue) {
+          x = th(n - 1, c);
+        }
+        if (o.floating_point) {
+          rpc3::store_f32(p, static_cast<float>(x), big);
+        } else {
+          const double q = std::clamp(std::nearbyint(x / scale), -ifs, ifs);
+          rpc3::store_i16(p, static_cast<std::int16_t>(q), big);
+        }
+      }
+    }
+  }
+
+  if (report != nullptr) {
+    report->floating_point = o.floating_point;
+    report->channels.clear();
+    for (Eigen::Index c = 0; c < channels; ++c) {
+      ChannelQuantization q;
+      q.name = th.info(c).name;
+      q.scale = scales[static_cast<std::size_t>(c)];
+      double sum_sq = 0.0;
+      for (Eigen::Index s = 0; s < n; ++s) {
+        const double x = th(s, c);
+        const double back = o.floating_point
+                                ? static_cast<double>(static_cast<float>(x))
+                                : std::clamp(std::nearbyint(x / q.scale), -ifs, ifs) * q.scale;
+        q.max_abs_error = std::max(q.max_abs_error, std::fabs(back - x));
+        sum_sq += x * x;
+      }
+      q.rms = std::sqrt(sum_sq / static_cast<double>(n));
+      q.max_error_over_rms = q.rms > 0.0 ? q.max_abs_error / q.rms : 0.0;
+      report->channels.push_back(q);
+    }
+  }
+  return out;
+}
+
+QuantizationReport write_rpc3(const std::string& path, const signal::TimeHistory& history,
+                              const Rpc3WriteOptions& options) {
+  QuantizationReport report;
+  const std::vector<std::uint8_t> bytes = encode_rpc3(history, options, &report);
+  write_file_atomically(path, bytes);
+  return report;
+}
+
+Rpc3WriteOptions options_like(const Rpc3File& file) {
+  Rpc3WriteOptions o;
+  o.floating_point = file.layout.data_type == Rpc3DataType::FloatingPoint;
+  o.endian = file.layout.endian;
+  o.time_type = file.layout.time_type == "DRIVE" ? Rpc3TimeType::Drive : Rpc3TimeType::Response;
+  const long long ppf = file.layout.pts_per_frame;
+  if (ppf >= 2 && ppf <= 16384 && (ppf & (ppf - 1)) == 0) {
+    o.pts_per_frame = ppf;
+    o.frames_per_group = std::max(1LL, file.layout.pts_per_group / ppf);
+  }
+  o.int_full_scale = static_cast<long long>(file.layout.int_full_scale);
+  o.date = file.header.get("DATE").value_or("");
+  o.operation = file.header.get("OPERATION").value_or("rigdrive");
+  o.extra = file.header;
+  return o;
+}
+
+QuantizationReport write_rpc3(const std::string& path, const Rpc3File& file) {
+  return write_rpc3(path, file.history, options_like(file));
+}
+
+std::string format_quantization_report(const QuantizationReport& report) {
+  std::ostringstream s;
+  s << "quantization (" << (report.floating_point ? "FLOATING_POINT, float32" : "SHORT_INTEGER, int16 x SCALE")
+    << "):\n";
+  s << std::left << std::setw(4) << "ch" << std::setw(24) << "name" << std::right << std::setw(14) << "scale"
+    << std::setw(14) << "max|error|" << std::setw(14) << "rms" << std::setw(14) << "max|err|/rms" << "\n";
+  for (std::size_t i = 0; i < report.channels.size(); ++i) {
+    const auto& c = report.channels[i];
+    s << std::left << std::setw(4) << i + 1 << std::setw(24) << c.name << std::right << std::scientific
+      << std::setprecision(4) << std::setw(14) << c.scale << std::setw(14) << c.max_abs_error << std::setw(14)
+      << c.rms << std::setw(14) << c.max_error_over_rms << std::defaultfloat << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace rigdrive::io
