@@ -1,0 +1,29 @@
+#include "rigdrive/sim/plant.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace rigdrive::sim {
+
+signal::TimeHistory simulate(Plant& plant, const signal::TimeHistory& drive) {
+  if (drive.channels() != plant.actuators()) {
+    throw std::invalid_argument("simulate: the drive has " + std::to_string(drive.channels()) +
+                                " channels, the plant " + std::to_string(plant.actuators()) +
+                                " actuators");
+  }
+  if (std::abs(drive.sample_rate() - plant.sample_rate()) > 1e-9 * plant.sample_rate()) {
+    throw std::invalid_argument("simulate: the drive's rate " + std::to_string(drive.sample_rate()) +
+                                " Hz differs from the plant's " + std::to_string(plant.sample_rate()) + " Hz");
+  }
+  plant.reset();
+  signal::TimeHistory response(plant.response_channels(), plant.sample_rate(), drive.samples());
+  std::vector<double> setpoints(plant.actuators()), positions(plant.actuators()), values(plant.responses());
+  for (Eigen::Index t = 0; t < drive.samples(); ++t) {
+    for (int a = 0; a < plant.actuators(); ++a) setpoints[a] = drive(t, a);
+    plant.step(setpoints, positions, values);
+    for (int j = 0; j < plant.responses(); ++j) response(t, j) = values[j];
+  }
+  return response;
+}
+
+}  // namespace rigdrive::sim
