@@ -1,0 +1,67 @@
+#pragma once
+// The rig as the daemon drives it: CAN interface, sample rate, actuators with their limits and
+// hold positions, response channels, ramp times, loss policy, and where telemetry and the control
+// socket live. Read from config/rigdrive.toml by daemon/config_file.hpp; plain values here so the
+// RT loop and the checks need no parser.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rigdrive::daemon {
+
+struct ActuatorConfig {
+  std::string name;             // drive channel of this actuator, e.g. "LF_Z"
+  std::uint8_t node = 1;        // CAN node 1..32
+  double scale_m = 1e-6;        // metres per count (PROTOCOL.md default: 1 um)
+  double stroke_min_m = -0.1;   // command and feedback must stay inside [min, max]
+  double stroke_max_m = 0.1;
+  double max_velocity_m_s = 1.0;        // |d drive / dt| limit
+  double max_acceleration_m_s2 = 100.0; // |d2 drive / dt2| limit
+  double hold_position_m = 0.0;         // where ARMED holds and every ramp ends
+  // Feedback farther than this from the command of the tick before is a fault (a following error
+  // limit); <= 0 turns the check off and leaves only the stroke check on feedback.
+  double max_following_error_m = 0.0;
+};
+
+struct ResponseChannelConfig {
+  std::string name;          // e.g. "LF_SPINDLE_Z"
+  std::string unit;          // e.g. "m/s^2"
+  std::uint8_t channel = 1;  // CAN response channel 1..64
+};
+
+enum class Pacing : std::uint8_t {
+  realtime,  // the period is the clock; an answer not there at the next tick is lost
+  lockstep,  // wait for every answer of tick t (up to lockstep_timeout) before SYNC(t+1)
+};
+
+struct RigConfig {
+  std::string can_interface = "vcan0";
+  double bit_rate = 1e6;           // bit/s, for the bus-load check
+  double sample_rate_hz = 204.8;
+  std::vector<ActuatorConfig> actuators;
+  std::vector<ResponseChannelConfig> responses;
+  double ramp_in_s = 1.0;          // hold -> first drive sample
+  double ramp_out_s = 1.0;         // last command -> hold, also on every fault
+  int max_consecutive_lost = 3;    // PROTOCOL.md default: the third lost sample in a row is a fault
+  double heartbeat_timeout_s = 0.3;
+  Pacing pacing = Pacing::realtime;
+  double lockstep_timeout_s = 0.5;
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string socket_path = "/run/rigdrive/control.sock";
+  std::string socket_group = "rigdrive";
+  int rt_priority = 80;            // SCHED_FIFO priority of the RT loop, 1..99
+  int rt_cpu = -1;                 // CPU to pin the RT loop to, -1 = no pinning
+  double watchdog_stall_s = 0.5;   // the loop counts as stalled when no tick for this long
+
+  double period_s() const { return 1.0 / sample_rate_hz; }
+  // Ticks of a ramp of `seconds`, at least 1.
+  int ramp_ticks(double seconds) const;
+};
+
+// Checks the configuration as a whole (node numbers unique and in range, limits ordered, hold
+// inside the stroke, rate positive, ...). Throws std::invalid_argument naming the actuator or
+// channel and the field.
+void validate(const RigConfig& config);
+
+}  // namespace rigdrive::daemon

@@ -1,0 +1,65 @@
+#include "rigdrive/daemon/rig_config.hpp"
+
+#include "rigdrive/can/protocol.hpp"
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+namespace rigdrive::daemon {
+
+int RigConfig::ramp_ticks(double seconds) const {
+  const double ticks = std::ceil(seconds * sample_rate_hz - 1e-9);
+  return ticks < 1.0 ? 1 : static_cast<int>(ticks);
+}
+
+namespace {
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("rig configuration: " + what);
+}
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+}  // namespace
+
+void validate(const RigConfig& c) {
+  require(positive(c.sample_rate_hz), "sample_rate_hz must be a positive number");
+  require(positive(c.bit_rate), "bit_rate must be a positive number");
+  require(!c.actuators.empty(), "at least one actuator is needed");
+  require(c.actuators.size() <= can::max_actuators, "at most 32 actuators (PROTOCOL.md)");
+  require(c.responses.size() <= can::max_response_channels, "at most 64 response channels (PROTOCOL.md)");
+  require(std::isfinite(c.ramp_in_s) && c.ramp_in_s >= 0.0, "ramp_in_s must be >= 0");
+  require(positive(c.ramp_out_s), "ramp_out_s must be > 0 (a fault must never step)");
+  require(c.max_consecutive_lost >= 1, "max_consecutive_lost must be >= 1");
+  require(positive(c.heartbeat_timeout_s), "heartbeat_timeout_s must be > 0");
+  require(positive(c.lockstep_timeout_s), "lockstep_timeout_s must be > 0");
+  require(c.rt_priority >= 1 && c.rt_priority <= 99, "rt_priority must be 1..99");
+  require(positive(c.watchdog_stall_s), "watchdog_stall_s must be > 0");
+  std::set<int> nodes;
+  std::set<std::string> names;
+  for (const ActuatorConfig& a : c.actuators) {
+    const std::string who = "actuator \"" + a.name + "\": ";
+    require(!a.name.empty(), "an actuator has no name");
+    require(names.insert(a.name).second, who + "name used twice");
+    require(a.node >= 1 && a.node <= can::max_actuators, who + "node must be 1..32");
+    require(nodes.insert(a.node).second, who + "node " + std::to_string(a.node) + " used twice");
+    require(positive(a.scale_m), who + "scale_m must be > 0");
+    require(std::isfinite(a.stroke_min_m) && std::isfinite(a.stroke_max_m) && a.stroke_min_m < a.stroke_max_m,
+            who + "stroke_min_m must be below stroke_max_m");
+    require(a.hold_position_m >= a.stroke_min_m && a.hold_position_m <= a.stroke_max_m,
+            who + "hold_position_m must lie inside the stroke");
+    require(positive(a.max_velocity_m_s), who + "max_velocity_m_s must be > 0");
+    require(positive(a.max_acceleration_m_s2), who + "max_acceleration_m_s2 must be > 0");
+    // The i32 counts must hold the whole stroke.
+    const double max_counts = std::max(std::fabs(a.stroke_min_m), std::fabs(a.stroke_max_m)) / a.scale_m;
+    require(max_counts < 2147483647.0, who + "stroke / scale_m overflows the 32-bit setpoint");
+  }
+  std::set<int> channels;
+  for (const ResponseChannelConfig& r : c.responses) {
+    const std::string who = "response \"" + r.name + "\": ";
+    require(!r.name.empty(), "a response channel has no name");
+    require(names.insert(r.name).second, who + "name used twice (actuator and response names share one space)");
+    require(r.channel >= 1 && r.channel <= can::max_response_channels, who + "channel must be 1..64");
+    require(channels.insert(r.channel).second, who + "channel " + std::to_string(r.channel) + " used twice");
+  }
+}
+
+}  // namespace rigdrive::daemon
