@@ -1,0 +1,455 @@
+#include "rigdrive/svr/smo.hpp"
+
+#include "kernel_cache.hpp"
+#include "pair_step.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace rigdrive::svr {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kTau = 1e-12;  // LIBSVM's TAU: curvature floor for non-positive-definite pairs
+
+double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
+
+using Index = Eigen::Index;
+
+// The solver's state: everything row-major, row i of G and g at i * d.
+class Smo {
+ public:
+  Smo(const DualProblem& problem, const SmoOptions& options)
+      : pr_(problem), opt_(options), l_(problem.size()), n_(problem.inputs.cols()), d_(problem.outputs()),
+        C_(problem.C), eps_(problem.epsilon), x_(static_cast<std::size_t>(l_ * n_)),
+        y_(static_cast<std::size_t>(l_ * d_)), G_(y_.size(), 0.0), g_(y_.size()), norm_(static_cast<std::size_t>(l_), 0.0),
+        up_(y_.size()), dn_(y_.size()), is_active_(static_cast<std::size_t>(l_), true) {
+    for (Index i = 0; i < l_; ++i) {
+      for (Index k = 0; k < n_; ++k) x_[at(i, k, n_)] = problem.inputs(i, k);
+      for (Index k = 0; k < d_; ++k) y_[at(i, k, d_)] = problem.targets(i, k);
+    }
+    cache_.emplace(x_.data(), l_, n_, problem.kernel, options.cache_mb);
+    active_.resize(static_cast<std::size_t>(l_));
+    for (Index i = 0; i < l_; ++i) active_[static_cast<std::size_t>(i)] = i;
+    build_directions();
+  }
+
+  SmoResult run();
+
+ private:
+  static std::size_t at(Index i, Index k, Index stride) { return static_cast<std::size_t>(i * stride + k); }
+  const double* G(Index i) const { return &G_[at(i, 0, d_)]; }
+  const double* g(Index i) const { return &g_[at(i, 0, d_)]; }
+  bool at_bound(Index i) const { return norm_[static_cast<std::size_t>(i)] >= C_ * (1 - 1e-12); }
+  bool all_active() const { return static_cast<Index>(active_.size()) == l_; }
+
+  void warm_start();
+  void build_directions();
+  void axis_rates(Index i, double* up, double* dn) const;
+  void direction_rates(Index i, const double* dir, double& up, double& dn) const;
+  // Returns the gap; sets the chosen pair (i_, j_) (or -1 when nothing violates).
+  double select();
+  void step();
+  void shrink();
+  void reconstruct_and_unshrink();
+  Eigen::VectorXd bias() const;
+  double objective() const;
+  Index support_vectors() const {
+    return static_cast<Index>(std::count_if(norm_.begin(), norm_.end(), [](double v) { return v > 0; }));
+  }
+
+  const DualProblem& pr_;
+  const SmoOptions& opt_;
+  Index l_, n_, d_;
+  double C_, eps_;
+  std::vector<double> x_, y_, G_, g_, norm_;
+  std::vector<double> up_, dn_;  // axis rates of the last selection pass, row-major l x d
+  std::vector<double> maxup_, mindn_;
+  std::vector<Index> argmaxup_;
+  std::vector<std::vector<double>> extra_dirs_;  // diagonals, used in the final re-check
+  bool extended_ = false;
+  std::vector<Index> active_;
+  std::vector<bool> is_active_;
+  std::optional<detail::KernelRowCache> cache_;
+  Index i_ = -1, j_ = -1;
+  std::int64_t iterations_ = 0;
+};
+
+void Smo::build_directions() {
+  if (d_ < 2) return;
+  const double h = 1.0 / std::sqrt(2.0);
+  for (Index a = 0; a < d_; ++a)
+    for (Index b = a + 1; b < d_; ++b)
+      for (const double s : {1.0, -1.0}) {
+        std::vector<double> v(static_cast<std::size_t>(d_), 0.0);
+        v[static_cast<std::size_t>(a)] = h;
+        v[static_cast<std::size_t>(b)] = s * h;
+        extra_dirs_.push_back(std::move(v));
+      }
+}
+
+// up_k: how fast F falls per unit of G_i += t e_k (negated rate), -inf if that move leaves the
+// ball; dn_k: the rate of G_i -= t e_k, +inf if infeasible. A pair (i, j) can descend along e_k
+// exactly when up_k(i) > dn_k(j). For d = 1 these are LIBSVM's -y grad f over I_up and I_low.
+void Smo::axis_rates(Index i, double* up, double* dn) const {
+  const double* Gi = G(i);
+  const double* gi = g(i);
+  const double nrm = norm_[static_cast<std::size_t>(i)];
+  const bool bound = at_bound(i);
+  // N'(G; +e_k) and N'(G; -e_k) of the dual norm.
+  auto finish = [&](Index k, double dplus, double dminus) {
+    up[k] = (bound && dplus > 0) ? -kInf : -(gi[k] + eps_ * dplus);
+    dn[k] = (bound && dminus > 0) ? kInf : -gi[k] + eps_ * dminus;
+  };
+  switch (pr_.loss_norm) {
+    case LossNorm::two:
+      for (Index k = 0; k < d_; ++k) {
+        const double v = nrm > 0 ? Gi[k] / nrm : 1.0;
+        finish(k, nrm > 0 ? v : 1.0, nrm > 0 ? -v : 1.0);
+      }
+      return;
+    case LossNorm::infinity:  // q = 1
+      for (Index k = 0; k < d_; ++k) {
+        const double sg = sign(Gi[k]);
+        finish(k, Gi[k] != 0 ? sg : 1.0, Gi[k] != 0 ? -sg : 1.0);
+      }
+      return;
+    case LossNorm::one: {  // q = inf
+      if (nrm == 0) {
+        for (Index k = 0; k < d_; ++k) finish(k, 1.0, 1.0);
+        return;
+      }
+      Index ties = 0;
+      for (Index k = 0; k < d_; ++k) ties += std::abs(Gi[k]) >= nrm * (1 - 1e-14);
+      for (Index k = 0; k < d_; ++k) {
+        if (std::abs(Gi[k]) >= nrm * (1 - 1e-14)) {
+          const double sg = sign(Gi[k]);
+          finish(k, ties > 1 ? std::max(sg, 0.0) : sg, ties > 1 ? std::max(-sg, 0.0) : -sg);
+        } else {
+          finish(k, 0.0, 0.0);
+        }
+      }
+      return;
+    }
+  }
+}
+
+void Smo::direction_rates(Index i, const double* dir, double& up, double& dn) const {
+  const double* gi = g(i);
+  std::vector<double> neg(dir, dir + d_);
+  for (auto& v : neg) v = -v;
+  const double dplus = dual_norm_directional(G(i), dir, d_, pr_.loss_norm);
+  const double dminus = dual_norm_directional(G(i), neg.data(), d_, pr_.loss_norm);
+  double gd = 0;
+  for (Index k = 0; k < d_; ++k) gd += gi[k] * dir[k];
+  const bool bound = at_bound(i);
+  up = (bound && dplus > 0) ? -kInf : -(gd + eps_ * dplus);
+  dn = (bound && dminus > 0) ? kInf : -gd + eps_ * dminus;
+}
+
+double Smo::select() {
+  maxup_.assign(static_cast<std::size_t>(d_), -kInf);
+  mindn_.assign(static_cast<std::size_t>(d_), kInf);
+  argmaxup_.assign(static_cast<std::size_t>(d_), -1);
+  for (const Index i : active_) {
+    double* up = &up_[at(i, 0, d_)];
+    double* dn = &dn_[at(i, 0, d_)];
+    axis_rates(i, up, dn);
+    for (Index k = 0; k < d_; ++k) {
+      if (up[k] > maxup_[static_cast<std::size_t>(k)]) {
+        maxup_[static_cast<std::size_t>(k)] = up[k];
+        argmaxup_[static_cast<std::size_t>(k)] = i;
+      }
+      mindn_[static_cast<std::size_t>(k)] = std::min(mindn_[static_cast<std::size_t>(k)], dn[k]);
+    }
+  }
+  // The direction with the largest first-order violation picks i (as LIBSVM's Gmax).
+  double gap = -kInf;
+  Index best_k = 0;
+  for (Index k = 0; k < d_; ++k) {
+    const double v = maxup_[static_cast<std::size_t>(k)] - mindn_[static_cast<std::size_t>(k)];
+    if (v > gap) {
+      gap = v;
+      best_k = k;
+    }
+  }
+  const double* dir = nullptr;
+  std::vector<double> axis(static_cast<std::size_t>(d_), 0.0);
+  axis[static_cast<std::size_t>(best_k)] = 1.0;
+  dir = axis.data();
+  Index best_i = argmaxup_[static_cast<std::size_t>(best_k)];
+  double best_up = maxup_[static_cast<std::size_t>(best_k)];
+  std::vector<double> dn_dir;
+  bool use_extra = false;
+  if (extended_) {
+    // Final phase for d > 1: the diagonals may reveal a violation the axes do not.
+    for (const auto& e : extra_dirs_) {
+      double mu = -kInf, md = kInf;
+      Index mi = -1;
+      for (const Index i : active_) {
+        double u, v;
+        direction_rates(i, e.data(), u, v);
+        if (u > mu) {
+          mu = u;
+          mi = i;
+        }
+        md = std::min(md, v);
+      }
+      if (mu - md > gap) {
+        gap = mu - md;
+        dir = e.data();
+        best_i = mi;
+        best_up = mu;
+        use_extra = true;
+      }
+    }
+  }
+  i_ = j_ = -1;
+  if (best_i < 0 || !(gap > 0)) return std::max(gap, 0.0);
+  // Second order: among j with dn_j < up_i, maximize (up_i - dn_j)^2 / (K_ii + K_jj - 2 K_ij).
+  const float* Ki = cache_->row(best_i, active_, all_active());
+  const double Kii = cache_->diagonal(best_i);
+  double best_gain = -kInf;
+  for (const Index j : active_) {
+    double dnj;
+    if (use_extra) {
+      double u;
+      direction_rates(j, dir, u, dnj);
+    } else {
+      dnj = dn_[at(j, best_k, d_)];
+    }
+    const double b = best_up - dnj;
+    if (!(b > 0) || j == best_i) continue;
+    double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
+    if (a <= 0) a = kTau;
+    const double gain = b * b / a;
+    if (gain > best_gain) {
+      best_gain = gain;
+      j_ = j;
+    }
+  }
+  if (j_ >= 0) i_ = best_i;
+  return gap;
+}
+
+void Smo::step() {
+  const Index i = i_, j = j_;
+  const float* Ki = cache_->row(i, active_, all_active());
+  const float* Kj = cache_->row(j, active_, all_active());
+  double eta = cache_->diagonal(i) + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
+  if (eta <= 0) eta = kTau;
+  std::vector<double> c(static_cast<std::size_t>(d_)), s(c.size()), u(c.size()), delta(c.size());
+  for (Index k = 0; k < d_; ++k) {
+    c[k] = G(i)[k] - (g(i)[k] - g(j)[k]) / eta;
+    s[k] = G(i)[k] + G(j)[k];
+  }
+  detail::PairProblem sub{c.data(), s.data(), G(i), d_, eta, eps_, C_, pr_.loss_norm};
+  detail::solve_pair(sub, u.data());
+  bool moved = false;
+  for (Index k = 0; k < d_; ++k) {
+    delta[k] = u[k] - G(i)[k];
+    moved = moved || delta[k] != 0;
+    G_[at(i, k, d_)] = u[k];
+    G_[at(j, k, d_)] = s[k] - u[k];
+  }
+  norm_[static_cast<std::size_t>(i)] = dual_norm(G(i), d_, pr_.loss_norm);
+  norm_[static_cast<std::size_t>(j)] = dual_norm(G(j), d_, pr_.loss_norm);
+  if (!moved) return;
+  for (const Index t : active_) {
+    const double w = static_cast<double>(Ki[t]) - static_cast<double>(Kj[t]);
+    double* gt = &g_[at(t, 0, d_)];
+    for (Index k = 0; k < d_; ++k) gt[k] += w * delta[k];
+  }
+}
+
+// LIBSVM's rule: a row at a bound (G_i = 0 or on the ball) that cannot take part in any violating
+// pair against the current extremes is set aside until the final re-check.
+void Smo::shrink() {
+  std::vector<Index> keep;
+  keep.reserve(active_.size());
+  for (const Index i : active_) {
+    const double nrm = norm_[static_cast<std::size_t>(i)];
+    bool out = nrm == 0 || at_bound(i);
+    for (Index k = 0; out && k < d_; ++k) {
+      out = up_[at(i, k, d_)] < mindn_[static_cast<std::size_t>(k)] &&
+            dn_[at(i, k, d_)] > maxup_[static_cast<std::size_t>(k)];
+    }
+    if (out) {
+      is_active_[static_cast<std::size_t>(i)] = false;
+    } else {
+      keep.push_back(i);
+    }
+  }
+  if (keep.size() >= 2) {
+    active_.swap(keep);
+  } else {
+    for (const Index i : active_) is_active_[static_cast<std::size_t>(i)] = true;
+  }
+}
+
+void Smo::reconstruct_and_unshrink() {
+  if (!all_active()) {
+    std::vector<Index> svs;
+    for (Index j = 0; j < l_; ++j)
+      if (norm_[static_cast<std::size_t>(j)] > 0) svs.push_back(j);
+    for (Index i = 0; i < l_; ++i) {
+      if (is_active_[static_cast<std::size_t>(i)]) continue;
+      double* gi = &g_[at(i, 0, d_)];
+      for (Index k = 0; k < d_; ++k) gi[k] = -y_[at(i, k, d_)];
+      for (const Index j : svs) {
+        const double kij = cache_->evaluate(i, j);
+        for (Index k = 0; k < d_; ++k) gi[k] += kij * G(j)[k];
+      }
+    }
+  }
+  active_.resize(static_cast<std::size_t>(l_));
+  for (Index i = 0; i < l_; ++i) active_[static_cast<std::size_t>(i)] = i;
+  std::fill(is_active_.begin(), is_active_.end(), true);
+  cache_->grow_active_set();
+}
+
+void Smo::warm_start() {
+  for (Index i = 0; i < l_; ++i)
+    for (Index k = 0; k < d_; ++k) g_[at(i, k, d_)] = -y_[at(i, k, d_)];
+  const Eigen::MatrixXd& G0 = opt_.initial_gamma;
+  if (G0.size() == 0) return;
+  if (G0.rows() > l_ || G0.cols() != d_)
+    throw std::invalid_argument("svr warm start: initial Gamma is " + std::to_string(G0.rows()) + " x " +
+                                std::to_string(G0.cols()) + ", expected at most " + std::to_string(l_) +
+                                " rows and " + std::to_string(d_) + " columns");
+  if (!G0.allFinite()) throw std::invalid_argument("svr warm start: initial Gamma has NaN or Inf");
+  const Eigen::VectorXd sum = G0.colwise().sum().transpose();
+  if (sum.cwiseAbs().maxCoeff() > 1e-9 * C_ * static_cast<double>(std::max<Index>(G0.rows(), 1)))
+    throw std::invalid_argument("svr warm start: initial Gamma does not sum to zero");
+  for (Index i = 0; i < G0.rows(); ++i) {
+    for (Index k = 0; k < d_; ++k) G_[at(i, k, d_)] = G0(i, k);
+    double nrm = dual_norm(G(i), d_, pr_.loss_norm);
+    if (nrm > C_ * (1 + 1e-9))
+      throw std::invalid_argument("svr warm start: row " + std::to_string(i + 1) + " has ||Gamma||_q = " +
+                                  std::to_string(nrm) + " > C");
+    if (nrm > C_) {  // rounding only: put it back on the ball
+      for (Index k = 0; k < d_; ++k) G_[at(i, k, d_)] *= C_ / nrm;
+      nrm = C_;
+    }
+    norm_[static_cast<std::size_t>(i)] = nrm;
+  }
+  for (Index j = 0; j < G0.rows(); ++j) {
+    if (norm_[static_cast<std::size_t>(j)] == 0) continue;
+    const float* Kj = cache_->row(j, active_, true);
+    for (Index i = 0; i < l_; ++i)
+      for (Index k = 0; k < d_; ++k) g_[at(i, k, d_)] += static_cast<double>(Kj[i]) * G(j)[k];
+  }
+}
+
+// b from the optimality conditions: per output k, the average over free rows whose condition
+// fixes b_k (up = dn), as LIBSVM does for d = 1; else the middle of the feasible interval.
+Eigen::VectorXd Smo::bias() const {
+  Eigen::VectorXd b(d_);
+  std::vector<double> up(static_cast<std::size_t>(d_)), dn(up.size());
+  std::vector<double> sum(up.size(), 0.0), lo(up.size(), -kInf), hi(up.size(), kInf);
+  std::vector<Index> count(up.size(), 0);
+  for (Index i = 0; i < l_; ++i) {
+    axis_rates(i, up.data(), dn.data());
+    const double nrm = norm_[static_cast<std::size_t>(i)];
+    const bool free_sv = nrm > 0 && !at_bound(i);
+    for (Index k = 0; k < d_; ++k) {
+      lo[k] = std::max(lo[k], up[k]);
+      hi[k] = std::min(hi[k], dn[k]);
+      if (free_sv && std::abs(up[k] - dn[k]) <= 1e-9 * (1 + std::abs(up[k]))) {
+        sum[k] += up[k];
+        ++count[k];
+      }
+    }
+  }
+  for (Index k = 0; k < d_; ++k) {
+    if (count[k] > 0) {
+      b(k) = sum[k] / static_cast<double>(count[k]);
+    } else if (std::isfinite(lo[k]) && std::isfinite(hi[k])) {
+      b(k) = 0.5 * (lo[k] + hi[k]);
+    } else {
+      b(k) = std::isfinite(lo[k]) ? lo[k] : (std::isfinite(hi[k]) ? hi[k] : 0.0);
+    }
+  }
+  return b;
+}
+
+double Smo::objective() const {
+  // F = sum_i 1/2 G_i.(g_i + y_i) - y_i.G_i + eps ||G_i||_q = sum_i 1/2 G_i.(g_i - y_i) + eps ||G_i||_q
+  double f = 0;
+  for (Index i = 0; i < l_; ++i) {
+    if (norm_[static_cast<std::size_t>(i)] == 0) continue;
+    for (Index k = 0; k < d_; ++k) f += 0.5 * G(i)[k] * (g(i)[k] - y_[at(i, k, d_)]);
+    f += eps_ * norm_[static_cast<std::size_t>(i)];
+  }
+  return f;
+}
+
+SmoResult Smo::run() {
+  warm_start();
+  const std::int64_t shrink_every = std::min<std::int64_t>(l_, 1000);
+  std::int64_t counter = shrink_every;
+  bool unshrunk_near_end = false;
+  bool converged = false;
+  double gap = kInf;
+  while (iterations_ < opt_.max_iterations) {
+    if (opt_.shrinking && --counter == 0) {
+      counter = shrink_every;
+      if (std::isfinite(gap)) shrink();
+    }
+    gap = select();
+    if (opt_.shrinking && !unshrunk_near_end && gap <= 10 * opt_.tolerance) {
+      // As LIBSVM: once close, bring every row back and rebuild its gradient, then go on.
+      unshrunk_near_end = true;
+      reconstruct_and_unshrink();
+      gap = select();
+    }
+    if (gap < opt_.tolerance || i_ < 0) {
+      if (!all_active()) {
+        reconstruct_and_unshrink();
+        counter = shrink_every;
+        continue;
+      }
+      if (d_ > 1 && !extended_) {
+        extended_ = true;
+        continue;
+      }
+      converged = gap < opt_.tolerance;
+      break;
+    }
+    step();
+    ++iterations_;
+    if (opt_.progress && opt_.progress_every > 0 && iterations_ % opt_.progress_every == 0) {
+      SmoProgress p{iterations_, gap, static_cast<Index>(active_.size()), support_vectors()};
+      if (!opt_.progress(p)) break;
+    }
+  }
+  if (!all_active()) reconstruct_and_unshrink();
+  SmoResult r;
+  r.gamma.resize(l_, d_);
+  for (Index i = 0; i < l_; ++i)
+    for (Index k = 0; k < d_; ++k) r.gamma(i, k) = G(i)[k];
+  r.bias = bias();
+  r.dual_objective = objective();
+  r.gap = gap;
+  r.iterations = iterations_;
+  r.converged = converged;
+  r.support_vectors = support_vectors();
+  for (Index i = 0; i < l_; ++i) r.bounded_support_vectors += at_bound(i) ? 1 : 0;
+  return r;
+}
+
+}  // namespace
+
+SmoResult solve_smo(const DualProblem& problem, const SmoOptions& options) {
+  problem.validate();
+  if (!(options.tolerance > 0)) throw std::invalid_argument("svr: the tolerance must be > 0");
+  Smo smo(problem, options);
+  return smo.run();
+}
+
+}  // namespace rigdrive::svr
