@@ -1,0 +1,92 @@
+#pragma once
+// Drive iteration (paper: THE CONTROL SCHEME): from a desired response a to a drive c whose
+// response on the rig matches it. The loop is common to all strategies; a Strategy only says
+// what the first drive is and what it would play next.
+//
+// The loop:
+//   c_0 = BP(strategy.first_drive(a)), play, m_0 = m(a, response)
+//   repeat: candidate = strategy.propose(...) from the best drive so far;
+//           c = c_best + s * BP(candidate - c_best); check limits; play; m = m(a, response)
+//           if max m_i grew over the best: keep c_best, s /= 2 (said in the step's note)
+//           else c becomes the best
+//   until every m_i <= tau, or max_iterations plays after the first, or s < min_step.
+// BP is the correction band-pass: no update outside the control band, so the drive cannot walk
+// away at frequencies the responses do not see.
+
+#include "rigdrive/control/limits.hpp"
+#include "rigdrive/control/rig.hpp"
+#include "rigdrive/signal/filter.hpp"
+#include "rigdrive/signal/time_history.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace rigdrive::control {
+
+class Strategy {
+ public:
+  virtual ~Strategy() = default;
+  virtual std::string name() const = 0;
+  virtual signal::TimeHistory first_drive(const signal::TimeHistory& desired) = 0;
+  // Every play is shown to the strategy, accepted or not (observe-adapt learns from all of them).
+  virtual void observe(const signal::TimeHistory& /*drive*/, const signal::TimeHistory& /*response*/) {}
+  // The drive it would play next, given the best drive so far and its response.
+  virtual signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                                      const signal::TimeHistory& best_response) = 0;
+};
+
+// Maps a response (error) to a drive (correction): Hinv *, as the FIR or the FRF baseline.
+using InverseFn = std::function<signal::TimeHistory(const signal::TimeHistory&)>;
+
+// The industry method, eq. (7): c_{i+1} = c_i + w o (Hinv * e_i), e_i = a - response_i.
+class LinearIteration : public Strategy {
+ public:
+  // `weights` per drive channel (empty: all 1).
+  LinearIteration(InverseFn inverse, Eigen::VectorXd weights = {}, std::string label = "linear");
+  std::string name() const override { return label_; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override;
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override;
+
+ private:
+  InverseFn inverse_;
+  Eigen::VectorXd weights_;
+  std::string label_;
+};
+
+struct IterationOptions {
+  int max_iterations = 10;  // plays after the first drive
+  double tau = 0.05;        // converged when every m_i <= tau
+  signal::BandPass correction_band;  // {0, 0}: no band limit
+  double min_step = 1.0 / 16.0;
+  std::vector<ActuatorLimits> limits;  // empty: drives are not checked (offline what-if studies)
+};
+
+struct IterationStep {
+  int iteration = 0;  // 0: the first drive
+  signal::TimeHistory drive;
+  signal::TimeHistory response;
+  Eigen::VectorXd error_ratio;  // m_i per response channel
+  double step = 1.0;            // s the drive was made with
+  bool accepted = true;         // false: its error grew, the best drive was kept
+  std::string note;
+  double max_error_ratio() const { return error_ratio.size() ? error_ratio.maxCoeff() : 0.0; }
+};
+
+struct IterationResult {
+  std::string strategy;
+  std::vector<IterationStep> steps;
+  std::size_t best = 0;  // index into steps
+  bool converged = false;
+  std::string stop_reason;
+  const IterationStep& best_step() const { return steps.at(best); }
+};
+
+using IterationProgress = std::function<void(const IterationStep&)>;
+
+IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory& desired, const IterationOptions& options,
+                        const IterationProgress& progress = {});
+
+}  // namespace rigdrive::control

@@ -1,0 +1,122 @@
+#include "rigdrive/control/iteration.hpp"
+
+#include "rigdrive/signal/metrics.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace rigdrive::control {
+
+namespace {
+
+bool band_limited(const signal::BandPass& b) { return b.f_low_hz > 0.0 || b.f_high_hz > 0.0; }
+
+Eigen::MatrixXd limit_band(const Eigen::MatrixXd& x, double fs, const signal::BandPass& band) {
+  return band_limited(band) ? signal::band_pass(x, fs, band) : x;
+}
+
+void check_shape(const signal::TimeHistory& th, Eigen::Index channels, Eigen::Index samples, double fs, const char* what) {
+  if (th.channels() != channels || th.samples() != samples || th.sample_rate() != fs) {
+    throw std::runtime_error(std::string(what) + " has " + std::to_string(th.channels()) + " channels x " +
+                             std::to_string(th.samples()) + " samples at " + std::to_string(th.sample_rate()) +
+                             " Hz; expected " + std::to_string(channels) + " x " + std::to_string(samples) + " at " +
+                             std::to_string(fs) + " Hz");
+  }
+}
+
+}  // namespace
+
+LinearIteration::LinearIteration(InverseFn inverse, Eigen::VectorXd weights, std::string label)
+    : inverse_(std::move(inverse)), weights_(std::move(weights)), label_(std::move(label)) {}
+
+signal::TimeHistory LinearIteration::first_drive(const signal::TimeHistory& desired) { return inverse_(desired); }
+
+signal::TimeHistory LinearIteration::propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                                             const signal::TimeHistory& best_response) {
+  signal::TimeHistory error = desired;
+  error.data() -= best_response.data();
+  signal::TimeHistory next = best_drive;
+  const signal::TimeHistory correction = inverse_(error);
+  if (weights_.size() == 0) {
+    next.data() += correction.data();
+  } else {
+    if (weights_.size() != next.channels()) throw std::invalid_argument("linear iteration: one weight per drive channel");
+    next.data() += correction.data() * weights_.asDiagonal();
+  }
+  return next;
+}
+
+IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory& desired, const IterationOptions& opt,
+                        const IterationProgress& progress) {
+  if (desired.channels() != rig.response_channels()) {
+    throw std::invalid_argument("iteration: the desired response has " + std::to_string(desired.channels()) +
+                                " channels, the rig records " + std::to_string(rig.response_channels()));
+  }
+  if (desired.sample_rate() != rig.sample_rate()) {
+    throw std::invalid_argument("iteration: the desired response is at " + std::to_string(desired.sample_rate()) +
+                                " Hz, the rig runs at " + std::to_string(rig.sample_rate()) + " Hz: resample it first");
+  }
+  if (!(opt.tau > 0.0) || opt.max_iterations < 0 || !(opt.min_step > 0.0 && opt.min_step <= 1.0)) {
+    throw std::invalid_argument("iteration: need tau > 0, max_iterations >= 0 and 0 < min_step <= 1");
+  }
+  const double fs = rig.sample_rate();
+  IterationResult result;
+  result.strategy = strategy.name();
+
+  auto play = [&](signal::TimeHistory drive, int iteration, double step) {
+    check_shape(drive, rig.drive_channels(), desired.samples(), fs, "the drive");
+    if (!opt.limits.empty()) {
+      if (auto v = check_limits(drive, opt.limits)) throw LimitError(*v);
+    }
+    IterationStep s;
+    s.iteration = iteration;
+    s.step = step;
+    s.response = rig.play(drive);
+    check_shape(s.response, desired.channels(), desired.samples(), fs, "the rig's response");
+    s.drive = std::move(drive);
+    s.error_ratio = signal::rms_error_ratio(desired, s.response);
+    strategy.observe(s.drive, s.response);
+    return s;
+  };
+
+  signal::TimeHistory c0 = strategy.first_drive(desired);
+  c0.data() = limit_band(c0.data(), fs, opt.correction_band);
+  result.steps.push_back(play(std::move(c0), 0, 1.0));
+  if (progress) progress(result.steps.back());
+
+  double step = 1.0;
+  for (int i = 1; i <= opt.max_iterations; ++i) {
+    const IterationStep& best = result.steps[result.best];
+    if ((best.error_ratio.array() <= opt.tau).all()) break;
+    const signal::TimeHistory candidate = strategy.propose(desired, best.drive, best.response);
+    check_shape(candidate, rig.drive_channels(), desired.samples(), fs, "the proposed drive");
+    signal::TimeHistory drive = best.drive;
+    drive.data() += step * limit_band(candidate.data() - best.drive.data(), fs, opt.correction_band);
+    IterationStep s = play(std::move(drive), i, step);
+    const double before = result.steps[result.best].max_error_ratio();
+    if (s.max_error_ratio() > before) {
+      s.accepted = false;
+      char note[160];
+      std::snprintf(note, sizeof note, "max m_i grew %.4g -> %.4g: kept the previous drive, step %.3g -> %.3g", before,
+                    s.max_error_ratio(), step, step / 2.0);
+      s.note = note;
+      step /= 2.0;
+    }
+    result.steps.push_back(std::move(s));
+    if (result.steps.back().accepted) result.best = result.steps.size() - 1;
+    if (progress) progress(result.steps.back());
+    if (step < opt.min_step) {
+      result.stop_reason = "diverging: step fell below " + std::to_string(opt.min_step);
+      break;
+    }
+  }
+  result.converged = (result.best_step().error_ratio.array() <= opt.tau).all();
+  if (result.converged) {
+    result.stop_reason = "every m_i <= " + std::to_string(opt.tau);
+  } else if (result.stop_reason.empty()) {
+    result.stop_reason = "reached " + std::to_string(opt.max_iterations) + " iterations";
+  }
+  return result;
+}
+
+}  // namespace rigdrive::control
