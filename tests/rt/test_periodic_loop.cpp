@@ -1,0 +1,126 @@
+// The periodic loop: ticks on time, counts an overrun and skips ahead, and allocates nothing
+// between its first and last tick (a counting operator new in this test binary).
+#include "rigdrive/rt/handoff.hpp"
+#include "rigdrive/rt/periodic_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <new>
+#include <thread>
+
+namespace {
+// Allocations made by the calling thread. thread_local of a trivial type needs no allocation.
+thread_local std::uint64_t thread_allocations = 0;
+}  // namespace
+
+void* operator new(std::size_t size) {
+  ++thread_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace rigdrive::rt;
+
+namespace {
+
+struct Sample {
+  std::uint64_t index;
+  double value[16];
+};
+
+class CountingHandler : public TickHandler {
+ public:
+  explicit CountingHandler(int ticks) : ticks_(ticks), out_(64) {}
+  void on_tick(const TickContext& tick) noexcept override {
+    if (seen_ == 0) allocations_at_first_tick_ = thread_allocations;
+    ++seen_;
+    skipped_total_ += tick.skipped;
+    if (tick.skipped > 0) ++ticks_after_skip_;
+    Sample s{};
+    s.index = tick.period_index;
+    out_.push(s);  // fills up and overflows: the overflow path must not allocate either
+    if (stall_at_ >= 0 && seen_ == stall_at_) {
+      std::this_thread::sleep_for(std::chrono::nanoseconds(stall_ns_));
+    }
+    if (seen_ >= ticks_) {
+      allocations_at_last_tick_ = thread_allocations;
+      loop_->request_stop();
+    }
+  }
+  int ticks_;
+  int seen_ = 0;
+  int stall_at_ = -1;
+  std::int64_t stall_ns_ = 0;
+  std::uint64_t skipped_total_ = 0;
+  int ticks_after_skip_ = 0;
+  std::uint64_t allocations_at_first_tick_ = 0;
+  std::uint64_t allocations_at_last_tick_ = 0;
+  Handoff<Sample> out_;
+  PeriodicLoop* loop_ = nullptr;
+};
+
+LoopOptions test_options(std::int64_t period_ns) {
+  LoopOptions o;
+  o.period_ns = period_ns;
+  o.priority = 0;          // tests run unprivileged too; the daemon asks for SCHED_FIFO
+  o.lock_memory = false;   // never mlockall under the sanitizers
+  return o;
+}
+
+}  // namespace
+
+TEST(PeriodicLoop, TicksAtThePeriodAndAllocatesNothingInside) {
+  CountingHandler h(200);
+  PeriodicLoop loop(test_options(1000000), h);  // 1 kHz
+  h.loop_ = &loop;
+  const std::int64_t t0 = monotonic_now_ns();
+  loop.start();
+  loop.join();
+  const double elapsed_s = static_cast<double>(monotonic_now_ns() - t0) * 1e-9;
+  EXPECT_EQ(h.seen_, 200);
+  EXPECT_GE(elapsed_s, 0.199);
+  EXPECT_LT(elapsed_s, 2.0);
+  EXPECT_EQ(h.allocations_at_last_tick_, h.allocations_at_first_tick_)
+      << "the loop or the hand-off allocated between the first and the last tick";
+  EXPECT_GT(h.out_.overflows(), 0U) << "the test meant to exercise the overflow path";
+  EXPECT_EQ(loop.stats().ticks(), 200U);
+}
+
+TEST(PeriodicLoop, OverrunIsCountedAndSkipsAheadInsteadOfBursting) {
+  CountingHandler h(30);
+  h.stall_at_ = 10;
+  h.stall_ns_ = 3500000;  // 3.5 periods of 1 ms
+  PeriodicLoop loop(test_options(1000000), h);
+  h.loop_ = &loop;
+  loop.start();
+  loop.join();
+  EXPECT_EQ(loop.stats().overruns(), 1U);
+  // Work ended 3.5 periods after the tick's deadline, i.e. 2.5 after the next: deadlines +1, +2
+  // and +3 are past, so three periods are skipped and the next tick is due at +4.
+  EXPECT_EQ(h.skipped_total_, 3U);
+  EXPECT_EQ(h.ticks_after_skip_, 1);
+  EXPECT_EQ(loop.stats().skipped_periods(), 3U);
+}
+
+TEST(PeriodicLoop, SaysOnceWhatItCouldNotObtain) {
+  CountingHandler h(2);
+  LoopOptions o = test_options(1000000);
+  o.priority = 10;
+  PeriodicLoop loop(o, h);
+  h.loop_ = &loop;
+  loop.start();
+  loop.join();
+  // Either SCHED_FIFO was granted (root, CAP_SYS_NICE) or there is exactly one message about it.
+  if (!loop.setup().fifo) {
+    ASSERT_EQ(loop.setup().messages.size(), 1U);
+    EXPECT_NE(loop.setup().messages[0].find("SCHED_FIFO"), std::string::npos);
+  } else {
+    EXPECT_TRUE(loop.setup().messages.empty());
+  }
+}
