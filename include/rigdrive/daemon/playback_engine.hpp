@@ -1,0 +1,166 @@
+#pragma once
+// The daemon's work per tick, on the RT thread: take requests (arm, start, stop, estop, reset),
+// compute each actuator's command from the state table (daemon/state.hpp), exchange one tick with
+// the rig through can::PlaybackSession (COMMAND frames, SYNC, FEEDBACK/RESPONSE collected within
+// the collection window), check the answers, and hand the tick on to the recorder and telemetry.
+//
+// Faults watched while the nodes are enabled: node silent for max_consecutive_lost ticks in a row
+// (lost samples), node heartbeat lost, EMCY, bus down or bus-off (all four detected by the
+// session), feedback outside the stroke, feedback status FAULT or INTERLOCK, and the following
+// error. Each becomes a FaultEvent with its cause and tick; the state table then ramps out.
+//
+// RT-safe: tick(). Every buffer is allocated by the constructor; requests arrive through a
+// lock-free hand-off (request() is for non-RT threads), records and faults leave through others.
+
+#include "rigdrive/can/playback_session.hpp"
+#include "rigdrive/daemon/ramp.hpp"
+#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/daemon/state.hpp"
+#include "rigdrive/rt/handoff.hpp"
+#include "rigdrive/signal/time_history.hpp"
+
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace rigdrive::daemon {
+
+inline constexpr int max_actuators = 32;
+inline constexpr int max_responses = 64;
+
+// A checked drive in the RT loop's layout: setpoints in metres, sample-major (all actuators of
+// sample 0, then sample 1, ...), in the rig's actuator order. Owned by a non-RT thread, which keeps
+// it alive until the engine is back in IDLE or FAULT.
+struct LoadedDrive {
+  std::vector<double> setpoints_m;
+  long long samples = 0;
+  int actuators = 0;
+};
+// Converts (after check_drive passed) a drive into the RT layout. Throws like map_drive_channels.
+LoadedDrive load_drive(const signal::TimeHistory& drive, const RigConfig& rig);
+
+enum class RequestKind : std::uint8_t { arm, start, stop, estop, reset, disarm };
+struct Request {
+  RequestKind kind = RequestKind::stop;
+  const LoadedDrive* drive = nullptr;  // arm only
+};
+
+enum class FaultCause : std::uint8_t {
+  none,
+  lost_samples,        // a node or channel silent for max_consecutive_lost ticks in a row
+  heartbeat_lost,      // a node's heartbeat missing for heartbeat_timeout_s
+  emcy,                // a node sent EMCY
+  bus_down,
+  bus_off,
+  feedback_stroke,     // feedback outside [stroke_min_m, stroke_max_m]
+  node_fault_status,   // FEEDBACK status FAULT or INTERLOCK
+  following_error,     // |feedback - previous command| above max_following_error_m
+  estop,               // operator emergency stop
+};
+std::string_view to_string(FaultCause c) noexcept;
+
+struct FaultEvent {
+  std::uint32_t tick = 0;
+  FaultCause cause = FaultCause::none;
+  std::uint8_t node = 0;       // actuator node, 0x40 for the DAQ, 0 when not about one node
+  std::uint8_t channel = 0;    // response channel for a silent DAQ channel
+  std::uint16_t code = 0;      // EMCY error code
+  double value = 0;            // what was seen (position, error) where it applies
+  double limit = 0;
+  PlaybackState state = PlaybackState::idle;  // state in which it was detected
+};
+// One line: "FAULT at tick 1234 in PLAYING: feedback_stroke, node 2, value 0.0512 limit 0.05".
+std::string describe(const FaultEvent& e);
+
+// One tick as the recorder and telemetry see it. Plain and fixed-size: copied by the RT loop.
+struct TickRecord {
+  std::uint32_t tick = 0;
+  std::int64_t monotonic_ns = 0;
+  std::int64_t utime_us = 0;                    // CLOCK_REALTIME, for LCM's utime
+  PlaybackState state = PlaybackState::idle;    // state the command was computed in
+  std::int64_t drive_index = -1;                // drive sample commanded this tick, -1 outside PLAYING
+  bool complete = false;                        // every FEEDBACK and RESPONSE arrived
+  std::uint8_t actuators = 0;
+  std::uint8_t responses = 0;
+  std::uint8_t command_flags = 0;
+  std::uint32_t feedback_received = 0;          // bit i: actuator i answered
+  std::uint64_t response_received = 0;          // bit j: channel j answered
+  double command_m[max_actuators] = {};
+  double feedback_m[max_actuators] = {};        // last value held where lost
+  std::uint8_t feedback_status[max_actuators] = {};
+  float response[max_responses] = {};           // last value held where lost
+  std::uint8_t response_status[max_responses] = {};
+};
+
+// Counters for status and telemetry, written by the RT thread, read anywhere.
+struct EngineStatus {
+  std::atomic<PlaybackState> state{PlaybackState::idle};
+  std::atomic<std::uint32_t> tick{0};
+  std::atomic<std::int64_t> drive_index{-1};
+  std::atomic<std::int64_t> drive_samples{0};
+  std::atomic<std::uint64_t> ticks{0};
+  std::atomic<std::uint64_t> lost_ticks{0};      // ticks with any answer missing, while active
+  std::atomic<std::uint64_t> faults{0};
+  std::atomic<FaultCause> last_fault{FaultCause::none};
+  std::atomic<std::uint32_t> last_fault_tick{0};
+  std::atomic<std::uint64_t> refused_requests{0};  // requests the state table refused
+};
+
+class PlaybackEngine {
+ public:
+  // `session` must be configured for the rig (nodes 1..N, channels 1..M). The hand-offs are
+  // optional (nullptr: not handed on).
+  PlaybackEngine(const RigConfig& rig, can::PlaybackSession& session, rt::Handoff<TickRecord>* recorder,
+                 rt::Handoff<TickRecord>* telemetry, rt::Handoff<FaultEvent>* faults);
+
+  // Non-RT: queues a request for the next tick (serialised among non-RT callers by a mutex the RT
+  // side never touches). False when the request queue is full.
+  bool request(const Request& r);
+
+  // RT: one tick.
+  void tick() noexcept;
+
+  const EngineStatus& status() const noexcept { return status_; }
+  PlaybackState state() const noexcept { return machine_.state(); }
+
+ private:
+  void handle(const Request& r) noexcept;
+  void raise(FaultEvent e) noexcept;
+  void check_answers(const can::TickSample& s, PlaybackState tick_state) noexcept;
+  void start_ramp_out() noexcept;
+
+  RigConfig rig_;
+  can::PlaybackSession& session_;
+  rt::Handoff<TickRecord>* recorder_;
+  rt::Handoff<TickRecord>* telemetry_;
+  rt::Handoff<FaultEvent>* faults_;
+  rt::Handoff<Request> requests_;
+  std::mutex request_mutex_;  // producer side only
+
+  PlaybackStateMachine machine_;
+  Ramp ramp_;
+  const LoadedDrive* drive_ = nullptr;
+  long long drive_index_ = 0;
+  int n_ = 0;
+  int m_ = 0;
+  int estop_ticks_left_ = 0;
+  bool session_fault_seen_ = false;
+  double hold_m_[max_actuators] = {};
+  double command_m_[max_actuators] = {};       // this tick's command
+  double last_command_m_[max_actuators] = {};  // previous tick's command
+  std::int32_t counts_[max_actuators] = {};
+  TickRecord record_;
+  EngineStatus status_;
+};
+
+}  // namespace rigdrive::daemon
+
+namespace rigdrive::daemon {
+// The CAN session for this rig. The daemon's RT loop (rt::PeriodicLoop) owns the clock, so the
+// session always runs its exchange "lockstep" within a collection window: in realtime pacing the
+// window is `realtime_window` of the period (answers later than that are lost samples, as
+// PROTOCOL.md requires answers before SYNC(t+1)); in lockstep pacing it is lockstep_timeout_s.
+can::SessionConfig session_config(const RigConfig& rig, double realtime_window = 0.8);
+}  // namespace rigdrive::daemon
