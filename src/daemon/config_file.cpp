@@ -1,0 +1,202 @@
+#include "rigdrive/daemon/config_file.hpp"
+
+#include <toml++/toml.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace rigdrive::daemon {
+
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
+
+  [[noreturn]] void fail(const toml::node* at, const std::string& key, const std::string& what) const {
+    std::ostringstream out;
+    out << origin_;
+    if (at != nullptr && at->source().begin.line > 0) out << ":" << at->source().begin.line;
+    out << ": key '" << key << "': " << what;
+    throw ConfigError(out.str());
+  }
+
+  // Rejects keys of `t` not in `known`.
+  void only(const toml::table& t, const std::string& prefix, const std::set<std::string>& known) const {
+    for (const auto& [k, v] : t) {
+      const std::string key(k.str());
+      if (!known.count(key)) fail(&v, prefix + key, "unknown key (known: " + join(known) + ")");
+    }
+  }
+
+  void number(const toml::table& t, const std::string& prefix, const std::string& key, double& out) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return;
+    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) {
+      out = *v;
+      return;
+    }
+    fail(n, prefix + key, "must be a number");
+  }
+  void integer(const toml::table& t, const std::string& prefix, const std::string& key, long long lo, long long hi,
+               long long& out) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return;
+    if (!n->is_integer()) fail(n, prefix + key, "must be an integer");
+    const long long v = *n->value<long long>();
+    if (v < lo || v > hi) fail(n, prefix + key, "must be " + std::to_string(lo) + ".." + std::to_string(hi));
+    out = v;
+  }
+  void text(const toml::table& t, const std::string& prefix, const std::string& key, std::string& out) const {
+    const toml::node* n = t.get(key);
+    if (n == nullptr) return;
+    if (!n->is_string()) fail(n, prefix + key, "must be a string");
+    out = *n->value<std::string>();
+  }
+  void positive(const toml::table& t, const std::string& prefix, const std::string& key, double& out,
+                bool allow_zero = false) const {
+    const double before = out;
+    number(t, prefix, key, out);
+    if (!(allow_zero ? out >= 0.0 : out > 0.0)) {
+      out = before;
+      fail(t.get(key), prefix + key, allow_zero ? "must be >= 0" : "must be > 0");
+    }
+  }
+  const toml::table* table(const toml::table& root, const std::string& key) const {
+    const toml::node* n = root.get(key);
+    if (n == nullptr) return nullptr;
+    if (!n->is_table()) fail(n, key, "must be a table ([" + key + "])");
+    return n->as_table();
+  }
+
+ private:
+  static std::string join(const std::set<std::string>& s) {
+    std::string out;
+    for (const auto& k : s) out += (out.empty() ? "" : ", ") + k;
+    return out;
+  }
+  std::string origin_;
+};
+
+}  // namespace
+
+RigConfig parse_rig_config(const std::string& toml_text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream out;
+    out << origin << ":" << e.source().begin.line << ": " << e.description();
+    throw ConfigError(out.str());
+  }
+  const Reader r(origin);
+  r.only(root, "", {"can", "playback", "rt", "lcm", "control", "actuator", "response"});
+  RigConfig c;
+  if (const toml::table* t = r.table(root, "can")) {
+    r.only(*t, "can.", {"interface", "bit_rate"});
+    r.text(*t, "can.", "interface", c.can_interface);
+    r.positive(*t, "can.", "bit_rate", c.bit_rate);
+  }
+  if (const toml::table* t = r.table(root, "playback")) {
+    r.only(*t, "playback.", {"sample_rate_hz", "ramp_in_s", "ramp_out_s", "max_consecutive_lost",
+                             "heartbeat_timeout_s", "pacing", "lockstep_timeout_s"});
+    r.positive(*t, "playback.", "sample_rate_hz", c.sample_rate_hz);
+    r.positive(*t, "playback.", "ramp_in_s", c.ramp_in_s, true);
+    r.positive(*t, "playback.", "ramp_out_s", c.ramp_out_s);
+    long long lost = c.max_consecutive_lost;
+    r.integer(*t, "playback.", "max_consecutive_lost", 1, 1000, lost);
+    c.max_consecutive_lost = static_cast<int>(lost);
+    r.positive(*t, "playback.", "heartbeat_timeout_s", c.heartbeat_timeout_s);
+    r.positive(*t, "playback.", "lockstep_timeout_s", c.lockstep_timeout_s);
+    std::string pacing = "realtime";
+    r.text(*t, "playback.", "pacing", pacing);
+    if (pacing == "realtime") {
+      c.pacing = Pacing::realtime;
+    } else if (pacing == "lockstep") {
+      c.pacing = Pacing::lockstep;
+    } else {
+      r.fail(t->get("pacing"), "playback.pacing", "must be \"realtime\" or \"lockstep\"");
+    }
+  }
+  if (const toml::table* t = r.table(root, "rt")) {
+    r.only(*t, "rt.", {"priority", "cpu", "watchdog_stall_s"});
+    long long v = c.rt_priority;
+    r.integer(*t, "rt.", "priority", 1, 99, v);
+    c.rt_priority = static_cast<int>(v);
+    v = c.rt_cpu;
+    r.integer(*t, "rt.", "cpu", -1, 1023, v);
+    c.rt_cpu = static_cast<int>(v);
+    r.positive(*t, "rt.", "watchdog_stall_s", c.watchdog_stall_s);
+  }
+  if (const toml::table* t = r.table(root, "lcm")) {
+    r.only(*t, "lcm.", {"url"});
+    r.text(*t, "lcm.", "url", c.lcm_url);
+  }
+  if (const toml::table* t = r.table(root, "control")) {
+    r.only(*t, "control.", {"socket", "group"});
+    r.text(*t, "control.", "socket", c.socket_path);
+    r.text(*t, "control.", "group", c.socket_group);
+  }
+  const toml::node* acts = root.get("actuator");
+  if (acts == nullptr) r.fail(nullptr, "actuator", "at least one [[actuator]] is needed");
+  if (!acts->is_array_of_tables()) r.fail(acts, "actuator", "must be an array of tables ([[actuator]])");
+  int index = 0;
+  for (const toml::node& n : *acts->as_array()) {
+    const toml::table& t = *n.as_table();
+    const std::string p = "actuator[" + std::to_string(index++) + "].";
+    r.only(t, p, {"name", "node", "scale_m", "stroke_min_m", "stroke_max_m", "max_velocity_m_s",
+                  "max_acceleration_m_s2", "hold_position_m", "max_following_error_m"});
+    ActuatorConfig a;
+    if (!t.contains("name")) r.fail(&t, p + "name", "every actuator needs a name");
+    r.text(t, p, "name", a.name);
+    long long node = index;
+    r.integer(t, p, "node", 1, 32, node);
+    a.node = static_cast<std::uint8_t>(node);
+    r.positive(t, p, "scale_m", a.scale_m);
+    r.number(t, p, "stroke_min_m", a.stroke_min_m);
+    r.number(t, p, "stroke_max_m", a.stroke_max_m);
+    if (!(a.stroke_min_m < a.stroke_max_m)) r.fail(t.get("stroke_max_m"), p + "stroke_max_m", "must be above stroke_min_m");
+    r.positive(t, p, "max_velocity_m_s", a.max_velocity_m_s);
+    r.positive(t, p, "max_acceleration_m_s2", a.max_acceleration_m_s2);
+    r.number(t, p, "hold_position_m", a.hold_position_m);
+    if (a.hold_position_m < a.stroke_min_m || a.hold_position_m > a.stroke_max_m) {
+      r.fail(t.get("hold_position_m"), p + "hold_position_m", "must lie inside the stroke");
+    }
+    r.positive(t, p, "max_following_error_m", a.max_following_error_m, true);
+    c.actuators.push_back(a);
+  }
+  if (const toml::node* resp = root.get("response")) {
+    if (!resp->is_array_of_tables()) r.fail(resp, "response", "must be an array of tables ([[response]])");
+    index = 0;
+    for (const toml::node& n : *resp->as_array()) {
+      const toml::table& t = *n.as_table();
+      const std::string p = "response[" + std::to_string(index++) + "].";
+      r.only(t, p, {"name", "unit", "channel"});
+      ResponseChannelConfig ch;
+      if (!t.contains("name")) r.fail(&t, p + "name", "every response channel needs a name");
+      r.text(t, p, "name", ch.name);
+      r.text(t, p, "unit", ch.unit);
+      long long channel = index;
+      r.integer(t, p, "channel", 1, 64, channel);
+      ch.channel = static_cast<std::uint8_t>(channel);
+      c.responses.push_back(ch);
+    }
+  }
+  try {
+    validate(c);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(origin + ": " + e.what());
+  }
+  return c;
+}
+
+RigConfig load_rig_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the configuration file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_rig_config(buffer.str(), path);
+}
+
+}  // namespace rigdrive::daemon

@@ -1,0 +1,64 @@
+// The configuration file: the shipped example parses; errors name the line and the key.
+#include "rigdrive/daemon/config_file.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace rigdrive::daemon;
+
+namespace {
+std::string error_of(const std::string& text) {
+  try {
+    parse_rig_config(text, "test.toml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+const char* minimal = "[[actuator]]\nname = \"A\"\n";
+}  // namespace
+
+TEST(ConfigFile, ShippedExampleParses) {
+  const RigConfig c = load_rig_config(std::string(RIGDRIVE_TEST_SCRIPTS_DIR) + "/../../config/rigdrive.toml");
+  ASSERT_EQ(c.actuators.size(), 2U);
+  EXPECT_EQ(c.actuators[1].name, "RIGHT_Z");
+  EXPECT_EQ(c.actuators[1].node, 2);
+  EXPECT_DOUBLE_EQ(c.sample_rate_hz, 204.8);
+  EXPECT_EQ(c.pacing, Pacing::realtime);
+  ASSERT_EQ(c.responses.size(), 2U);
+  EXPECT_EQ(c.responses[0].unit, "m/s^2");
+  EXPECT_EQ(c.lcm_url, "udpm://239.255.76.67:7667?ttl=0");
+}
+
+TEST(ConfigFile, DefaultsFillEverythingButTheActuators) {
+  const RigConfig c = parse_rig_config(minimal, "m.toml");
+  EXPECT_EQ(c.actuators[0].node, 1);
+  EXPECT_EQ(c.rt_priority, 80);
+  EXPECT_EQ(c.max_consecutive_lost, 3);
+}
+
+TEST(ConfigFile, UnknownKeyNamesLineAndKey) {
+  const std::string e = error_of(std::string(minimal) + "\n[playback]\nramp_outs = 2\n");
+  EXPECT_NE(e.find("test.toml:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("playback.ramp_outs"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(ConfigFile, BadValuesNameLineAndKey) {
+  std::string e = error_of(std::string(minimal) + "[playback]\nramp_out_s = 0\n");
+  EXPECT_NE(e.find("test.toml:4"), std::string::npos) << e;
+  EXPECT_NE(e.find("playback.ramp_out_s"), std::string::npos) << e;
+  e = error_of(std::string(minimal) + "[playback]\npacing = \"fast\"\n");
+  EXPECT_NE(e.find("playback.pacing"), std::string::npos) << e;
+  e = error_of("[[actuator]]\nname = \"A\"\nnode = 40\n");
+  EXPECT_NE(e.find("test.toml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("actuator[0].node"), std::string::npos) << e;
+  e = error_of("[[actuator]]\nname = \"A\"\nstroke_max_m = \"big\"\n");
+  EXPECT_NE(e.find("must be a number"), std::string::npos) << e;
+  e = error_of("[rt]\npriority = 50\n");
+  EXPECT_NE(e.find("actuator"), std::string::npos) << e;
+}
+
+TEST(ConfigFile, SyntaxErrorNamesTheLine) {
+  const std::string e = error_of(std::string(minimal) + "[can\n");
+  EXPECT_NE(e.find("test.toml:3"), std::string::npos) << e;
+}
