@@ -146,11 +146,16 @@ const TickSample& PlaybackSession::run_tick(std::span<const std::int32_t> setpoi
   for (auto& r : response_received_) r = 0;
   outstanding_ = config_.actuators + config_.response_channels;
   const std::uint16_t low = tick_low(tick_);
+  const auto sent = [this](const Frame& f) {
+    const IoResult r = bus_.send(f, config_.send_timeout);
+    if (r == IoResult::ok) return;
+    ++counters_.send_failures;
+    if (r == IoResult::bus_down) record_fault(SessionFault::bus_down, 0, 0, 0);
+  };
   for (int a = 0; a < config_.actuators; ++a) {
-    const Frame f = encode(Command{static_cast<std::uint8_t>(a + 1), setpoints_counts[a], low, flags});
-    if (bus_.send(f, config_.send_timeout) != IoResult::ok) ++counters_.send_failures;
+    sent(encode(Command{static_cast<std::uint8_t>(a + 1), setpoints_counts[a], low, flags}));
   }
-  if (bus_.send(encode(Sync{tick_}), config_.send_timeout) != IoResult::ok) ++counters_.send_failures;
+  sent(encode(Sync{tick_}));
   const auto deadline = config_.pacing == Pacing::realtime ? start + period_ : start + config_.lockstep_timeout;
   collect(deadline);
   close_tick();
@@ -176,8 +181,18 @@ void PlaybackSession::collect(std::chrono::nanoseconds deadline) noexcept {
     }
   }
   if (bus_.state() == BusState::bus_off) record_fault(SessionFault::bus_off, 0, 0, 0);
-  // Drain what else is already queued (heartbeats, EMCY) without waiting.
-  while (bus_.receive(f, std::chrono::nanoseconds::zero()) == IoResult::ok) handle(f, monotonic_now());
+  // Drain what else is already queued (heartbeats, EMCY) without waiting. The kernel reports an
+  // interface going down once, to whichever receive comes first: this one counts too.
+  for (;;) {
+    const IoResult r = bus_.receive(f, std::chrono::nanoseconds::zero());
+    if (r == IoResult::ok) {
+      handle(f, monotonic_now());
+      continue;
+    }
+    if (r == IoResult::bus_down) record_fault(SessionFault::bus_down, 0, 0, 0);
+    break;
+  }
+  if (bus_.state() == BusState::down) record_fault(SessionFault::bus_down, 0, 0, 0);
 }
 
 void PlaybackSession::handle(const Frame& f, std::chrono::nanoseconds now) noexcept {

@@ -1,0 +1,372 @@
+// The vcan-labelled tests: SocketCanBus and the host's playback session against rigdrive-sim on
+// a real kernel's vcan0. They need a kernel with CAN; tests/vm/run-vcan-tests provides one (QEMU)
+// when the machine has none, and runs them directly where vcan0 exists.
+//
+// Exact assertions use lockstep pacing: the emulated VM stalls for milliseconds now and then, so
+// realtime losses there are measured and reported, not held to zero (that is asserted natively on
+// the in-process bus, tests/sim/test_playback.cpp).
+
+#include "rigdrive/can/playback_session.hpp"
+#include "rigdrive/can/protocol.hpp"
+#include "rigdrive/can/socketcan_bus.hpp"
+#include "rigdrive/sim/rig_nodes.hpp"
+#include "rigdrive/sim/trailer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+using namespace rigdrive;
+using namespace rigdrive::can;
+using namespace std::chrono_literals;
+
+namespace {
+
+constexpr double rate = 204.8;
+const std::string interface = "vcan0";
+
+// A child process, ended with SIGTERM when the test is done.
+class Child {
+ public:
+  explicit Child(std::vector<std::string> args) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) pid_ = -1;
+  }
+  ~Child() { stop(); }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  bool started() const { return pid_ > 0; }
+  int stop() {
+    if (pid_ <= 0) return status_;
+    kill(pid_, SIGTERM);
+    int st = 0;
+    waitpid(pid_, &st, 0);
+    pid_ = -1;
+    status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    return status_;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int status_ = -1;
+};
+
+std::string sim_binary() { return std::string(RIGDRIVE_BINARY_DIR) + "/bin/rigdrive-sim"; }
+std::string trailer_config() { return std::string(RIGDRIVE_SOURCE_DIR) + "/config/sim-trailer.toml"; }
+
+SocketCanBus open_host() {
+  return SocketCanBus(SocketCanOptions{interface, host_filters(), false, true, 1 << 20});
+}
+
+// Starts rigdrive-sim and waits for its first heartbeat, so the playback does not race its start.
+std::unique_ptr<Child> start_sim(std::vector<std::string> extra = {}) {
+  std::vector<std::string> args = {sim_binary(), "--interface", interface, "--config", trailer_config()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  auto child = std::make_unique<Child>(args);
+  EXPECT_TRUE(child->started()) << sim_binary();
+  SocketCanBus watch(SocketCanOptions{interface, {{ids::heartbeat_base + 1, 0x7FF}}, false, true, 0});
+  Frame f;
+  const auto give_up = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < give_up) {
+    if (watch.receive(f, 100ms) == IoResult::ok) return child;
+  }
+  ADD_FAILURE() << "rigdrive-sim sent no heartbeat within 20 s";
+  return child;
+}
+
+SessionConfig trailer_session(Pacing pacing) {
+  SessionConfig c;
+  c.actuators = 2;
+  c.response_channels = 2;
+  c.sample_rate_hz = rate;
+  c.pacing = pacing;
+  c.lockstep_timeout = 500ms;  // generous: QEMU stalls are milliseconds, not seconds
+  return c;
+}
+
+signal::TimeHistory noise(Eigen::Index samples, double rms_m, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal;
+  signal::TimeHistory d(signal::numbered_channels(2, "m"), rate, samples);
+  for (int c = 0; c < 2; ++c) {
+    double y = 0;
+    for (Eigen::Index t = 0; t < samples; ++t) d(t, c) = y = 0.6 * y + 0.4 * normal(rng);
+    const double taper = std::min<double>(51, static_cast<double>(samples) / 4);
+    for (Eigen::Index t = 0; t < samples; ++t) {
+      const double w = std::min({1.0, static_cast<double>(t) / taper, static_cast<double>(samples - 1 - t) / taper});
+      d(t, c) *= w * rms_m;
+    }
+  }
+  return d;
+}
+
+void ip(const std::string& args) {
+  const std::string cmd = "ip link set " + interface + " " + args;
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+}
+
+}  // namespace
+
+TEST(VcanSocket, RoundTripWithKernelTimestampsAndFilters) {
+  SocketCanBus tx(SocketCanOptions{interface, {}, false, true, 0});
+  SocketCanBus sync_only(SocketCanOptions{interface, {{ids::sync, 0x7FF}}, false, true, 0});
+  ASSERT_EQ(tx.send(encode(Command{1, 5, 5, 0}), 10ms), IoResult::ok);
+  ASSERT_EQ(tx.send(encode(Sync{77}), 10ms), IoResult::ok);
+  Frame f;
+  ASSERT_EQ(sync_only.receive(f, 1s), IoResult::ok);
+  EXPECT_TRUE(same_on_wire(f, encode(Sync{77})));
+  const auto wall = std::chrono::system_clock::now().time_since_epoch();
+  EXPECT_NEAR(static_cast<double>(f.timestamp_ns), static_cast<double>(std::chrono::nanoseconds(wall).count()), 5e9)
+      << "SO_TIMESTAMPNS gives the kernel's receive time";
+  EXPECT_EQ(sync_only.receive(f, 50ms), IoResult::timeout);  // the COMMAND was filtered out
+  EXPECT_EQ(tx.receive(f, 50ms), IoResult::timeout);         // own frames are not received
+  EXPECT_EQ(tx.state(), BusState::active);
+}
+
+TEST(VcanSocket, ReceiveQueueOverflowIsCounted) {
+  SocketCanBus rx(SocketCanOptions{interface, {}, false, true, 1});  // the kernel's minimum buffer
+  SocketCanBus tx(SocketCanOptions{interface, {}, false, true, 0});
+  for (std::uint32_t t = 0; t < 2000; ++t) ASSERT_EQ(tx.send(encode(Sync{t}), 100ms), IoResult::ok);
+  // The kernel stamps each queued frame with the drop count at its enqueue: the frames queued
+  // before the overflow carry 0, so drain them and look at one sent afterwards.
+  Frame f;
+  int queued = 0;
+  while (rx.receive(f, 20ms) == IoResult::ok) ++queued;
+  ASSERT_GT(queued, 0);
+  ASSERT_LT(queued, 2000) << "the small receive buffer did not overflow";
+  ASSERT_EQ(tx.send(encode(Sync{5000}), 100ms), IoResult::ok);
+  ASSERT_EQ(rx.receive(f, 1s), IoResult::ok);
+  EXPECT_EQ(rx.statistics().rx_dropped, 2000U - static_cast<unsigned>(queued)) << "SO_RXQ_OVFL reports the drops";
+}
+
+TEST(VcanSocket, InterfaceDownIsReportedNotSpunOn) {
+  SocketCanBus bus(SocketCanOptions{interface, {}, false, true, 0});
+  ip("down");
+  const IoResult r = bus.send(encode(Sync{1}), 50ms);
+  ip("up");
+  EXPECT_EQ(r, IoResult::bus_down);
+  EXPECT_EQ(bus.statistics().last_errno, ENETDOWN);
+  ASSERT_EQ(bus.send(encode(Sync{2}), 50ms), IoResult::ok);
+  EXPECT_EQ(bus.state(), BusState::active);
+}
+
+TEST(VcanSocket, MissingInterfaceIsNamed) {
+  try {
+    SocketCanBus bus(SocketCanOptions{"vcan9", {}, false, true, 0});
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("CAN interface 'vcan9' does not exist"), std::string::npos) << e.what();
+  }
+}
+
+TEST(VcanSim, LockstepTwentySecondsZeroLossesEveryTickMatched) {
+  auto sim = start_sim();
+  SocketCanBus host = open_host();
+  PlaybackSession session(host, trailer_session(Pacing::lockstep));
+  const auto drive = noise(4096, 0.005, 1);
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlaybackResult r = play_record(session, drive, 1e-6);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("lockstep: 4096 ticks in %.1f s, %llu lost, %llu late\n", seconds,
+              static_cast<unsigned long long>(r.counters.lost_samples()),
+              static_cast<unsigned long long>(r.counters.late_frames));
+  EXPECT_EQ(r.counters.complete_ticks, 4096U);
+  EXPECT_EQ(r.counters.lost_samples(), 0U);
+  EXPECT_EQ(r.counters.bad_crc, 0U);
+  EXPECT_EQ(r.fault.kind, SessionFault::none) << to_string(r.fault.kind) << " node " << int(r.fault.node);
+  // Every tick matched: the same plant offline gives each tick's response, bit for bit in f32.
+  signal::TimeHistory q = drive;
+  q.data() = (drive.data().array() / 1e-6).round() * 1e-6;
+  sim::TrailerAxle offline{sim::TrailerParams{}};
+  const auto expected = sim::simulate(offline, q);
+  int mismatches = 0;
+  for (Eigen::Index t = 0; t < drive.samples(); ++t) {
+    for (int j = 0; j < 2; ++j) mismatches += r.response(t, j) != static_cast<float>(expected(t, j)) ? 1 : 0;
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(sim->stop(), 0);
+}
+
+TEST(VcanSim, RealtimeRunsAndReportsItsLosses) {
+  auto sim = start_sim();
+  SocketCanBus host = open_host();
+  SessionConfig c = trailer_session(Pacing::realtime);
+  c.max_consecutive_losses = 1 << 30;  // measure, do not stop
+  c.watch_node_heartbeats = false;
+  PlaybackSession session(host, c);
+  const PlaybackResult r = play_record(session, noise(2048, 0.005, 2), 1e-6);  // 10 s
+  const double lost_pct = 100.0 * static_cast<double>(2048 - r.counters.complete_ticks) / 2048;
+  std::printf("realtime: 2048 ticks, %llu complete (%.2f %% incomplete), %llu frames lost, %llu late, %llu overruns\n",
+              static_cast<unsigned long long>(r.counters.complete_ticks), lost_pct,
+              static_cast<unsigned long long>(r.counters.lost_samples()),
+              static_cast<unsigned long long>(r.counters.late_frames),
+              static_cast<unsigned long long>(r.counters.overruns));
+  ::testing::Test::RecordProperty("realtime_lost_frames", std::to_string(r.counters.lost_samples()));
+  EXPECT_EQ(r.counters.ticks, 2048U);
+  EXPECT_EQ(r.counters.bad_crc, 0U);
+  // The loss count depends on the machine (QEMU's emulation stalls, and other load on the
+  // host): it is reported above, not asserted. The record must run to its end and the path work.
+  EXPECT_GT(r.counters.complete_ticks, 0U);
+}
+
+TEST(VcanSim, CandumpSeesExactlyTheProtocolFrames) {
+  auto sim = start_sim();
+  const char* tmp = std::getenv("TMPDIR");
+  const std::string log = std::string(tmp != nullptr ? tmp : "/tmp") + "/rigdrive-candump.log";
+  std::remove(log.c_str());
+  auto dump = std::make_unique<Child>(std::vector<std::string>{"/bin/sh", "-c", "exec candump -L " + interface + " > " + log});
+  std::this_thread::sleep_for(500ms);
+  {
+    SocketCanBus host = open_host();
+    PlaybackSession session(host, trailer_session(Pacing::lockstep));
+    const PlaybackResult r = play_record(session, noise(100, 0.005, 3), 1e-6);
+    EXPECT_EQ(r.counters.lost_samples(), 0U);
+    // Long enough for candump to write the last frames, well short of the nodes' 300 ms host
+    // heartbeat watch (which would add their EMCY frames).
+    std::this_thread::sleep_for(100ms);
+  }
+  dump->stop();
+  std::ifstream in(log);
+  ASSERT_TRUE(in) << log;
+  std::string line;
+  std::map<std::uint32_t, int> per_id;
+  std::vector<std::pair<std::uint32_t, std::string>> frames;
+  int bad_crc = 0, bad_dlc = 0, unknown = 0;
+  while (std::getline(in, line)) {
+    // "(1700000000.123456) vcan0 181#C01DFEFF45230500"
+    std::istringstream ls(line);
+    std::string stamp, ifname, frame_text;
+    ls >> stamp >> ifname >> frame_text;
+    const auto hash = frame_text.find('#');
+    ASSERT_NE(hash, std::string::npos) << line;
+    Frame f;
+    f.id = static_cast<std::uint32_t>(std::stoul(frame_text.substr(0, hash), nullptr, 16));
+    const std::string hex = frame_text.substr(hash + 1);
+    f.dlc = static_cast<std::uint8_t>(hex.size() / 2);
+    for (int i = 0; i < f.dlc; ++i) f.data[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
+    const FrameClass c = classify(f.id);
+    ++per_id[f.id];
+    frames.emplace_back(f.id, hex);
+    Feedback fb;
+    Command cmd;
+    Response rs;
+    Sync s;
+    Heartbeat hb;
+    switch (c.kind) {
+      case FrameKind::feedback: bad_crc += decode(f, fb) != DecodeError::none; break;
+      case FrameKind::command: bad_crc += decode(f, cmd) != DecodeError::none; break;
+      case FrameKind::response: bad_crc += decode(f, rs) != DecodeError::none; break;
+      case FrameKind::sync: bad_dlc += decode(f, s) != DecodeError::none; break;
+      case FrameKind::heartbeat: bad_dlc += decode(f, hb) != DecodeError::none; break;
+      default: ++unknown; break;
+    }
+  }
+  EXPECT_EQ(bad_crc, 0);
+  EXPECT_EQ(bad_dlc, 0);
+  EXPECT_EQ(unknown, 0);
+  // Per tick: COMMAND(1), COMMAND(2), SYNC, then FEEDBACK(1,2) and RESPONSE(1,2): 100 of each.
+  for (const std::uint32_t id : {0x201U, 0x202U, 0x080U, 0x181U, 0x182U, 0x281U, 0x282U}) {
+    EXPECT_EQ(per_id[id], 100) << std::hex << "0x" << id;
+  }
+  // Heartbeats of both actuators, the DAQ and the host; nothing else on the bus.
+  for (const std::uint32_t id : {0x701U, 0x702U, 0x740U, 0x77FU}) EXPECT_GT(per_id[id], 0) << std::hex << id;
+  EXPECT_EQ(per_id.size(), 11U);
+  // Order within a tick: both COMMANDs come before their SYNC.
+  int commands_since_sync = 0, syncs_checked = 0;
+  for (const auto& [id, hex] : frames) {
+    if (id == 0x201 || id == 0x202) ++commands_since_sync;
+    if (id == 0x080) {
+      EXPECT_EQ(commands_since_sync, 2);
+      commands_since_sync = 0;
+      ++syncs_checked;
+    }
+  }
+  EXPECT_EQ(syncs_checked, 100);
+}
+
+TEST(VcanSim, BadCrcIsCountedAndDropped) {
+  auto sim = start_sim({"--fault", "corrupt=0.02", "--fault", "seed=3"});
+  SocketCanBus host = open_host();
+  SessionConfig c = trailer_session(Pacing::lockstep);
+  c.lockstep_timeout = 200ms;
+  c.max_consecutive_losses = 1000;
+  PlaybackSession session(host, c);
+  const PlaybackResult r = play_record(session, noise(200, 0.005, 4), 1e-6);
+  EXPECT_GT(r.counters.bad_crc, 0U);
+  EXPECT_EQ(r.counters.lost_samples(), r.counters.bad_crc);
+}
+
+TEST(VcanSim, SilentNodeIsDetectedWithinTheConfiguredTicks) {
+  auto sim = start_sim({"--fault", "silent=100:2"});
+  SocketCanBus host = open_host();
+  SessionConfig c = trailer_session(Pacing::lockstep);
+  c.lockstep_timeout = 50ms;
+  c.max_consecutive_losses = 3;
+  PlaybackSession session(host, c);
+  const PlaybackResult r = play_record(session, noise(110, 0.005, 5), 1e-6);
+  EXPECT_EQ(r.fault.kind, SessionFault::node_silent) << to_string(r.fault.kind);
+  EXPECT_EQ(r.fault.node, 2);
+  EXPECT_EQ(r.fault.tick, 102U);
+}
+
+TEST(VcanSim, SimRampsToHoldWhenTheHostHeartbeatStops) {
+  auto sim = start_sim();
+  SocketCanBus host = open_host();
+  SessionConfig c = trailer_session(Pacing::realtime);
+  c.max_consecutive_losses = 1 << 30;
+  c.watch_node_heartbeats = false;
+  PlaybackSession session(host, c);
+  const std::int32_t offset[2] = {20000, 20000};
+  session.arm();
+  for (int t = 0; t < 205; ++t) session.run_tick(offset, command_flags::enable);
+  ASSERT_EQ(session.fault().kind, SessionFault::none);
+  session.set_host_heartbeat(false);
+  for (int t = 0; t < 300; ++t) session.run_tick(offset, command_flags::enable);  // ~1.5 s
+  EXPECT_EQ(session.fault().kind, SessionFault::emcy);
+  EXPECT_EQ(session.last_emcy().error_code, sim::emcy_codes::host_heartbeat_lost);
+  SessionConfig pc = trailer_session(Pacing::lockstep);
+  pc.watch_node_heartbeats = false;
+  PlaybackSession probe(host, pc);
+  probe.arm();
+  const TickSample& s = probe.run_tick(offset, command_flags::enable);
+  ASSERT_TRUE(s.feedback_received[0]);
+  EXPECT_NEAR(s.positions_counts[0], 0, 200);
+  EXPECT_FALSE(s.feedback_status[0] & feedback_status::enabled);
+  EXPECT_TRUE(s.feedback_status[0] & feedback_status::fault);
+}
+
+TEST(VcanSim, InterfaceGoingDownIsReportedNotSpunOn) {
+  auto sim = start_sim();
+  SocketCanBus host = open_host();
+  PlaybackSession session(host, trailer_session(Pacing::lockstep));
+  std::thread killer([] {
+    std::this_thread::sleep_for(500ms);
+    std::system(("ip link set " + interface + " down").c_str());
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlaybackResult r = play_record(session, noise(100000, 0.002, 6), 1e-6);
+  killer.join();
+  ip("up");
+  EXPECT_EQ(r.fault.kind, SessionFault::bus_down) << to_string(r.fault.kind);
+  EXPECT_EQ(host.state(), BusState::down);
+  EXPECT_LT(r.counters.ticks, 100000U);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 30s);
+}
