@@ -1,0 +1,127 @@
+#include "rigdrive/daemon/control_protocol.hpp"
+
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace rigdrive::daemon {
+
+namespace {
+void write_all(int fd, const void* data, std::size_t size) {
+  const auto* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::send(fd, p, size, MSG_NOSIGNAL);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(std::string("control socket: send failed: ") + std::strerror(errno));
+    }
+    p += n;
+    size -= static_cast<std::size_t>(n);
+  }
+}
+}  // namespace
+
+LineChannel::~LineChannel() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void LineChannel::send_line(const std::string& line) {
+  if (line.size() >= max_line_bytes || line.find('\n') != std::string::npos) {
+    throw std::invalid_argument("control socket: a line must be one line under 4096 bytes");
+  }
+  const std::string framed = line + "\n";
+  write_all(fd_, framed.data(), framed.size());
+}
+
+void LineChannel::send_blob(const std::vector<std::uint8_t>& bytes) { write_all(fd_, bytes.data(), bytes.size()); }
+
+std::optional<std::string> LineChannel::read_line() {
+  for (;;) {
+    const auto nl = buffer_.find('\n');
+    if (nl != std::string::npos) {
+      std::string line = buffer_.substr(0, nl);
+      buffer_.erase(0, nl + 1);
+      return line;
+    }
+    if (buffer_.size() >= max_line_bytes) throw std::runtime_error("control socket: line longer than 4096 bytes");
+    char chunk[1024];
+    const ssize_t n = ::recv(fd_, chunk, sizeof chunk, 0);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(std::string("control socket: receive failed: ") + std::strerror(errno));
+    }
+    if (n == 0) return std::nullopt;
+    buffer_.append(chunk, static_cast<std::size_t>(n));
+  }
+}
+
+std::vector<std::uint8_t> LineChannel::read_blob(std::size_t bytes) {
+  if (bytes > max_blob_bytes) throw std::runtime_error("control socket: blob of " + std::to_string(bytes) + " bytes is too large");
+  std::vector<std::uint8_t> out;
+  out.reserve(bytes);
+  const std::size_t from_buffer = std::min(bytes, buffer_.size());
+  out.insert(out.end(), buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(from_buffer));
+  buffer_.erase(0, from_buffer);
+  out.resize(bytes);
+  std::size_t have = from_buffer;
+  while (have < bytes) {
+    const ssize_t n = ::recv(fd_, out.data() + have, bytes - have, 0);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(std::string("control socket: receive failed: ") + std::strerror(errno));
+    }
+    if (n == 0) throw std::runtime_error("control socket: connection closed in the middle of a file");
+    have += static_cast<std::size_t>(n);
+  }
+  return out;
+}
+
+PeerCredentials peer_credentials(int fd) {
+  ucred cred{};
+  socklen_t len = sizeof cred;
+  if (getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cred, &len) != 0) {
+    throw std::runtime_error(std::string("control socket: SO_PEERCRED failed: ") + std::strerror(errno));
+  }
+  PeerCredentials p;
+  p.pid = cred.pid;
+  p.uid = cred.uid;
+  p.gid = cred.gid;
+  // The kernel gives uid, gid and pid; supplementary groups come from /proc. A peer that exits
+  // in between simply has none (and is judged by uid and primary gid alone).
+  std::ifstream status("/proc/" + std::to_string(cred.pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("Groups:", 0) == 0) {
+      std::istringstream in(line.substr(7));
+      long g = 0;
+      while (in >> g) p.groups.push_back(static_cast<gid_t>(g));
+    }
+  }
+  return p;
+}
+
+bool peer_allowed(const PeerCredentials& peer, gid_t group, uid_t daemon_uid) {
+  if (peer.uid == 0 || peer.uid == daemon_uid) return true;
+  if (peer.gid == group) return true;
+  return std::find(peer.groups.begin(), peer.groups.end(), group) != peer.groups.end();
+}
+
+std::vector<std::pair<std::string, std::string>> parse_fields(const std::string& line) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::istringstream in(line);
+  std::string word;
+  while (in >> word) {
+    const auto eq = word.find('=');
+    if (eq == std::string::npos) continue;
+    out.emplace_back(word.substr(0, eq), word.substr(eq + 1));
+  }
+  return out;
+}
+
+}  // namespace rigdrive::daemon
