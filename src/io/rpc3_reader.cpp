@@ -234,14 +234,15 @@ class Reader {
       }
     } else if (data_bytes == cut || (data_bytes > cut && data_bytes == round_to_block(cut))) {
       L.last_group_short = true;
-    } else if (data_bytes < cut) {
-      fail("truncated: the header (" + counts + ") needs " + std::to_string(*padded) + " data bytes after the " +
-           std::to_string(header_bytes) + "-byte header, the file has " + std::to_string(data_bytes) +
-           " (ends at byte offset " + std::to_string(bytes_.size()) + ")");
+    } else if (data_bytes < *padded) {
+      fail("truncated: the header (" + counts + ") needs " + std::to_string(*padded) + " data bytes (" +
+           std::to_string(cut) + " if the last group is cut short) after the " + std::to_string(header_bytes) +
+           "-byte header, the file has " + std::to_string(data_bytes) + " (ends at byte offset " +
+           std::to_string(bytes_.size()) + ")");
     } else {
       fail("header counts disagree with the file size: " + counts + " need " + std::to_string(*padded) +
-           " data bytes (or " + std::to_string(cut) + " with a short last group) after the " +
-           std::to_string(header_bytes) + "-byte header, the file has " + std::to_string(data_bytes));
+           " data bytes after the " + std::to_string(header_bytes) + "-byte header, the file has " +
+           std::to_string(data_bytes) + " (" + std::to_string(data_bytes - *padded) + " too many)");
     }
 
     // Length: FRAMES * PTS_PER_FRAME, or SAMPLES where a writer recorded a shorter true length.
