@@ -318,8 +318,9 @@ void RigNodes::on_time(nanoseconds now) {
     start_fault_reaction(emcy_codes::host_heartbeat_lost,
                          static_cast<std::uint32_t>(std::max<std::int64_t>(last_tick_, 0)), now);
   }
-  // A silent host sends no SYNC: the fault reaction then runs on the nodes' own clock.
-  if (fault_ && !stopped_ && now - last_sync_ > 2 * period_ && now >= next_own_step_) {
+  // A silent host sends no SYNC: the fault reaction then runs on the nodes' own clock, and the
+  // plant keeps moving after the ramp too (a disabled actuator still settles where it was sent).
+  if (fault_ && now - last_sync_ > 2 * period_ && now >= next_own_step_) {
     update_ramp(now);
     step_plant();
     counters_.own_clock_steps.fetch_add(1, std::memory_order_relaxed);

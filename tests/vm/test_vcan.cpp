@@ -232,8 +232,28 @@ TEST(VcanSim, CandumpSeesExactlyTheProtocolFrames) {
   const char* tmp = std::getenv("TMPDIR");
   const std::string log = std::string(tmp != nullptr ? tmp : "/tmp") + "/rigdrive-candump.log";
   std::remove(log.c_str());
-  auto dump = std::make_unique<Child>(std::vector<std::string>{"/bin/sh", "-c", "exec candump -L " + interface + " > " + log});
-  std::this_thread::sleep_for(500ms);
+  // Line-buffered, so what candump has seen is in the file at once.
+  auto dump = std::make_unique<Child>(
+      std::vector<std::string>{"/bin/sh", "-c", "exec stdbuf -oL candump -L " + interface + " > " + log});
+  // candump takes a while to start in an emulated VM: probe with a frame outside the protocol
+  // (0x7E0, left out of the analysis below) until it shows up in the log.
+  {
+    SocketCanBus probe(SocketCanOptions{interface, {}, false, true, 0});
+    Frame marker;
+    marker.id = 0x7E0;
+    marker.dlc = 1;
+    bool capturing = false;
+    const auto give_up = std::chrono::steady_clock::now() + 30s;
+    while (!capturing && std::chrono::steady_clock::now() < give_up) {
+      probe.send(marker, 10ms);
+      std::this_thread::sleep_for(100ms);
+      std::ifstream peek(log);
+      std::stringstream text;
+      text << peek.rdbuf();
+      capturing = text.str().find("7E0#") != std::string::npos;
+    }
+    ASSERT_TRUE(capturing) << "candump did not start capturing within 30 s";
+  }
   {
     SocketCanBus host = open_host();
     PlaybackSession session(host, trailer_session(Pacing::lockstep));
@@ -259,6 +279,7 @@ TEST(VcanSim, CandumpSeesExactlyTheProtocolFrames) {
     ASSERT_NE(hash, std::string::npos) << line;
     Frame f;
     f.id = static_cast<std::uint32_t>(std::stoul(frame_text.substr(0, hash), nullptr, 16));
+    if (f.id == 0x7E0) continue;  // the start probe
     const std::string hex = frame_text.substr(hash + 1);
     f.dlc = static_cast<std::uint8_t>(hex.size() / 2);
     for (int i = 0; i < f.dlc; ++i) f.data[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
