@@ -1,0 +1,138 @@
+// rigdrive sysid --drive N.drv --response R.rsp --kmin K --kmax K [--reg KIND ...] [--gamma G|auto]
+//                [--holdout F] [--method fir|frf] -o MODEL
+// Identifies the linear inverse model from a noise run (paper: LEAST SQUARES and REGULARIZED
+// LEAST SQUARES), prints the fit table and writes the model file (MAT v5, model_file.hpp).
+// Nothing is written when anything is wrong with the input.
+
+#include "command.hpp"
+
+#include "rigdrive/io/csv.hpp"
+#include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/sysid/identify.hpp"
+#include "rigdrive/sysid/model_file.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace {
+
+struct SysidArgs {
+  std::string drive, response, out;
+  int kmin = 0, kmax = 0;
+  std::string reg = "none";
+  std::string gamma = "0";
+  double mu = 0.1, ks = 400.0, kc = 0.0, f_low = 0.0, f_up = 0.0, a = 1.0, b = 1.0;
+  double holdout = 0.2;
+  std::string method = "fir";
+};
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+rigdrive::signal::TimeHistory read_history(const std::string& path) {
+  if (ends_with(path, ".csv") || ends_with(path, ".CSV")) return rigdrive::io::read_csv(path);
+  auto file = rigdrive::io::read_rpc3(path);
+  for (const auto& w : file.warnings) std::cerr << "rigdrive sysid: warning: " << path << ": " << w << "\n";
+  return file.history;
+}
+
+void print_fit(const rigdrive::sysid::Identification& id, const rigdrive::signal::TimeHistory& drive) {
+  const auto& f = id.fit;
+  const auto& m = id.model;
+  std::printf("inverse FIR: %ld drives x %ld responses, lags %d..%d (%d taps), %g Hz\n", static_cast<long>(m.drives()),
+              static_cast<long>(m.responses()), m.kmin(), m.kmax(), m.taps(), m.sample_rate());
+  std::printf("regularizer: %s, gamma = %g%s\n", f.regularizer.c_str(), f.gamma,
+              f.gamma_from_gcv ? " (generalized cross-validation)" : "");
+  if (f.gamma_from_gcv) std::printf("GCV score %.6g, effective parameters %.1f per drive\n", f.gcv_score, f.effective_parameters);
+  std::printf("normal equations %.3f s, solve %.3f s, reciprocal condition %.3g\n", f.seconds_normal_equations,
+              f.seconds_solve, f.reciprocal_condition);
+  std::printf("fitted on samples 0..%ld, held out %ld\n\n", static_cast<long>(f.train_samples - 1),
+              static_cast<long>(f.holdout_samples));
+  const bool held = f.holdout_samples > 0;
+  std::printf("%-20s %-8s %14s %10s", "drive channel", "unit", "train MSE", "ratio");
+  if (held) std::printf(" %14s %10s", "held-out MSE", "ratio");
+  std::printf("\n");
+  for (Eigen::Index c = 0; c < m.drives(); ++c) {
+    std::printf("%-20s %-8s %14.6g %10.4f", drive.info(c).name.c_str(), drive.info(c).unit.c_str(), f.train_mse[c],
+                f.train_error_ratio[c]);
+    if (held) std::printf(" %14.6g %10.4f", f.holdout_mse[c], f.holdout_error_ratio[c]);
+    std::printf("\n");
+  }
+  std::printf("%-20s %-8s %14.6g %10.4f", "average", "", f.train_mse.mean(), f.train_error_ratio.mean());
+  if (held) std::printf(" %14.6g %10.4f", f.holdout_mse.mean(), f.holdout_error_ratio.mean());
+  std::printf("\n(MSE in drive unit^2; ratio = RMS(error) / RMS(drive))\n");
+}
+
+int run_sysid(const SysidArgs& a) {
+  using namespace rigdrive::sysid;
+  if (a.method == "frf") {
+    throw std::invalid_argument("--method frf: the H1 FRF baseline is not implemented yet; use --method fir");
+  }
+  if (a.method != "fir") throw std::invalid_argument("--method must be fir or frf, got '" + a.method + "'");
+  IdentifyOptions o;
+  o.kmin = a.kmin;
+  o.kmax = a.kmax;
+  o.regularizer.kind = parse_regularizer_kind(a.reg);
+  o.regularizer.mu = a.mu;
+  o.regularizer.settle_lag_ks = a.ks;
+  o.regularizer.time_constant_kc = a.kc;
+  o.regularizer.f_low_hz = a.f_low;
+  o.regularizer.f_up_hz = a.f_up;
+  o.regularizer.weight_decay_a = a.a;
+  o.regularizer.weight_band_b = a.b;
+  o.holdout_fraction = a.holdout;
+  if (a.gamma == "auto") {
+    o.auto_gamma = true;
+  } else {
+    std::size_t used = 0;
+    try {
+      o.gamma = std::stod(a.gamma, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != a.gamma.size()) throw std::invalid_argument("--gamma must be a number or 'auto', got '" + a.gamma + "'");
+  }
+  const auto drive = read_history(a.drive);
+  const auto response = read_history(a.response);
+  std::printf("drive    %s: %ld channels, %ld samples at %g Hz\n", a.drive.c_str(), static_cast<long>(drive.channels()),
+              static_cast<long>(drive.samples()), drive.sample_rate());
+  std::printf("response %s: %ld channels, %ld samples at %g Hz\n", a.response.c_str(),
+              static_cast<long>(response.channels()), static_cast<long>(response.samples()), response.sample_rate());
+  const Identification id = identify_inverse_fir(drive, response, o);
+  print_fit(id, drive);
+  write_model_file(a.out, id.model, &id.fit);
+  std::printf("wrote %s\n", a.out.c_str());
+  return 0;
+}
+
+rigdrive::cli::Runner setup_sysid(CLI::App& app) {
+  auto args = std::make_shared<SysidArgs>();
+  app.add_option("--drive", args->drive, "noise drive played (RPC III .drv, or .csv)")->required();
+  app.add_option("--response", args->response, "response recorded (RPC III .rsp, or .csv)")->required();
+  app.add_option("--kmin", args->kmin, "first lag (negative: acausal taps)")->required()->allow_extra_args(false);
+  app.add_option("--kmax", args->kmax, "last lag")->required();
+  app.add_option("-o,--output", args->out, "model file to write (MAT v5)")->required();
+  app.add_option("--reg", args->reg, "regularizer: none, ridge, decay, band, combined")->capture_default_str();
+  app.add_option("--gamma", args->gamma, "regularization weight on the normalized problem, or 'auto' (GCV)")
+      ->capture_default_str();
+  app.add_option("--mu", args->mu, "decay: |h(k_s)| = mu |h(0)|")->capture_default_str();
+  app.add_option("--ks", args->ks, "decay: settling lag k_s in samples")->capture_default_str();
+  app.add_option("--kc", args->kc, "decay: time constant k_c in samples (overrides mu, k_s)");
+  app.add_option("--f-low", args->f_low, "band: lower pass-band edge in Hz")->capture_default_str();
+  app.add_option("--f-up", args->f_up, "band: upper pass-band edge in Hz");
+  app.add_option("--a", args->a, "combined: weight of the decay preference")->capture_default_str();
+  app.add_option("--b", args->b, "combined: weight of the band preference")->capture_default_str();
+  app.add_option("--holdout", args->holdout, "fraction of the record, at its end, held out for the fit report")
+      ->capture_default_str();
+  app.add_option("--method", args->method, "fir (time-domain least squares) or frf (not implemented yet)")
+      ->capture_default_str();
+  return [args] { return run_sysid(*args); };
+}
+
+}  // namespace
+
+RIGDRIVE_SUBCOMMAND("sysid", "Identify the linear inverse model (acausal MIMO FIR) from a noise run", setup_sysid);
