@@ -259,9 +259,13 @@ IpoptResult solve_ipopt(const DualProblem& problem, double tolerance, Eigen::Ind
   app->Options()->SetIntegerValue("print_level", 0);
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetIntegerValue("max_iter", 3000);
+  // Ipopt relaxes bounds and inequalities by 1e-8 by default; the reference must be feasible.
+  app->Options()->SetNumericValue("bound_relax_factor", 0.0);
   if (app->Initialize() != Ipopt::Solve_Succeeded) throw std::runtime_error("svr ipopt: initialization failed");
   const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
   result.status = static_cast<int>(status);
+  // The objective of the Gamma returned (not Ipopt's, which counts t_i rather than ||Gamma_i||_q).
+  if (result.gamma.size() > 0) result.dual_objective = dual_objective(problem, result.gamma);
   return result;
 }
 

@@ -9,7 +9,7 @@
 namespace rigdrive::svr::detail {
 namespace {
 
-void solve_scalar(const PairProblem& p, double* u) {
+double solve_scalar(const PairProblem& p, double* u) {
   const double c = p.c[0], s = p.s[0];
   const double lo = std::max(-p.C, s - p.C), hi = std::min(p.C, s + p.C);
   // Break points of |u| + |s - u| inside [lo, hi], sorted: the objective is one quadratic on each
@@ -17,7 +17,8 @@ void solve_scalar(const PairProblem& p, double* u) {
   std::array<double, 4> pts{lo, 0.0, s, hi};
   std::sort(pts.begin() + 1, pts.begin() + 3);
   double best_u = p.start[0];
-  double best = pair_objective(p, &best_u);
+  const double at_start = pair_objective(p, &best_u);
+  double best = at_start;
   for (int k = 0; k < 3; ++k) {
     const double a = std::max(lo, std::min(pts[static_cast<std::size_t>(k)], hi));
     const double b = std::max(lo, std::min(pts[static_cast<std::size_t>(k + 1)], hi));
@@ -32,6 +33,7 @@ void solve_scalar(const PairProblem& p, double* u) {
     }
   }
   u[0] = best_u;
+  return at_start - best;
 }
 
 double max_abs(const double* v, Eigen::Index d) {
@@ -58,11 +60,8 @@ double pair_objective(const PairProblem& p, const double* u) {
   return 0.5 * p.eta * q + p.epsilon * (dual_norm(u, p.d, p.loss_norm) + dual_norm(rest, p.d, p.loss_norm));
 }
 
-void solve_pair(const PairProblem& p, double* u) {
-  if (p.d == 1) {
-    solve_scalar(p, u);
-    return;
-  }
+double solve_pair(const PairProblem& p, double* u) {
+  if (p.d == 1) return solve_scalar(p, u);
   const Eigen::Index d = p.d;
   const double lambda = p.epsilon / p.eta;
   std::vector<double> x(p.c, p.c + d), y(static_cast<std::size_t>(d)), pp(static_cast<std::size_t>(d), 0.0),
@@ -103,11 +102,13 @@ void solve_pair(const PairProblem& p, double* u) {
     }
     for (Eigen::Index k = 0; k < d; ++k) x[k] = p.start[k] + lo * (x[k] - p.start[k]);
   }
-  if (pair_objective(p, x.data()) <= pair_objective(p, p.start)) {
+  const double at_start = pair_objective(p, p.start), at_x = pair_objective(p, x.data());
+  if (at_x <= at_start) {
     std::copy(x.begin(), x.end(), u);
-  } else {
-    std::copy(p.start, p.start + d, u);
+    return at_start - at_x;
   }
+  std::copy(p.start, p.start + d, u);
+  return 0.0;
 }
 
 }  // namespace rigdrive::svr::detail

@@ -25,7 +25,8 @@ struct PairProblem {
 // interval); d > 1 by the Dykstra-like proximal algorithm of Bauschke and Combettes (2008), which
 // converges to the exact minimizer because both terms have closed-form proximal maps, iterated to
 // 1e-13 relative; the result is then made exactly feasible and never worse than the start.
-void solve_pair(const PairProblem& problem, double* u);
+// Returns the decrease of the objective from the start (>= 0).
+double solve_pair(const PairProblem& problem, double* u);
 
 // The subproblem's objective (for the descent safeguard and the tests).
 double pair_objective(const PairProblem& problem, const double* u);

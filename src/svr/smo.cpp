@@ -1,9 +1,11 @@
 #include "rigdrive/svr/smo.hpp"
 
+#include "bias_set.hpp"
 #include "kernel_cache.hpp"
 #include "pair_step.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -36,7 +38,6 @@ class Smo {
     cache_.emplace(x_.data(), l_, n_, problem.kernel, options.cache_mb);
     active_.resize(static_cast<std::size_t>(l_));
     for (Index i = 0; i < l_; ++i) active_[static_cast<std::size_t>(i)] = i;
-    build_directions();
   }
 
   SmoResult run();
@@ -49,7 +50,7 @@ class Smo {
   bool all_active() const { return static_cast<Index>(active_.size()) == l_; }
 
   void warm_start();
-  void build_directions();
+  double select_by_bias();
   void axis_rates(Index i, double* up, double* dn) const;
   void direction_rates(Index i, const double* dir, double& up, double& dn) const;
   // Returns the gap; sets the chosen pair (i_, j_) (or -1 when nothing violates).
@@ -71,27 +72,15 @@ class Smo {
   std::vector<double> up_, dn_;  // axis rates of the last selection pass, row-major l x d
   std::vector<double> maxup_, mindn_;
   std::vector<Index> argmaxup_;
-  std::vector<std::vector<double>> extra_dirs_;  // diagonals, used in the final re-check
-  bool extended_ = false;
+  bool bias_phase_ = false;  // d > 1: final phase steered by the bias estimate (bias_set.hpp)
+  std::vector<double> direction_;
   std::vector<Index> active_;
   std::vector<bool> is_active_;
   std::optional<detail::KernelRowCache> cache_;
   Index i_ = -1, j_ = -1;
+  bool last_step_moved_ = true;
   std::int64_t iterations_ = 0;
 };
-
-void Smo::build_directions() {
-  if (d_ < 2) return;
-  const double h = 1.0 / std::sqrt(2.0);
-  for (Index a = 0; a < d_; ++a)
-    for (Index b = a + 1; b < d_; ++b)
-      for (const double s : {1.0, -1.0}) {
-        std::vector<double> v(static_cast<std::size_t>(d_), 0.0);
-        v[static_cast<std::size_t>(a)] = h;
-        v[static_cast<std::size_t>(b)] = s * h;
-        extra_dirs_.push_back(std::move(v));
-      }
-}
 
 // up_k: how fast F falls per unit of G_i += t e_k (negated rate), -inf if that move leaves the
 // ball; dn_k: the rate of G_i -= t e_k, +inf if infeasible. A pair (i, j) can descend along e_k
@@ -141,18 +130,26 @@ void Smo::axis_rates(Index i, double* up, double* dn) const {
 
 void Smo::direction_rates(Index i, const double* dir, double& up, double& dn) const {
   const double* gi = g(i);
-  std::vector<double> neg(dir, dir + d_);
-  for (auto& v : neg) v = -v;
+  std::array<double, 16> small{};
+  std::vector<double> large;
+  double* neg = small.data();
+  if (d_ > 16) {
+    large.resize(static_cast<std::size_t>(d_));
+    neg = large.data();
+  }
+  for (Index k = 0; k < d_; ++k) neg[k] = -dir[k];
   const double dplus = dual_norm_directional(G(i), dir, d_, pr_.loss_norm);
-  const double dminus = dual_norm_directional(G(i), neg.data(), d_, pr_.loss_norm);
+  const double dminus = dual_norm_directional(G(i), neg, d_, pr_.loss_norm);
   double gd = 0;
   for (Index k = 0; k < d_; ++k) gd += gi[k] * dir[k];
   const bool bound = at_bound(i);
-  up = (bound && dplus > 0) ? -kInf : -(gd + eps_ * dplus);
-  dn = (bound && dminus > 0) ? kInf : -gd + eps_ * dminus;
+  // A steered direction is tangent to the ball up to rounding; tangent moves are feasible to first order.
+  up = (bound && dplus > 1e-12) ? -kInf : -(gd + eps_ * dplus);
+  dn = (bound && dminus > 1e-12) ? kInf : -gd + eps_ * dminus;
 }
 
 double Smo::select() {
+  if (bias_phase_) return select_by_bias();
   maxup_.assign(static_cast<std::size_t>(d_), -kInf);
   mindn_.assign(static_cast<std::size_t>(d_), kInf);
   argmaxup_.assign(static_cast<std::size_t>(d_), -1);
@@ -178,37 +175,10 @@ double Smo::select() {
       best_k = k;
     }
   }
-  const double* dir = nullptr;
-  std::vector<double> axis(static_cast<std::size_t>(d_), 0.0);
-  axis[static_cast<std::size_t>(best_k)] = 1.0;
-  dir = axis.data();
+  direction_.assign(static_cast<std::size_t>(d_), 0.0);
+  direction_[static_cast<std::size_t>(best_k)] = 1.0;
   Index best_i = argmaxup_[static_cast<std::size_t>(best_k)];
   double best_up = maxup_[static_cast<std::size_t>(best_k)];
-  std::vector<double> dn_dir;
-  bool use_extra = false;
-  if (extended_) {
-    // Final phase for d > 1: the diagonals may reveal a violation the axes do not.
-    for (const auto& e : extra_dirs_) {
-      double mu = -kInf, md = kInf;
-      Index mi = -1;
-      for (const Index i : active_) {
-        double u, v;
-        direction_rates(i, e.data(), u, v);
-        if (u > mu) {
-          mu = u;
-          mi = i;
-        }
-        md = std::min(md, v);
-      }
-      if (mu - md > gap) {
-        gap = mu - md;
-        dir = e.data();
-        best_i = mi;
-        best_up = mu;
-        use_extra = true;
-      }
-    }
-  }
   i_ = j_ = -1;
   if (best_i < 0 || !(gap > 0)) return std::max(gap, 0.0);
   // Second order: among j with dn_j < up_i, maximize (up_i - dn_j)^2 / (K_ii + K_jj - 2 K_ij).
@@ -216,13 +186,7 @@ double Smo::select() {
   const double Kii = cache_->diagonal(best_i);
   double best_gain = -kInf;
   for (const Index j : active_) {
-    double dnj;
-    if (use_extra) {
-      double u;
-      direction_rates(j, dir, u, dnj);
-    } else {
-      dnj = dn_[at(j, best_k, d_)];
-    }
+    const double dnj = dn_[at(j, best_k, d_)];
     const double b = best_up - dnj;
     if (!(b > 0) || j == best_i) continue;
     double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
@@ -234,6 +198,57 @@ double Smo::select() {
     }
   }
   if (j_ >= 0) i_ = best_i;
+  return gap;
+}
+
+// Final phase for d > 1. With b the current bias estimate, the row farthest from b in the sense of
+// its optimality set S_i moves along the steepest direction pi_i - b (pi_i the projection of b on
+// S_i); its partner is chosen by the same second-order rule along that direction. The gap is
+// 2 max_i dist(b, S_i): zero exactly at an optimum, and LIBSVM's gap for d = 1.
+double Smo::select_by_bias() {
+  const Eigen::VectorXd b = bias();
+  std::vector<double> pi(static_cast<std::size_t>(d_));
+  std::vector<std::pair<double, Index>> violators;
+  double worst = 0;
+  for (const Index i : active_) {
+    const double dist = detail::project_on_bias_set(G(i), g(i), b.data(), d_, eps_, at_bound(i), pr_.loss_norm, pi.data());
+    worst = std::max(worst, dist);
+    if (dist > 0.5 * opt_.tolerance) violators.emplace_back(dist, i);
+  }
+  i_ = j_ = -1;
+  if (violators.empty()) return 2.0 * worst;
+  // The worst first; a row whose steepest direction no partner can take is passed over.
+  const std::size_t tries = std::min<std::size_t>(violators.size(), 8);
+  std::partial_sort(violators.begin(), violators.begin() + static_cast<std::ptrdiff_t>(tries), violators.end(),
+                    std::greater<>());
+  const double gap = 2.0 * violators.front().first;
+  direction_.resize(static_cast<std::size_t>(d_));
+  for (std::size_t t = 0; t < tries && j_ < 0; ++t) {
+    const auto [dist, wi] = violators[t];
+    detail::project_on_bias_set(G(wi), g(wi), b.data(), d_, eps_, at_bound(wi), pr_.loss_norm, pi.data());
+    for (Index k = 0; k < d_; ++k) direction_[k] = (pi[k] - b(k)) / dist;
+    double up_i, unused;
+    direction_rates(wi, direction_.data(), up_i, unused);
+    if (!std::isfinite(up_i)) continue;
+    const float* Ki = cache_->row(wi, active_, all_active());
+    const double Kii = cache_->diagonal(wi);
+    double best_gain = -kInf;
+    for (const Index j : active_) {
+      if (j == wi) continue;
+      double u, dnj;
+      direction_rates(j, direction_.data(), u, dnj);
+      const double v = up_i - dnj;
+      // A partner that barely qualifies gives a step lost in rounding: demand half the tolerance.
+      if (!(v > 0.5 * opt_.tolerance)) continue;
+      double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
+      if (a <= 0) a = kTau;
+      if (v * v / a > best_gain) {
+        best_gain = v * v / a;
+        j_ = j;
+      }
+    }
+    if (j_ >= 0) i_ = wi;
+  }
   return gap;
 }
 
@@ -249,7 +264,7 @@ void Smo::step() {
     s[k] = G(i)[k] + G(j)[k];
   }
   detail::PairProblem sub{c.data(), s.data(), G(i), d_, eta, eps_, C_, pr_.loss_norm};
-  detail::solve_pair(sub, u.data());
+  const double decrease = detail::solve_pair(sub, u.data());
   bool moved = false;
   for (Index k = 0; k < d_; ++k) {
     delta[k] = u[k] - G(i)[k];
@@ -259,6 +274,8 @@ void Smo::step() {
   }
   norm_[static_cast<std::size_t>(i)] = dual_norm(G(i), d_, pr_.loss_norm);
   norm_[static_cast<std::size_t>(j)] = dual_norm(G(j), d_, pr_.loss_norm);
+  // A decrease at rounding level is no progress: the selection would pick the same pair forever.
+  last_step_moved_ = moved && decrease > 1e-16 * (1.0 + std::abs(eps_) + C_);
   if (!moved) return;
   for (const Index t : active_) {
     const double w = static_cast<double>(Ki[t]) - static_cast<double>(Kj[t]);
@@ -397,7 +414,7 @@ SmoResult Smo::run() {
   bool converged = false;
   double gap = kInf;
   while (iterations_ < opt_.max_iterations) {
-    if (opt_.shrinking && --counter == 0) {
+    if (opt_.shrinking && !bias_phase_ && --counter == 0) {
       counter = shrink_every;
       if (std::isfinite(gap)) shrink();
     }
@@ -414,8 +431,8 @@ SmoResult Smo::run() {
         counter = shrink_every;
         continue;
       }
-      if (d_ > 1 && !extended_) {
-        extended_ = true;
+      if (d_ > 1 && !bias_phase_) {
+        bias_phase_ = true;
         continue;
       }
       converged = gap < opt_.tolerance;
@@ -423,6 +440,16 @@ SmoResult Smo::run() {
     }
     step();
     ++iterations_;
+    if (!last_step_moved_) {
+      // A pair that cannot improve: in the axis phase the axes have said all they can; in the
+      // bias phase nothing is left to try.
+      if (d_ > 1 && !bias_phase_) {
+        if (!all_active()) reconstruct_and_unshrink();
+        bias_phase_ = true;
+        continue;
+      }
+      break;
+    }
     if (opt_.progress && opt_.progress_every > 0 && iterations_ % opt_.progress_every == 0) {
       SmoProgress p{iterations_, gap, static_cast<Index>(active_.size()), support_vectors()};
       if (!opt_.progress(p)) break;

@@ -9,8 +9,11 @@
 // stopping rule stated as an optimality gap. For d = 1 the gap is exactly LIBSVM's
 // m(alpha) - M(alpha), so the same tolerance means the same thing.
 //
-// For d > 1 the gap is taken along the coordinate directions and, before stopping, re-checked
-// along the diagonals (e_k +- e_m)/sqrt(2); the step itself is never restricted to a direction.
+// For d > 1 the working set is first chosen along the coordinate directions (cheap, and LIBSVM's
+// rule on each output); once that gap closes, a final phase measures the true optimality gap
+// 2 max_i dist(b, S_i) of the bias estimate b from each row's optimality set S_i (the sets can
+// meet pairwise without a common point, which no per-direction test sees) and steers the pairs
+// by it. The step itself is never restricted to a direction.
 
 #include "rigdrive/svr/dual.hpp"
 

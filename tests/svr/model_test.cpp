@@ -1,0 +1,168 @@
+// The trained model: analytic gradient against finite differences, the standardization as part of
+// the model, warm start, solver options that must not change the answer, and clear errors.
+#include "rigdrive/svr/train.hpp"
+
+#include "svr_test_data.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+namespace rigdrive::svr {
+namespace {
+
+TrainOptions options_for(Eigen::Index d) {
+  TrainOptions o;
+  o.C = 2.0;
+  o.epsilon = 0.05;
+  o.kernel = Kernel{KernelType::rbf, 0.5};
+  o.smo.tolerance = d == 1 ? 1e-6 : 1e-5;
+  return o;
+}
+
+TEST(SvrModel, GradientMatchesFiniteDifferences) {
+  const auto ds = testing::make_dataset(150, 3, 2, 0.1, 5);
+  for (const Kernel k : {Kernel{KernelType::rbf, 0.5}, Kernel{KernelType::polynomial, 0.3, 1.0, 3},
+                         Kernel{KernelType::linear}}) {
+    TrainOptions o = options_for(2);
+    o.kernel = k;
+    o.smo.tolerance = 1e-3;
+    const Model m = train(ds.inputs, ds.targets, o);
+    const Eigen::Vector3d x(0.3, -0.8, 1.2);
+    const Eigen::MatrixXd jac = m.gradient(x);
+    ASSERT_EQ(jac.rows(), 2);
+    ASSERT_EQ(jac.cols(), 3);
+    for (Eigen::Index c = 0; c < 3; ++c) {
+      const double h = 1e-5;
+      Eigen::Vector3d xp = x, xm = x;
+      xp(c) += h;
+      xm(c) -= h;
+      const Eigen::VectorXd fd = (m.predict(xp) - m.predict(xm)) / (2 * h);
+      EXPECT_LT((jac.col(c) - fd).cwiseAbs().maxCoeff(), 1e-6 * (1 + jac.col(c).cwiseAbs().maxCoeff()))
+          << to_string(k.type) << " input " << c;
+    }
+  }
+}
+
+TEST(SvrModel, StandardizationMakesUnitsIrrelevant) {
+  auto ds = testing::make_dataset(200, 3, 2, 0.1, 6);
+  const Model a = train(ds.inputs, ds.targets, options_for(2));
+  Eigen::MatrixXd scaled = ds.inputs;
+  scaled.col(0) = scaled.col(0) * 1000.0 + Eigen::VectorXd::Constant(scaled.rows(), 50.0);  // mm and an offset
+  scaled.col(2) *= 1e-3;
+  const Model b = train(scaled, ds.targets, options_for(2));
+  Eigen::Vector3d x(0.5, -0.25, 1.0), xs = x;
+  xs(0) = xs(0) * 1000.0 + 50.0;
+  xs(2) *= 1e-3;
+  // Same problem up to rounding, solved to tolerance 1e-5 along slightly different paths.
+  EXPECT_LT((a.predict(x) - b.predict(xs)).cwiseAbs().maxCoeff(), 1e-4);
+}
+
+TEST(SvrModel, PredictionReproducesTheDualGradient) {
+  // On the training inputs psi(x_i) = sum_j Gamma_j k_ij + b: check a direct sum over the support
+  // vectors against predict (the model must have kept every nonzero Gamma).
+  const auto ds = testing::make_dataset(120, 2, 2, 0.1, 7);
+  TrainOptions o = options_for(2);
+  o.standardize = false;
+  TrainReport rep;
+  const Model m = train(ds.inputs, ds.targets, o, &rep);
+  const Kernel k = o.kernel.resolved(2);
+  for (Eigen::Index i = 0; i < 120; i += 17) {
+    Eigen::VectorXd direct = m.bias;
+    for (Eigen::Index j = 0; j < 120; ++j)
+      direct += k(ds.inputs.row(j).transpose().eval(), ds.inputs.row(i).transpose().eval()) * rep.gamma.row(j).transpose();
+    EXPECT_LT((m.predict(ds.inputs.row(i).transpose()) - direct).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+// Warm start: the optimum is the same. (Iteration counts are printed, not asserted: on this data a
+// warm start from 250 of 300 samples did NOT save iterations for d = 1; see the report.)
+TEST(SvrSolver, WarmStartReachesTheSameOptimum) {
+  for (const Eigen::Index d : {1, 2}) {
+    const auto ds = testing::make_dataset(300, 3, d, 0.1, 8);
+    TrainOptions o = options_for(d);
+    TrainReport warm;
+    // Standardization is refit on a grown set, so train on raw inputs for a like-for-like start.
+    o.standardize = false;
+    TrainReport cold_raw;
+    train(ds.inputs, ds.targets, o, &cold_raw);
+    TrainReport small_raw;
+    train(ds.inputs.topRows(250), ds.targets.topRows(250), o, &small_raw);
+    o.smo.initial_gamma = small_raw.gamma;
+    train(ds.inputs, ds.targets, o, &warm);
+    ASSERT_TRUE(warm.converged);
+    EXPECT_NEAR(warm.dual_objective, cold_raw.dual_objective, 1e-5 * std::abs(cold_raw.dual_objective)) << "d " << d;
+    std::printf("warm start d=%ld: %lld iterations warm, %lld cold\n", static_cast<long>(d),
+                static_cast<long long>(warm.iterations), static_cast<long long>(cold_raw.iterations));
+  }
+}
+
+TEST(SvrSolver, CacheSizeAndShrinkingDoNotChangeTheAnswer) {
+  const auto ds = testing::make_dataset(300, 3, 2, 0.1, 9);
+  TrainOptions o = options_for(2);
+  TrainReport base, tiny_cache, no_shrink;
+  train(ds.inputs, ds.targets, o, &base);
+  o.smo.cache_mb = 0.02;  // 17 rows of 300: forces eviction and recomputation
+  train(ds.inputs, ds.targets, o, &tiny_cache);
+  o.smo.cache_mb = 100;
+  o.smo.shrinking = false;
+  train(ds.inputs, ds.targets, o, &no_shrink);
+  EXPECT_NEAR(tiny_cache.dual_objective, base.dual_objective, 1e-6 * std::abs(base.dual_objective));
+  EXPECT_NEAR(no_shrink.dual_objective, base.dual_objective, 1e-5 * std::abs(base.dual_objective));
+}
+
+TEST(SvrSolver, ProgressIsReportedAndCanStop) {
+  const auto ds = testing::make_dataset(300, 3, 2, 0.1, 10);
+  TrainOptions o = options_for(2);
+  int calls = 0;
+  o.smo.progress_every = 10;
+  o.smo.progress = [&](const SmoProgress& p) {
+    ++calls;
+    EXPECT_GT(p.iterations, 0);
+    return calls < 3;
+  };
+  TrainReport rep;
+  train(ds.inputs, ds.targets, o, &rep);
+  EXPECT_EQ(calls, 3);
+  EXPECT_FALSE(rep.converged);
+  EXPECT_EQ(rep.iterations, 30);
+}
+
+template <typename F>
+void expect_error_mentions(F&& f, const std::string& what) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception, expected one mentioning '" << what << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
+TEST(SvrErrors, BadInputIsRejectedClearly) {
+  const auto ds = testing::make_dataset(20, 2, 2, 0.1, 1);
+  TrainOptions o;
+  o.C = 0;
+  expect_error_mentions([&] { train(ds.inputs, ds.targets, o); }, "C must be > 0");
+  o.C = 1;
+  o.epsilon = -0.1;
+  expect_error_mentions([&] { train(ds.inputs, ds.targets, o); }, "epsilon must be >= 0");
+  o.epsilon = 0.1;
+  Eigen::MatrixXd bad = ds.inputs;
+  bad(7, 1) = std::numeric_limits<double>::quiet_NaN();
+  expect_error_mentions([&] { train(bad, ds.targets, o); }, "sample 8");
+  Eigen::MatrixXd badt = ds.targets;
+  badt(3, 0) = std::numeric_limits<double>::infinity();
+  expect_error_mentions([&] { train(ds.inputs, badt, o); }, "sample 4 has a NaN or Inf target");
+  expect_error_mentions([&] { train(ds.inputs.topRows(10), ds.targets, o); }, "10 input rows but 20 target rows");
+  expect_error_mentions([&] { train(Eigen::MatrixXd(0, 2), Eigen::MatrixXd(0, 2), o); }, "empty");
+  expect_error_mentions([] { loss_norm_from_number(3.0); }, "unsupported loss norm");
+  expect_error_mentions([] { parse_loss_norm("0.5"); }, "supported: 1, 2, inf");
+  const Model m = train(ds.inputs, ds.targets, o);
+  expect_error_mentions([&] { m.predict(Eigen::Vector3d::Zero()); }, "expects 2");
+}
+
+}  // namespace
+}  // namespace rigdrive::svr
