@@ -93,9 +93,9 @@ class Reader {
     const long long max_blocks = static_cast<long long>(bytes_.size() / rpc3::kBlockBytes);
     const long long num_blocks = fixed_integer(1, blocks, 1, std::numeric_limits<long long>::max());
     if (num_blocks > max_blocks) {
-      fail("truncated header: NUM_HEADER_BLOCKS=" + std::to_string(num_blocks) + " needs " +
-           std::to_string(num_blocks * static_cast<long long>(rpc3::kBlockBytes)) + " bytes, the file has " +
-           std::to_string(bytes_.size()));
+      fail("truncated header: NUM_HEADER_BLOCKS=" + std::to_string(num_blocks) +
+           " blocks of 512 bytes, the file has " + std::to_string(bytes_.size()) + " bytes (" +
+           std::to_string(max_blocks) + " whole blocks)");
     }
     const long long num_params = fixed_integer(2, params, 3, num_blocks * rpc3::kRecordsPerBlock);
     file_.layout.header_blocks = num_blocks;

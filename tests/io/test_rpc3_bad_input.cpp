@@ -140,7 +140,7 @@ TEST(Rpc3BadInput, AbsurdSizesAreRejectedBeforeAllocating) {
   set_value(b, "CHANNELS", "4096");
   EXPECT_ERROR_MENTIONS(b, "FRAMES=2147483647");
   b = good_file();
-  set_value(b, "NUM_HEADER_BLOCKS", "99999999999");
+  set_value(b, "NUM_HEADER_BLOCKS", "9223372036854775807");  // x 512 would overflow
   EXPECT_ERROR_MENTIONS(b, "NUM_HEADER_BLOCKS", "truncated header");
   b = good_file();
   set_value(b, "NUM_PARAMS", "5000");

@@ -19,6 +19,8 @@
 //   SAMPLES (not an MTS key; written by the `rpc3` Python module and by us when the record is not
 //           a whole number of frames) gives the true length; the reader honours it when it is
 //           not more than FRAMES * PTS_PER_FRAME.
+//   HALF_FRAMES and REPEATS are playback hints for RPC software; they are kept and written back
+//           but do not change how many samples the data holds.
 //
 // Reading never trusts the header: every count is checked against the actual byte count before
 // anything is allocated, and a bad file raises FileError naming the file, the key or record and
