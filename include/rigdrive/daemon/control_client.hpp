@@ -1,0 +1,36 @@
+#pragma once
+// The client side of the control socket (the `rigdrive` CLI's status, play, stop, estop, reset).
+// Blocking, non-RT. Errors throw std::runtime_error with what to do (daemon not running, not in
+// the group, ...).
+
+#include "rigdrive/daemon/control_protocol.hpp"
+#include "rigdrive/signal/time_history.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace rigdrive::daemon {
+
+inline constexpr const char* default_socket_path = "/run/rigdrive/control.sock";
+
+class ControlClient {
+ public:
+  explicit ControlClient(const std::string& socket_path = default_socket_path);
+  // One request line, one reply line ("status ...", "ok ...", "refused ...").
+  std::string request(const std::string& line);
+
+  struct PlayResult {
+    bool refused = false;
+    std::string reply;                // "refused ..." or the "done ..." line
+    std::vector<std::uint8_t> file;   // the recorded response, RPC III bytes
+  };
+  // Sends the drive file's bytes, calls `progress(index, samples, state)` for each progress line.
+  PlayResult play(const std::vector<std::uint8_t>& drive_rpc3,
+                  const std::function<void(long long, long long, const std::string&)>& progress = {});
+
+ private:
+  std::unique_ptr<LineChannel> channel_;
+};
+
+}  // namespace rigdrive::daemon

@@ -1,0 +1,70 @@
+#include "rigdrive/daemon/control_client.hpp"
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+#include <stdexcept>
+
+namespace rigdrive::daemon {
+
+ControlClient::ControlClient(const std::string& socket_path) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+  channel_ = std::make_unique<LineChannel>(fd);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (socket_path.size() >= sizeof addr.sun_path) throw std::runtime_error("socket path too long: " + socket_path);
+  std::strncpy(addr.sun_path, socket_path.c_str(), sizeof(addr.sun_path) - 1);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    const int e = errno;
+    std::string hint = e == ENOENT || e == ECONNREFUSED ? " (is rigdrived running? systemctl status rigdrive)"
+                       : e == EACCES                    ? " (only members of the daemon's group may command the rig)"
+                                                        : "";
+    throw std::runtime_error("cannot connect to " + socket_path + ": " + std::strerror(e) + hint);
+  }
+}
+
+std::string ControlClient::request(const std::string& line) {
+  channel_->send_line(line);
+  auto reply = channel_->read_line();
+  if (!reply) throw std::runtime_error("the daemon closed the connection");
+  return *reply;
+}
+
+ControlClient::PlayResult ControlClient::play(const std::vector<std::uint8_t>& drive_rpc3,
+                                              const std::function<void(long long, long long, const std::string&)>& progress) {
+  channel_->send_line("play " + std::to_string(drive_rpc3.size()));
+  channel_->send_blob(drive_rpc3);
+  PlayResult result;
+  for (;;) {
+    auto line = channel_->read_line();
+    if (!line) throw std::runtime_error("the daemon closed the connection during the playback");
+    std::istringstream in(*line);
+    std::string word;
+    in >> word;
+    if (word == "refused") {
+      result.refused = true;
+      result.reply = *line;
+      return result;
+    }
+    if (word == "progress") {
+      long long i = 0, n = 0;
+      std::string state;
+      in >> i >> n >> state;
+      if (progress) progress(i, n, state);
+    } else if (word == "done") {
+      result.reply = *line;
+    } else if (word == "file") {
+      std::size_t n = 0;
+      in >> n;
+      result.file = channel_->read_blob(n);
+      return result;
+    }
+  }
+}
+
+}  // namespace rigdrive::daemon

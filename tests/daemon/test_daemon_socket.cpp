@@ -1,0 +1,188 @@
+// rigdrived in-process with the embedded simulated trailer, driven through its control socket as
+// the CLI drives it: status, a drive played and its recording returned, a drive over a limit
+// refused before arming, stop mid-play, a peer outside the group refused (SO_PEERCRED), telemetry
+// carrying every tick in order, and shutdown mid-play ramping out and finishing the recording.
+
+#include "engine_rig.hpp"
+
+#include "rigdrive/daemon/control_client.hpp"
+#include "rigdrive/daemon/daemon.hpp"
+#include "rigdrive/daemon/telemetry_messages.hpp"
+#include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/telemetry/publisher.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <future>
+
+using namespace rigdrive;
+
+namespace {
+
+daemon::DaemonOptions options(const std::string& tag) {
+  daemon::DaemonOptions o;
+  // Lockstep: exact whatever the machine load (the realtime guarantee has its own test).
+  o.rig = test::trailer_rig(daemon::Pacing::lockstep);
+  o.rig.rt_priority = 80;
+  o.rig.socket_path = "/tmp/rigdrive-test-" + tag + "-" + std::to_string(::getpid()) + ".sock";
+  o.embedded_sim = true;
+  o.use_lcm = false;
+  o.lock_memory = false;
+  o.socket_group_check = false;
+  return o;
+}
+
+std::vector<std::uint8_t> drive_bytes(const signal::TimeHistory& d) {
+  io::Rpc3WriteOptions w;
+  w.floating_point = true;
+  w.date = "";
+  return io::encode_rpc3(d, w);
+}
+
+}  // namespace
+
+TEST(DaemonSocket, PlaysADriveAndReturnsTheRecording) {
+  daemon::Daemon d(options("play"));
+  d.start();
+  const auto drive = test::smooth_drive(1.5);
+  daemon::ControlClient client(d.socket_path());
+  const std::string status = client.request("status");
+  EXPECT_EQ(status.rfind("status state=IDLE", 0), 0U) << status;
+  int progress_lines = 0;
+  const auto r = client.play(drive_bytes(drive), [&](long long, long long n, const std::string&) {
+    ++progress_lines;
+    EXPECT_EQ(n, drive.samples());
+  });
+  ASSERT_FALSE(r.refused) << r.reply;
+  EXPECT_EQ(r.reply.rfind("done ok lost=0 samples=" + std::to_string(drive.samples()), 0), 0U) << r.reply;
+  EXPECT_GT(progress_lines, 5);
+  const io::Rpc3File rsp = io::read_rpc3_from_memory(r.file);
+  EXPECT_EQ(rsp.history.samples(), drive.samples());
+  EXPECT_GE(rsp.history.find_channel("CMD_LEFT_Z"), 0);
+  EXPECT_EQ(rsp.header.get("RIGDRIVE_LOST_TICKS"), "0");
+  // Telemetry: every tick, in order, and every drive sample once.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto samples = d.memory_telemetry()->messages_on(telemetry::sample_channel);
+  ASSERT_GT(samples.size(), static_cast<std::size_t>(drive.samples()));
+  long long played = 0;
+  std::int64_t last_index = -1;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    rigdrive_lcm::sample_t m;
+    ASSERT_GE(m.decode(samples[i].bytes.data(), 0, static_cast<int>(samples[i].bytes.size())), 0);
+    if (m.drive_index >= 0) {
+      EXPECT_EQ(m.drive_index, last_index + 1) << "sample " << i;
+      last_index = m.drive_index;
+      ++played;
+    }
+  }
+  EXPECT_EQ(played, drive.samples());
+  EXPECT_FALSE(d.memory_telemetry()->messages_on(telemetry::status_channel).empty());
+}
+
+TEST(DaemonSocket, DriveOverALimitIsRefusedBeforeArming) {
+  daemon::Daemon d(options("refuse"));
+  d.start();
+  auto drive = test::smooth_drive(1.0);
+  drive(100, 1) = 0.2;  // beyond the 0.08 m stroke
+  daemon::ControlClient client(d.socket_path());
+  const auto r = client.play(drive_bytes(drive));
+  ASSERT_TRUE(r.refused);
+  EXPECT_NE(r.reply.find("RIGHT_Z"), std::string::npos) << r.reply;
+  EXPECT_NE(r.reply.find("sample 100"), std::string::npos) << r.reply;
+  EXPECT_NE(r.reply.find("stroke_max_m"), std::string::npos) << r.reply;
+  EXPECT_NE(client.request("status").find("state=IDLE"), std::string::npos);
+}
+
+TEST(DaemonSocket, StopFromAnotherClientRampsOut) {
+  daemon::Daemon d(options("stop"));
+  d.start();
+  const auto drive = test::smooth_drive(4.0);
+  auto playing = std::async(std::launch::async, [&] {
+    daemon::ControlClient c(d.socket_path());
+    return c.play(drive_bytes(drive));
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  daemon::ControlClient other(d.socket_path());
+  EXPECT_EQ(other.request("stop").rfind("ok stop", 0), 0U);
+  const auto r = playing.get();
+  EXPECT_EQ(r.reply.rfind("done stopped", 0), 0U) << r.reply;
+  const io::Rpc3File rsp = io::read_rpc3_from_memory(r.file);
+  EXPECT_LT(rsp.history.samples(), drive.samples());
+  EXPECT_EQ(other.request("reset").rfind("refused", 0), 0U) << "reset is for FAULT only";
+}
+
+TEST(DaemonSocket, EstopLatchesAndResetClears) {
+  daemon::Daemon d(options("estop"));
+  d.start();
+  daemon::ControlClient c(d.socket_path());
+  EXPECT_EQ(c.request("estop").rfind("ok estop state=FAULT", 0), 0U);
+  const auto r = daemon::ControlClient(d.socket_path()).play(drive_bytes(test::smooth_drive(0.5)));
+  EXPECT_TRUE(r.refused);
+  EXPECT_NE(r.reply.find("reset"), std::string::npos) << r.reply;
+  const std::string reset = c.request("reset");
+  EXPECT_EQ(reset.rfind("ok reset state=IDLE", 0), 0U) << reset;
+}
+
+TEST(DaemonSocket, PeerOutsideTheGroupIsRefused) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to connect as another user (uid 65534)";
+  daemon::DaemonOptions o = options("peer");
+  o.socket_group_check = true;
+  o.rig.socket_group = "root";
+  daemon::Daemon d(o);
+  d.start();
+  // Open the file mode so the connection reaches the credential check (defence in depth: the
+  // daemon refuses even when the file permissions would let a stranger in).
+  ASSERT_EQ(::chmod(d.socket_path().c_str(), 0666), 0);
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::string reply;
+    if (::setgid(65534) == 0 && ::setuid(65534) == 0) {
+      try {
+        daemon::ControlClient c(o.rig.socket_path);
+        reply = c.request("status");
+      } catch (const std::exception& e) {
+        reply = std::string("error ") + e.what();
+      }
+    } else {
+      reply = "setuid failed";
+    }
+    (void)!::write(fds[1], reply.data(), reply.size());
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string reply;
+  char buf[512];
+  ssize_t n;
+  while ((n = ::read(fds[0], buf, sizeof buf)) > 0) reply.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  ::waitpid(pid, nullptr, 0);
+  EXPECT_EQ(reply.rfind("refused uid 65534", 0), 0U) << reply;
+  // Root (this process) is allowed.
+  EXPECT_EQ(daemon::ControlClient(o.rig.socket_path).request("status").rfind("status", 0), 0U);
+}
+
+TEST(DaemonSocket, ShutdownWhilePlayingRampsOutAndFinishesTheRecording) {
+  daemon::Daemon d(options("term"));
+  d.start();
+  const auto drive = test::smooth_drive(4.0);
+  auto playing = std::async(std::launch::async, [&] {
+    daemon::ControlClient c(d.socket_path());
+    return c.play(drive_bytes(drive));
+  });
+  auto running = std::async(std::launch::async, [&] { return d.run(); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  d.request_shutdown();  // what SIGTERM does
+  EXPECT_EQ(running.get(), 0);
+  const auto r = playing.get();
+  EXPECT_EQ(r.reply.rfind("done stopped", 0), 0U) << r.reply;
+  const io::Rpc3File rsp = io::read_rpc3_from_memory(r.file);
+  EXPECT_GT(rsp.history.samples(), 0);
+  EXPECT_NE(d.status_line().find("state=IDLE"), std::string::npos) << d.status_line();
+}
