@@ -1,0 +1,52 @@
+#pragma once
+// The composite strategies of THE CONTROL SCHEME, beside the linear one in iteration.hpp.
+//
+// Predict-correct: the correction goes through the Jacobian of the composite inverse at the
+//   desired response, c_{i+1} = c_i + w o (Hinv * e_i + d psi/d phi (phi_a) phi_e_i).
+// Observe-adapt (the paper's 8-step algorithm): Hinv stays fixed; after every play the
+//   deviation from the linear model, d_i = c_i - Hinv * a~_i, is observed at phi_{a~_i} and added
+//   to the training set (D_{i+1} = D_i + new observations, bounded as TrainingSet says), psi is
+//   retrained with a warm start, and the next drive is c_{i+1} = Hinv * a + psi(phi_a).
+
+#include "rigdrive/control/composite.hpp"
+#include "rigdrive/control/iteration.hpp"
+
+#include <functional>
+#include <string>
+
+namespace rigdrive::control {
+
+using Log = std::function<void(const std::string&)>;
+
+class PredictCorrect : public Strategy {
+ public:
+  PredictCorrect(const CompositeInverse& model, Eigen::VectorXd weights = {});
+  std::string name() const override { return "predict-correct"; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override;
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override;
+
+ private:
+  const CompositeInverse& model_;
+  Eigen::VectorXd weights_;
+};
+
+class ObserveAdapt : public Strategy {
+ public:
+  // `model` holds Hinv and psi_0 trained on `training` (D_0); both are copied and adapted here.
+  ObserveAdapt(CompositeInverse model, TrainingSet training, Log log = {});
+  std::string name() const override { return "observe-adapt"; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override;
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override;
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override;
+  const CompositeInverse& model() const { return model_; }
+  const TrainingSet& training() const { return training_; }
+
+ private:
+  CompositeInverse model_;
+  TrainingSet training_;
+  Log log_;
+};
+
+}  // namespace rigdrive::control

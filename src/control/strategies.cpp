@@ -1,0 +1,43 @@
+#include "rigdrive/control/strategies.hpp"
+
+#include <stdexcept>
+
+namespace rigdrive::control {
+
+PredictCorrect::PredictCorrect(const CompositeInverse& model, Eigen::VectorXd weights)
+    : model_(model), weights_(std::move(weights)) {}
+
+signal::TimeHistory PredictCorrect::first_drive(const signal::TimeHistory& desired) { return model_.drive_for(desired); }
+
+signal::TimeHistory PredictCorrect::propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                                            const signal::TimeHistory& best_response) {
+  signal::TimeHistory error = desired;
+  error.data() -= best_response.data();
+  // Linearized at the desired response: where the drive is headed, not where it is now.
+  const signal::TimeHistory correction = model_.linearized_correction(desired, error);
+  signal::TimeHistory next = best_drive;
+  if (weights_.size() == 0) {
+    next.data() += correction.data();
+  } else {
+    if (weights_.size() != next.channels()) throw std::invalid_argument("predict-correct: one weight per drive channel");
+    next.data() += correction.data() * weights_.asDiagonal();
+  }
+  return next;
+}
+
+ObserveAdapt::ObserveAdapt(CompositeInverse model, TrainingSet training, Log log)
+    : model_(std::move(model)), training_(std::move(training)), log_(std::move(log)) {}
+
+signal::TimeHistory ObserveAdapt::first_drive(const signal::TimeHistory& desired) { return model_.drive_for(desired); }
+
+void ObserveAdapt::observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) {
+  training_.add_record(model_.linear(), drive, response, false);
+  model_.set_nonlinear(training_.train(log_));
+}
+
+signal::TimeHistory ObserveAdapt::propose(const signal::TimeHistory& desired, const signal::TimeHistory&,
+                                          const signal::TimeHistory&) {
+  return model_.drive_for(desired);
+}
+
+}  // namespace rigdrive::control
