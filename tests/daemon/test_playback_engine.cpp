@@ -210,3 +210,29 @@ TEST(PlaybackEngine, EstopIsImmediateWithTheEstopFlag) {
   EXPECT_EQ(faults[0].cause, FaultCause::estop);
   EXPECT_EQ(faults[0].state, PlaybackState::playing);
 }
+
+TEST(PlaybackEngine, NodeHeartbeatLostIsAFault) {
+  // A node that goes silent also stops its heartbeat. With the lost-sample limit set out of
+  // reach, the heartbeat watch (300 ms) is what catches it.
+  sim::NodeConfig nodes;
+  nodes.faults.silent_from_tick = 150;
+  nodes.faults.silent_node = 1;
+  daemon::RigConfig cfg = test::trailer_rig();
+  cfg.max_consecutive_lost = 100000;
+  cfg.lockstep_timeout_s = 0.005;
+  test::EngineRig rig(cfg, nodes);
+  const auto drive = test::smooth_drive(3.0);
+  const daemon::LoadedDrive loaded = daemon::load_drive(drive, rig.rig);
+  daemon::Recorder recorder(rig.rig, loaded.samples);
+  arm_and_start(rig, loaded);
+  rig.run_until_recorded(recorder, 5000);
+  ASSERT_TRUE(recorder.finished());
+  const auto faults = rig.drain_faults();
+  ASSERT_FALSE(faults.empty());
+  EXPECT_EQ(faults[0].cause, FaultCause::heartbeat_lost) << daemon::describe(faults[0]);
+  EXPECT_EQ(faults[0].node, 1);
+  EXPECT_GT(faults[0].tick, 150U);
+  EXPECT_EQ(rig.engine.state(), PlaybackState::fault);
+  const daemon::Recording rec = recorder.result();
+  EXPECT_EQ(rec.full(rec.full.samples() - 1, rec.full.find_channel("CMD_LEFT_Z")), 0.0) << "ramped out to hold";
+}
