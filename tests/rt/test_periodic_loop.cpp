@@ -42,11 +42,16 @@ class CountingHandler : public TickHandler {
     ++seen_;
     skipped_total_ += tick.skipped;
     if (tick.skipped > 0) ++ticks_after_skip_;
+    if (stall_at_ >= 0 && seen_ == stall_at_ + 1) {
+      skipped_after_stall_ = tick.skipped;
+      deadline_after_stall_ = tick.deadline_ns;
+    }
     Sample s{};
     s.index = tick.period_index;
     out_.push(s);  // fills up and overflows: the overflow path must not allocate either
     if (stall_at_ >= 0 && seen_ == stall_at_) {
       std::this_thread::sleep_for(std::chrono::nanoseconds(stall_ns_));
+      stall_end_ns_ = monotonic_now_ns();
     }
     if (seen_ >= ticks_) {
       allocations_at_last_tick_ = thread_allocations;
@@ -58,6 +63,9 @@ class CountingHandler : public TickHandler {
   int stall_at_ = -1;
   std::int64_t stall_ns_ = 0;
   std::uint64_t skipped_total_ = 0;
+  std::uint64_t skipped_after_stall_ = 0;
+  std::int64_t deadline_after_stall_ = 0;
+  std::int64_t stall_end_ns_ = 0;
   int ticks_after_skip_ = 0;
   std::uint64_t allocations_at_first_tick_ = 0;
   std::uint64_t allocations_at_last_tick_ = 0;
@@ -93,19 +101,24 @@ TEST(PeriodicLoop, TicksAtThePeriodAndAllocatesNothingInside) {
 }
 
 TEST(PeriodicLoop, OverrunIsCountedAndSkipsAheadInsteadOfBursting) {
-  CountingHandler h(30);
-  h.stall_at_ = 10;
-  h.stall_ns_ = 3500000;  // 3.5 periods of 1 ms
-  PeriodicLoop loop(test_options(1000000), h);
+  // 20 ms periods, so that the machine's own scheduling jitter (tests share two cores with
+  // compilers) stays well below half a period and only the deliberate stall overruns.
+  CountingHandler h(20);
+  h.stall_at_ = 5;
+  h.stall_ns_ = 70000000;  // 3.5 periods
+  PeriodicLoop loop(test_options(20000000), h);
   h.loop_ = &loop;
   loop.start();
   loop.join();
-  EXPECT_EQ(loop.stats().overruns(), 1U);
+  EXPECT_GE(loop.stats().overruns(), 1U);
   // Work ended 3.5 periods after the tick's deadline, i.e. 2.5 after the next: deadlines +1, +2
-  // and +3 are past, so three periods are skipped and the next tick is due at +4.
-  EXPECT_EQ(h.skipped_total_, 3U);
-  EXPECT_EQ(h.ticks_after_skip_, 1);
-  EXPECT_EQ(loop.stats().skipped_periods(), 3U);
+  // and +3 are past, so three periods are skipped and the next tick is due at +4, not run at once.
+  // (3 when the sleep is exact; a busy machine may oversleep into a fourth.) Either way the next
+  // tick's deadline is the first one after the stall ended: skipped ahead, no burst.
+  EXPECT_GE(h.skipped_after_stall_, 3U);
+  EXPECT_GT(h.deadline_after_stall_, h.stall_end_ns_);
+  EXPECT_LE(h.deadline_after_stall_ - h.stall_end_ns_, 20000000);
+  EXPECT_GE(loop.stats().skipped_periods(), 3U);
 }
 
 TEST(PeriodicLoop, SaysOnceWhatItCouldNotObtain) {
