@@ -77,11 +77,25 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptio
     svg << "<line x1=\"" << px(x) << "\" y1=\"" << top << "\" x2=\"" << px(x) << "\" y2=\"" << top + ph << "\" stroke=\"#ddd\"/>"
         << "<text x=\"" << px(x) << "\" y=\"" << top + ph + 14 << "\" text-anchor=\"middle\">" << fmt(x) << "</text>\n";
   }
-  const double ys = o.log_y ? 1.0 : tick_step(y1 - y0, 6);
-  for (double y = std::ceil(y0 / ys) * ys; y <= y1 + 1e-9 * ys; y += ys) {
+  std::vector<double> y_ticks;  // in plotted units (log10 of the value on a log axis)
+  if (o.log_y) {
+    // 1, 2 and 5 per decade while few decades are shown, decades alone otherwise.
+    const bool fine = (y1 - y0) < 3.0;
+    for (double d = std::floor(y0); d <= std::ceil(y1); d += 1.0) {
+      for (double m : {1.0, 2.0, 5.0}) {
+        if (m != 1.0 && !fine) continue;
+        const double t = d + std::log10(m);
+        if (t >= y0 && t <= y1) y_ticks.push_back(t);
+      }
+    }
+  } else {
+    const double ys = tick_step(y1 - y0, 6);
+    for (double y = std::ceil(y0 / ys) * ys; y <= y1 + 1e-9 * ys; y += ys) y_ticks.push_back(y);
+  }
+  for (double y : y_ticks) {
     const double yy = top + (1.0 - (y - y0) / (y1 - y0)) * ph;
     svg << "<line x1=\"" << left << "\" y1=\"" << yy << "\" x2=\"" << left + pw << "\" y2=\"" << yy << "\" stroke=\"#ddd\"/>"
-        << "<text x=\"" << left - 5 << "\" y=\"" << yy + 4 << "\" text-anchor=\"end\">" << (o.log_y ? "1e" + fmt(y) : fmt(y)) << "</text>\n";
+        << "<text x=\"" << left - 5 << "\" y=\"" << yy + 4 << "\" text-anchor=\"end\">" << fmt(o.log_y ? std::pow(10.0, y) : y) << "</text>\n";
   }
   svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph << "\" fill=\"none\" stroke=\"#444\"/>\n";
   svg << "<text x=\"" << left + pw / 2 << "\" y=\"" << o.height - 8 << "\" text-anchor=\"middle\">" << escape(o.x_label) << "</text>\n";
@@ -105,11 +119,18 @@ std::string svg_line_plot(const std::vector<PlotSeries>& series, const PlotOptio
       }
       svg << "\n";
     }
-    // Legend.
+  }
+  // Legend, on a white box drawn after the lines so none runs through it.
+  for (std::size_t s = 0; s < series.size(); ++s) {
+    const std::string color = series[s].color.empty() ? kPalette[s % 6] : series[s].color;
     const double ly = top + 12 + 14.0 * static_cast<double>(s);
+    if (s == 0) {
+      svg << "<rect x=\"" << left + pw - 155 << "\" y=\"" << top + 3 << "\" width=\"150\" height=\""
+          << 14.0 * static_cast<double>(series.size()) + 4 << "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#ccc\"/>\n";
+    }
     svg << "<line x1=\"" << left + pw - 150 << "\" y1=\"" << ly << "\" x2=\"" << left + pw - 130 << "\" y2=\"" << ly
         << "\" stroke=\"" << color << "\" stroke-width=\"2\"/><text x=\"" << left + pw - 125 << "\" y=\"" << ly + 4 << "\">"
-        << escape(ser.label) << "</text>\n";
+        << escape(series[s].label) << "</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();
