@@ -165,6 +165,7 @@ void run_case(Eigen::Index n, Eigen::Index m, int kmin, int kmax, Eigen::Index l
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress shows line by line even into a file
   bool baseline = true, lapack = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-baseline") == 0) baseline = false;

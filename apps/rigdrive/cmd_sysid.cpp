@@ -1,5 +1,5 @@
 // rigdrive sysid --drive N.drv --response R.rsp --kmin K --kmax K [--reg KIND ...] [--gamma G|auto]
-//                [--holdout F] [--method fir|frf] -o MODEL
+//                [--holdout F] [--method fir|frf [--segment L --inversion svd|tikhonov]] -o MODEL
 // Identifies the linear inverse model from a noise run (paper: LEAST SQUARES and REGULARIZED
 // LEAST SQUARES), prints the fit table and writes the model file (MAT v5, model_file.hpp).
 // Nothing is written when anything is wrong with the input.
@@ -8,9 +8,12 @@
 
 #include "rigdrive/io/csv.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/sysid/frf.hpp"
 #include "rigdrive/sysid/identify.hpp"
 #include "rigdrive/sysid/model_file.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -27,6 +30,11 @@ struct SysidArgs {
   double mu = 0.1, ks = 400.0, kc = 0.0, f_low = 0.0, f_up = 0.0, a = 1.0, b = 1.0;
   double holdout = 0.2;
   std::string method = "fir";
+  // --method frf
+  long segment = 1024;
+  double overlap = 0.5;
+  std::string inversion = "svd";
+  double svd_tol = 1e-3, tikhonov = 1e-3;
 };
 
 bool ends_with(const std::string& s, const std::string& suffix) {
@@ -67,10 +75,64 @@ void print_fit(const rigdrive::sysid::Identification& id, const rigdrive::signal
   std::printf("\n(MSE in drive unit^2; ratio = RMS(error) / RMS(drive))\n");
 }
 
+// The classical baseline: H1 by Welch on the training part, pseudo-inverse per line, to FIR.
+int run_frf(const SysidArgs& a, const rigdrive::signal::TimeHistory& drive,
+            const rigdrive::signal::TimeHistory& response) {
+  using namespace rigdrive::sysid;
+  if (a.reg != "none" || a.gamma != "0") throw std::invalid_argument("--reg/--gamma apply to --method fir only");
+  if (!(a.holdout >= 0.0 && a.holdout < 0.9)) throw std::invalid_argument("--holdout must lie in [0, 0.9)");
+  FrfOptions o;
+  o.segment_length = a.segment;
+  o.overlap = a.overlap;
+  o.kmin = a.kmin;
+  o.kmax = a.kmax;
+  if (a.inversion == "svd") {
+    o.inversion = FrfInversion::TruncatedSvd;
+  } else if (a.inversion == "tikhonov") {
+    o.inversion = FrfInversion::Tikhonov;
+  } else {
+    throw std::invalid_argument("--inversion must be svd or tikhonov, got '" + a.inversion + "'");
+  }
+  o.svd_relative_tolerance = a.svd_tol;
+  o.tikhonov_lambda = a.tikhonov;
+  const Eigen::Index l = drive.samples();
+  const auto train = l - static_cast<Eigen::Index>(std::floor(a.holdout * static_cast<double>(l)));
+  if (response.samples() != l) throw std::invalid_argument("drive and response lengths differ");
+  const auto d_train = drive.segment(0, train), r_train = response.segment(0, train);
+  const FrfEstimate frf = estimate_h1(d_train, r_train, o);
+  InverseFir model = frf_inverse_fir(d_train, r_train, o);
+  std::printf("FRF inverse (H1, %ld Welch segments of %ld, %s), lags %d..%d, %g Hz\n", static_cast<long>(frf.segments),
+              static_cast<long>(o.segment_length), a.inversion.c_str(), model.kmin(), model.kmax(), model.sample_rate());
+  for (Eigen::Index j = 0; j < response.channels(); ++j) {
+    std::printf("  mean coherence of %-16s %.4f\n", response.info(j).name.c_str(), frf.coherence.col(j).mean());
+  }
+  FitReport fit;
+  fit.regularizer = "frf-" + a.inversion;
+  fit.train_samples = train;
+  fit.holdout_samples = l - train;
+  const Eigen::MatrixXd pred = model.apply(response.data());
+  const auto rows = Eigen::seqN(0, train);
+  fit.train_mse = rigdrive::signal::mean_squared_error(drive.data()(rows, Eigen::all), pred(rows, Eigen::all));
+  std::printf("%-20s %14s %14s\n", "drive channel", "train MSE", "held-out MSE");
+  if (l > train) {
+    const auto held = Eigen::seqN(train, l - train);
+    fit.holdout_mse = rigdrive::signal::mean_squared_error(drive.data()(held, Eigen::all), pred(held, Eigen::all));
+  }
+  for (Eigen::Index c = 0; c < drive.channels(); ++c) {
+    std::printf("%-20s %14.6g %14.6g\n", drive.info(c).name.c_str(), fit.train_mse[c],
+                fit.holdout_mse.size() ? fit.holdout_mse[c] : 0.0);
+  }
+  write_model_file(a.out, model, &fit);
+  std::printf("wrote %s\n", a.out.c_str());
+  return 0;
+}
+
 int run_sysid(const SysidArgs& a) {
   using namespace rigdrive::sysid;
   if (a.method == "frf") {
-    throw std::invalid_argument("--method frf: the H1 FRF baseline is not implemented yet; use --method fir");
+    const auto drive = read_history(a.drive);
+    const auto response = read_history(a.response);
+    return run_frf(a, drive, response);
   }
   if (a.method != "fir") throw std::invalid_argument("--method must be fir or frf, got '" + a.method + "'");
   IdentifyOptions o;
@@ -128,8 +190,14 @@ rigdrive::cli::Runner setup_sysid(CLI::App& app) {
   app.add_option("--b", args->b, "combined: weight of the band preference")->capture_default_str();
   app.add_option("--holdout", args->holdout, "fraction of the record, at its end, held out for the fit report")
       ->capture_default_str();
-  app.add_option("--method", args->method, "fir (time-domain least squares) or frf (not implemented yet)")
+  app.add_option("--method", args->method, "fir (time-domain least squares) or frf (classical H1 + pseudo-inverse)")
       ->capture_default_str();
+  app.add_option("--segment", args->segment, "frf: Welch segment length in samples")->capture_default_str();
+  app.add_option("--overlap", args->overlap, "frf: Welch overlap fraction")->capture_default_str();
+  app.add_option("--inversion", args->inversion, "frf: svd (truncated) or tikhonov")->capture_default_str();
+  app.add_option("--svd-tol", args->svd_tol, "frf: singular values below this share of the largest are dropped")
+      ->capture_default_str();
+  app.add_option("--tikhonov", args->tikhonov, "frf: Tikhonov lambda relative to sigma_max^2")->capture_default_str();
   return [args] { return run_sysid(*args); };
 }
 
