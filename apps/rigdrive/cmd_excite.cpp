@@ -79,6 +79,7 @@ rigdrive::cli::Runner setup(CLI::App& app) {
     rigdrive::io::Rpc3WriteOptions options;
     options.floating_point = args->floating_point;
     options.time_type = rigdrive::io::Rpc3TimeType::Drive;
+    options.date = "";  // no DATE record: the same spec and seed give the same file, byte for byte
     const auto report = rigdrive::io::write_rpc3(args->output, drive, options);
     std::cout << "wrote " << args->output << ": " << to_string(spec.shape) << " noise, " << spec.f_low_hz << "-"
               << spec.f_high_hz << " Hz, level " << spec.start_level << " -> " << spec.end_level << " "

@@ -65,8 +65,8 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
 
   auto play = [&](signal::TimeHistory drive, int iteration, double step) {
     check_shape(drive, rig.drive_channels(), desired.samples(), fs, "the drive");
-    if (!opt.limits.empty()) {
-      if (auto v = check_limits(drive, opt.limits)) throw LimitError(*v);
+    if (opt.check_drive) {
+      if (auto why = opt.check_drive(drive)) throw DriveRefused("iteration " + std::to_string(iteration) + ": " + *why);
     }
     IterationStep s;
     s.iteration = iteration;

@@ -1,5 +1,4 @@
 #include "rigdrive/control/iteration.hpp"
-#include "rigdrive/control/limits.hpp"
 #include "rigdrive/signal/excitation.hpp"
 #include "rigdrive/signal/metrics.hpp"
 
@@ -114,47 +113,19 @@ TEST(LinearIteration, CorrectionsStayInsideTheControlBand) {
   }
 }
 
-TEST(LinearIteration, RefusesADriveOutsideTheLimitsBeforeItPlays) {
+TEST(LinearIteration, RefusesADriveTheRigCheckRejectsBeforeItPlays) {
   FirRig rig;
   control::LinearIteration strategy(approximate_inverse(rig));
   control::IterationOptions opt;
-  opt.limits = {{.stroke = 0.05, .velocity = 10.0, .acceleration = 1e4}};
+  opt.check_drive = [](const TimeHistory& d) -> std::optional<std::string> {
+    if (d.data().cwiseAbs().maxCoeff() > 0.05) return "stroke limit 0.05 m exceeded";
+    return std::nullopt;
+  };
   try {
     control::iterate(rig, strategy, target(), opt);
-    FAIL() << "no limit error";
-  } catch (const control::LimitError& e) {
-    EXPECT_EQ(e.violation().limit, "stroke");
-    EXPECT_NE(std::string(e.what()).find("drive channel"), std::string::npos);
+    FAIL() << "the drive was not refused";
+  } catch (const control::DriveRefused& e) {
+    EXPECT_NE(std::string(e.what()).find("iteration 0: stroke limit"), std::string::npos) << e.what();
   }
   EXPECT_EQ(rig.plays, 0);
-}
-
-TEST(Limits, NamesChannelSampleAndLimit) {
-  TimeHistory d(signal::numbered_channels(2, "m", "ACT"), 100.0, 100);
-  d(50, 1) = 0.02;  // a spike: velocity 1 m/s, acceleration 400 m/s^2 at sample 50
-  control::ActuatorLimits lim{.stroke = 0.1, .velocity = 0.5, .acceleration = 100.0};
-  auto v = control::check_limits(d, {lim});
-  ASSERT_TRUE(v);
-  EXPECT_EQ(v->channel, 1);
-  EXPECT_EQ(v->limit, "velocity");  // first at sample 49, where the rise starts
-  EXPECT_EQ(v->sample, 49);
-  lim.velocity = 10.0;
-  v = control::check_limits(d, {lim});
-  ASSERT_TRUE(v);
-  EXPECT_EQ(v->limit, "acceleration");
-  EXPECT_EQ(v->sample, 49);
-  EXPECT_DOUBLE_EQ(v->value, 200.0);
-  lim.acceleration = 1000.0;
-  lim.stroke = 0.01;
-  v = control::check_limits(d, {lim});
-  ASSERT_TRUE(v);
-  EXPECT_EQ(v->limit, "stroke");
-  EXPECT_EQ(v->sample, 50);
-  d(10, 0) = std::nan("");
-  v = control::check_limits(d, {lim});
-  ASSERT_TRUE(v);
-  EXPECT_EQ(v->limit, "finite");
-  EXPECT_EQ(v->sample, 10);
-  EXPECT_FALSE(control::check_limits(TimeHistory(signal::numbered_channels(2), 100.0, 10), {lim}));
-  EXPECT_THROW(control::check_limits(d, {lim, lim, lim}), std::invalid_argument);
 }

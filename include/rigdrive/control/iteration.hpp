@@ -6,20 +6,21 @@
 // The loop:
 //   c_0 = BP(strategy.first_drive(a)), play, m_0 = m(a, response)
 //   repeat: candidate = strategy.propose(...) from the best drive so far;
-//           c = c_best + s * BP(candidate - c_best); check limits; play; m = m(a, response)
+//           c = c_best + s * BP(candidate - c_best); check the drive; play; m = m(a, response)
 //           if max m_i grew over the best: keep c_best, s /= 2 (said in the step's note)
 //           else c becomes the best
 //   until every m_i <= tau, or max_iterations plays after the first, or s < min_step.
 // BP is the correction band-pass: no update outside the control band, so the drive cannot walk
 // away at frequencies the responses do not see.
 
-#include "rigdrive/control/limits.hpp"
 #include "rigdrive/control/rig.hpp"
 #include "rigdrive/signal/filter.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
 #include <functional>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -61,7 +62,17 @@ struct IterationOptions {
   double tau = 0.05;        // converged when every m_i <= tau
   signal::BandPass correction_band;  // {0, 0}: no band limit
   double min_step = 1.0 / 16.0;
-  std::vector<ActuatorLimits> limits;  // empty: drives are not checked (offline what-if studies)
+  // The rig's pre-play check of every drive: returns why the drive must not play, or nullopt.
+  // On a real rig this is the daemon's arming check (daemon/drive_check.hpp: stroke, velocity,
+  // acceleration, NaN/Inf, ramps, bus load), so iteration and daemon refuse the same drives.
+  // Empty: not checked (offline what-if studies).
+  std::function<std::optional<std::string>(const signal::TimeHistory&)> check_drive;
+};
+
+// Thrown when a drive fails the rig's check; nothing was played.
+class DriveRefused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 struct IterationStep {
