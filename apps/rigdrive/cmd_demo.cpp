@@ -11,7 +11,7 @@ namespace {
 
 rigdrive::cli::Runner setup(CLI::App& app) {
   auto opt = std::make_shared<rigdrive::campaign::DemoOptions>();
-  app.description(
+  app.footer(
       "Run a whole campaign against the default nonlinear trailer on the embedded (in-process) rig: "
       "noise drive, identification (time-domain inverse FIR, FRF baseline, SVR), a road-like target that "
       "lifts the tires, and linear, predict-correct and observe-adapt iteration side by side; writes the "
@@ -33,4 +33,4 @@ rigdrive::cli::Runner setup(CLI::App& app) {
 
 }  // namespace
 
-RIGDRIVE_SUBCOMMAND("demo", "run a full campaign against the embedded simulated rig", setup);
+RIGDRIVE_SUBCOMMAND("demo", "Run a full campaign against the embedded simulated rig", setup);

@@ -43,7 +43,7 @@ std::pair<double, double> parse_band(const std::string& band) {
 rigdrive::cli::Runner setup(CLI::App& app) {
   auto args = std::make_shared<ExciteArgs>();
   auto& s = args->spec;
-  app.description(
+  app.footer(
       "Write a band-limited random noise drive (RPC III) for system identification: random phases, "
       "channels uncorrelated, amplitude rising linearly from --start-level to --end-level, tapered ends.");
   app.add_option("-o,--output", args->output, "drive file to write (.drv)")->required();
@@ -92,4 +92,4 @@ rigdrive::cli::Runner setup(CLI::App& app) {
 
 }  // namespace
 
-RIGDRIVE_SUBCOMMAND("excite", "write a random noise drive for system identification", setup);
+RIGDRIVE_SUBCOMMAND("excite", "Write a random noise drive for system identification", setup);
