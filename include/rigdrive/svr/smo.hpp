@@ -14,6 +14,12 @@
 // 2 max_i dist(b, S_i) of the bias estimate b from each row's optimality set S_i (the sets can
 // meet pairwise without a common point, which no per-direction test sees) and steers the pairs
 // by it. The step itself is never restricted to a direction.
+//
+// KNOWN LIMITATION (d > 1): the final phase can stall (no pair improves) before the gap reaches
+// the tolerance; the result then says converged = false with the gap reached. Seen for p = 1 and
+// p = infinity on small sets, and for p = 2 on the 40-input benchmark (gap 2.3 at tol 1e-3) and
+// some warm starts; on the p = 2 test sets (l = 120, d = 2, 3) it converges and matches Ipopt.
+// Multi-row steps or a better bias estimate are the likely fix.
 
 #include "rigdrive/svr/dual.hpp"
 
