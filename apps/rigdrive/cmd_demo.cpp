@@ -16,8 +16,7 @@ rigdrive::cli::Runner setup(CLI::App& app) {
       "noise drive, identification (time-domain inverse FIR, FRF baseline, SVR), a road-like target that "
       "lifts the tires, and linear, predict-correct and observe-adapt iteration side by side; writes the "
       "drives, responses, model, m_i table and report.html.");
-  std::string output = opt->output_dir.string();
-  auto out = std::make_shared<std::string>(output);
+  auto out = std::make_shared<std::string>(opt->output_dir.string());
   app.add_option("-o,--output", *out, "folder for every artifact of the campaign")->capture_default_str();
   app.add_option("--noise-duration", opt->noise_s, "length of the noise drive [s]")->capture_default_str();
   app.add_option("--target-duration", opt->target_s, "length of the desired response [s]")->capture_default_str();

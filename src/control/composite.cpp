@@ -57,8 +57,8 @@ void TrainingSet::add_record(const sysid::InverseFir& linear, const signal::Time
                              const signal::TimeHistory& response, bool identification_record) {
   if (drive.samples() != response.samples()) throw std::invalid_argument("nonlinear training: drive and response lengths differ");
   const Eigen::MatrixXd residual = drive.data() - linear.apply(response.data());
-  Eigen::Index budget = options_.points_per_record;
-  if (identification_record) budget = std::min(options_.max_points / 2, std::max(budget, options_.max_points / 2));
+  // D_0 gets half the bound; each iteration record points_per_record (<= max_points / 2).
+  Eigen::Index budget = identification_record ? options_.max_points / 2 : options_.points_per_record;
   budget = std::min(budget, response.samples());
   std::vector<Eigen::Index> rows;
   for (Eigen::Index t = 0; t < budget; ++t) {
