@@ -9,21 +9,7 @@
 #include <new>
 #include <thread>
 
-namespace {
-// Allocations made by the calling thread. thread_local of a trivial type needs no allocation.
-thread_local std::uint64_t thread_allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t size) {
-  ++thread_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "allocation_counter.hpp"
 
 using namespace rigdrive::rt;
 
