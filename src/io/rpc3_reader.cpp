@@ -191,6 +191,12 @@ class Reader {
       fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value '" + *dt_text +
            "' is not a positive time step in seconds");
     }
+    // A time history holds rates up to 1 GHz (found by the fuzzer: DELTA_T=4.9E-83 passed the
+    // check above and TimeHistory refused the rate with an exception the reader did not own).
+    if (*dt < 1e-9) {
+      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value '" + *dt_text +
+           "' is below 1e-9 s, a sample rate above 1 GHz");
+    }
     delta_t_ = *dt;
   }
 

@@ -200,3 +200,15 @@ TEST(Rpc3BadInput, ToleratedOddities) {
 
 }  // namespace
 }  // namespace rigdrive::io
+
+// A file the fuzzer found: DELTA_T so small that 1/DELTA_T is finite but far above any sample
+// rate. It must be refused as a bad file, naming the key, not escape as another exception.
+TEST(Rpc3FuzzRegression, TinyDeltaTIsAFileErrorNamingTheKey) {
+  const std::string path = std::string(RIGDRIVE_TEST_DATA_DIR) + "/rpc3/fuzz-crash-delta-t-tiny.rsp";
+  try {
+    rigdrive::io::read_rpc3(path);
+    FAIL() << "the file was read";
+  } catch (const rigdrive::io::FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("DELTA_T"), std::string::npos) << e.what();
+  }
+}
