@@ -1,4 +1,5 @@
 #include "bias_set.hpp"
+#include "simplex.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,21 +11,6 @@ namespace {
 
 double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 
-// Projection onto {z >= 0, sum z = 1}.
-void project_simplex(std::vector<double>& v) {
-  std::vector<double> s = v;
-  std::sort(s.begin(), s.end(), std::greater<>());
-  double cum = 0, theta = 0;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    cum += s[k];
-    const double t = (cum - 1.0) / static_cast<double>(k + 1);
-    if (k + 1 == s.size() || s[k + 1] <= t) {
-      theta = t;
-      break;
-    }
-  }
-  for (auto& x : v) x = std::max(x - theta, 0.0);
-}
 
 // The point of -g - t F nearest to b, F the face of d||.||_q at G != 0 (polyhedral q only).
 double nearest_on_scaled_face(const double* G, const double* g, const double* b, Eigen::Index d, double t,
@@ -50,7 +36,7 @@ double nearest_on_scaled_face(const double* G, const double* g, const double* b,
       out[k] = -g[k];
     }
   }
-  project_simplex(face);
+  face = project_simplex(std::move(face));
   for (std::size_t m = 0; m < idx.size(); ++m) out[idx[m]] = -g[idx[m]] - t * sign(G[idx[m]]) * face[m];
   for (Eigen::Index k = 0; k < d; ++k) dist2 += (b[k] - out[k]) * (b[k] - out[k]);
   return dist2;

@@ -1,5 +1,7 @@
 #include "rigdrive/svr/dual.hpp"
 
+#include "simplex.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -52,22 +54,6 @@ namespace {
 
 double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 
-// Euclidean projection onto the probability simplex {z >= 0, sum z = 1}.
-std::vector<double> project_simplex(std::vector<double> v) {
-  std::vector<double> s = v;
-  std::sort(s.begin(), s.end(), std::greater<>());
-  double cum = 0, theta = 0;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    cum += s[k];
-    const double t = (cum - 1.0) / static_cast<double>(k + 1);
-    if (k + 1 == s.size() || s[k + 1] <= t) {
-      theta = t;
-      break;
-    }
-  }
-  for (auto& x : v) x = std::max(x - theta, 0.0);
-  return v;
-}
 
 // Squared distance of w from t * subdifferential of ||.||_q at G != 0.
 double distance2_to_scaled_subdifferential(const Eigen::VectorXd& w, const Eigen::VectorXd& g, double t,
@@ -96,7 +82,7 @@ double distance2_to_scaled_subdifferential(const Eigen::VectorXd& w, const Eigen
           s += w(k) * w(k);
         }
       }
-      const auto z = project_simplex(face);
+      const auto z = detail::project_simplex(face);
       for (std::size_t m = 0; m < idx.size(); ++m) {
         const double e = sign(g(idx[m])) * w(idx[m]) - t * z[m];
         s += e * e;
