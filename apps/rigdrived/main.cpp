@@ -26,17 +26,21 @@ int main(int argc, char** argv) {
   bool no_mlock = false;
   bool any_user = false;
   std::string socket_override;
+  std::string recording_override;
   app.add_option("-c,--config", config_path, "configuration file")->capture_default_str();
   app.add_flag("--sim", sim, "play to the simulated trailer on an in-process bus instead of CAN (demo, tests)");
   app.add_flag("--no-lcm", no_lcm, "keep telemetry in memory instead of publishing over LCM");
   app.add_flag("--no-mlock", no_mlock, "do not lock memory (sanitizer builds)");
   app.add_flag("--any-user", any_user, "accept control connections from every local user (tests only)");
   app.add_option("--socket", socket_override, "control socket path (overrides control.socket)");
+  app.add_option("--recording-dir", recording_override,
+                 "directory for the streamed recordings (overrides recording.directory)");
   CLI11_PARSE(app, argc, argv);
   try {
     rigdrive::daemon::DaemonOptions o;
     o.rig = rigdrive::daemon::load_rig_config(config_path);
     if (!socket_override.empty()) o.rig.socket_path = socket_override;
+    if (!recording_override.empty()) o.rig.recording_dir = recording_override;
     o.embedded_sim = sim;
     o.use_lcm = !no_lcm;
     o.lock_memory = !no_mlock;

@@ -91,7 +91,7 @@ RigConfig parse_rig_config(const std::string& toml_text, const std::string& orig
     throw ConfigError(out.str());
   }
   const Reader r(origin);
-  r.only(root, "", {"can", "playback", "rt", "lcm", "control", "actuator", "response"});
+  r.only(root, "", {"can", "playback", "rt", "lcm", "control", "recording", "actuator", "response"});
   RigConfig c;
   if (const toml::table* t = r.table(root, "can")) {
     r.only(*t, "can.", {"interface", "bit_rate"});
@@ -137,6 +137,11 @@ RigConfig parse_rig_config(const std::string& toml_text, const std::string& orig
     r.only(*t, "control.", {"socket", "group"});
     r.text(*t, "control.", "socket", c.socket_path);
     r.text(*t, "control.", "group", c.socket_group);
+  }
+  if (const toml::table* t = r.table(root, "recording")) {
+    r.only(*t, "recording.", {"directory", "flush_interval_s"});
+    r.text(*t, "recording.", "directory", c.recording_dir);
+    r.positive(*t, "recording.", "flush_interval_s", c.recording_flush_s);
   }
   const toml::node* acts = root.get("actuator");
   if (acts == nullptr) r.fail(nullptr, "actuator", "at least one [[actuator]] is needed");

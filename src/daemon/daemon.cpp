@@ -23,6 +23,7 @@
 #include <cerrno>
 #include <condition_variable>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <list>
@@ -70,6 +71,7 @@ struct Daemon::Impl {
   std::condition_variable job_cv;
   std::unique_ptr<Recorder> job_recorder;  // guarded by job_mutex
   bool job_active = false;
+  long long recordings = 0;  // guarded by job_mutex
 
   explicit Impl(DaemonOptions o) : opt(std::move(o)) {}
 
@@ -190,8 +192,18 @@ struct Daemon::Impl {
         ch.send_line("refused another drive is playing");
         return;
       }
+      RecordingFile file;
+      if (!opt.rig.recording_dir.empty()) {
+        file.path = next_recording_path();
+        file.flush_interval_s = opt.rig.recording_flush_s;
+      }
+      try {
+        job_recorder = std::make_unique<Recorder>(opt.rig, drive.samples(), file);
+      } catch (const std::exception& e) {
+        ch.send_line(std::string("refused cannot record: ") + e.what());
+        return;
+      }
       job_active = true;
-      job_recorder = std::make_unique<Recorder>(opt.rig, drive.samples());
     }
     struct JobEnd {
       Impl& d;
@@ -243,18 +255,55 @@ struct Daemon::Impl {
     std::ostringstream done;
     done << "done " << outcome << " lost=" << rec.lost_ticks << " samples=" << rec.window.samples()
          << " missing=" << rec.missing_drive_samples << " last_fault=" << to_string(st.last_fault.load());
+    // Where the full record is (or why it is not): the client shows the line as it is.
+    if (!rec.file.empty()) done << " recording=" << rec.file;
+    if (!rec.file_error.empty()) {
+      std::string why = rec.file_error;
+      for (char& c : why) {
+        if (c == '\n') c = ' ';
+      }
+      done << " recording_error=" << why;
+    }
     ch.send_line(done.str());
+    // The client gets the play window (sample i belongs to drive sample i), or, for a playback
+    // that never reached PLAYING and was kept in memory, the ramps.
     io::Rpc3WriteOptions o;
     o.floating_point = true;
     o.time_type = io::Rpc3TimeType::Response;
     o.operation = "rigdrived";
-    o.extra.set("RIGDRIVE_LOST_TICKS", std::to_string(rec.lost_ticks));
-    o.extra.set("RIGDRIVE_DRIVE_COMPLETED", rec.drive_completed ? "YES" : "NO");
-    o.extra.set("RIGDRIVE_ENDED_IN_FAULT", rec.ended_in_fault ? "YES" : "NO");
+    o.extra = recording_records(rec);
+    o.extra.erase("RIGDRIVE_FIRST_PLAY_SAMPLE");
     const signal::TimeHistory& h = rec.window.samples() > 0 ? rec.window : rec.full;
     const std::vector<std::uint8_t> bytes = h.samples() > 0 ? io::encode_rpc3(h, o) : std::vector<std::uint8_t>{};
     ch.send_line("file " + std::to_string(bytes.size()));
     ch.send_blob(bytes);
+  }
+
+  // <recording_dir>/play-<UTC time>-<n>.rsp: sortable by time, unique within a daemon's life
+  // (two playbacks in one second differ by n) and across restarts (the time moves on).
+  std::string next_recording_path() {
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
+    return (std::filesystem::path(opt.rig.recording_dir) /
+            ("play-" + std::string(stamp) + "-" + std::to_string(++recordings) + ".rsp"))
+        .string();
+  }
+
+  // At start, not at the first playback: a recording directory that cannot be written is a
+  // configuration error the operator must see before the rig moves.
+  void prepare_recording_dir() const {
+    const std::string& dir = opt.rig.recording_dir;
+    if (dir.empty()) return;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec || ::access(dir.c_str(), W_OK) != 0) {
+      throw std::runtime_error("recording directory " + dir + " cannot be " + (ec ? "created: " + ec.message() : "written") +
+                               " (set recording.directory in the configuration, or give the daemon's user the "
+                               "directory; the unit's StateDirectory=rigdrive provides /var/lib/rigdrive)");
+    }
   }
 
   void serve(int fd) {
@@ -398,6 +447,7 @@ void Daemon::start() {
     so.filters = can::host_filters();
     d.host_bus = std::make_unique<can::SocketCanBus>(so);
   }
+  d.prepare_recording_dir();
   d.session = std::make_unique<can::PlaybackSession>(*d.host_bus, session_config(rig));
   if (d.opt.use_lcm) {
     d.publisher = std::make_unique<telemetry::LcmPublisher>(rig.lcm_url);

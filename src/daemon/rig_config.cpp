@@ -33,6 +33,7 @@ void validate(const RigConfig& c) {
   require(positive(c.lockstep_timeout_s), "lockstep_timeout_s must be > 0");
   require(c.rt_priority >= 1 && c.rt_priority <= 99, "rt_priority must be 1..99");
   require(positive(c.watchdog_stall_s), "watchdog_stall_s must be > 0");
+  require(positive(c.recording_flush_s), "recording.flush_interval_s must be > 0");
   std::set<int> nodes;
   std::set<std::string> names;
   for (const ActuatorConfig& a : c.actuators) {

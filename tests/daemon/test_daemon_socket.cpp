@@ -9,6 +9,7 @@
 #include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/daemon/telemetry_messages.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/io/rpc3_stream.hpp"
 #include "rigdrive/telemetry/publisher.hpp"
 
 #include <gtest/gtest.h>
@@ -17,11 +18,34 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
+#include <filesystem>
 #include <future>
 
 using namespace rigdrive;
 
 namespace {
+
+std::string recording_dir(const std::string& tag) {
+  return (std::filesystem::temp_directory_path() / ("rigdrive-test-rec-" + tag + "-" + std::to_string(::getpid()))).string();
+}
+
+// The recording directories of this process's daemons go when the test program ends.
+class RemoveRecordingDirs : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const std::string suffix = "-" + std::to_string(::getpid());
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::temp_directory_path(), ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("rigdrive-test-rec-", 0) == 0 && name.size() > suffix.size() &&
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        std::filesystem::remove_all(e.path(), ec);
+      }
+    }
+  }
+};
+[[maybe_unused]] auto* const remove_recording_dirs = ::testing::AddGlobalTestEnvironment(new RemoveRecordingDirs);
 
 daemon::DaemonOptions options(const std::string& tag) {
   daemon::DaemonOptions o;
@@ -29,6 +53,7 @@ daemon::DaemonOptions options(const std::string& tag) {
   o.rig = test::trailer_rig(daemon::Pacing::lockstep);
   o.rig.rt_priority = 80;
   o.rig.socket_path = "/tmp/rigdrive-test-" + tag + "-" + std::to_string(::getpid()) + ".sock";
+  o.rig.recording_dir = recording_dir(tag);
   o.embedded_sim = true;
   o.use_lcm = false;
   o.lock_memory = false;
@@ -64,6 +89,21 @@ TEST(DaemonSocket, PlaysADriveAndReturnsTheRecording) {
   EXPECT_EQ(rsp.history.samples(), drive.samples());
   EXPECT_GE(rsp.history.find_channel("CMD_LEFT_Z"), 0);
   EXPECT_EQ(rsp.header.get("RIGDRIVE_LOST_TICKS"), "0");
+  // The full record went to the recording directory as it played; the play window the client got
+  // is the segment of it that starts at RIGDRIVE_FIRST_PLAY_SAMPLE.
+  const auto at = r.reply.find(" recording=");
+  ASSERT_NE(at, std::string::npos) << r.reply;
+  const std::string path = r.reply.substr(at + 11, r.reply.find(' ', at + 11) - at - 11);
+  EXPECT_EQ(std::filesystem::path(path).parent_path(), std::filesystem::path(recording_dir("play")));
+  EXPECT_FALSE(std::filesystem::exists(path + io::partial_suffix));
+  const io::Rpc3File full = io::read_rpc3(path);
+  EXPECT_EQ(full.header.get(io::partial_key), "NO");
+  const auto first = std::stoll(full.header.get("RIGDRIVE_FIRST_PLAY_SAMPLE").value_or("-1"));
+  ASSERT_GT(first, 0) << "the ramp in comes first";
+  ASSERT_GE(full.history.samples(), first + drive.samples());
+  EXPECT_TRUE(full.history.data().middleRows(first, drive.samples()) == rsp.history.data())
+      << "the window sent is the file's play segment";
+  std::filesystem::remove_all(recording_dir("play"));
   // Telemetry: every tick, in order, and every drive sample once.
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const auto samples = d.memory_telemetry()->messages_on(telemetry::sample_channel);
@@ -185,4 +225,72 @@ TEST(DaemonSocket, ShutdownWhilePlayingRampsOutAndFinishesTheRecording) {
   const io::Rpc3File rsp = io::read_rpc3_from_memory(r.file);
   EXPECT_GT(rsp.history.samples(), 0);
   EXPECT_NE(d.status_line().find("state=IDLE"), std::string::npos) << d.status_line();
+}
+
+// Nothing lost: rigdrived killed with SIGKILL mid-play leaves its recording as a partial file that
+// reads as the playback up to the last flush: the ramp in from hold, then the drive as commanded.
+TEST(DaemonSocket, KilledMidPlayLeavesAReadablePartialRecording) {
+  daemon::DaemonOptions o = options("kill");
+  o.rig.recording_flush_s = 0.1;
+  std::filesystem::remove_all(o.rig.recording_dir);
+  const auto drive = test::smooth_drive(8.0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    try {
+      daemon::Daemon d(o);
+      d.start();
+      d.run();
+    } catch (...) {
+    }
+    ::_exit(2);
+  }
+  // Wait for the control socket, then play; kill the daemon while the drive plays.
+  std::unique_ptr<daemon::ControlClient> client;
+  for (int i = 0; i < 500 && !client; ++i) {
+    try {
+      client = std::make_unique<daemon::ControlClient>(o.rig.socket_path);
+    } catch (const std::exception&) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  ASSERT_TRUE(client) << "rigdrived did not come up";
+  long long progress_seen = 0;
+  bool killed = false;
+  try {
+    client->play(drive_bytes(drive), [&](long long i, long long, const std::string&) {
+      progress_seen = i;
+      if (!killed && i > 400) {
+        killed = true;
+        ::kill(child, SIGKILL);
+      }
+    });
+  } catch (const std::exception&) {
+    // The connection dies with the daemon.
+  }
+  if (!killed) ::kill(child, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(killed) << "the drive ended before the kill";
+  ASSERT_TRUE(WIFSIGNALED(status)) << "rigdrived ended on its own, status " << status;
+  ::unlink(o.rig.socket_path.c_str());
+
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(o.rig.recording_dir)) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1U);
+  EXPECT_EQ(files[0].extension(), io::partial_suffix) << files[0];
+  const io::Rpc3File f = io::read_rpc3(files[0].string());
+  EXPECT_EQ(f.header.get(io::partial_key), "YES");
+  EXPECT_EQ(f.header.get("RIGDRIVE_DRIVE_COMPLETED"), "NO");
+  const auto first = std::stoll(f.header.get("RIGDRIVE_FIRST_PLAY_SAMPLE").value_or("-1"));
+  ASSERT_GT(first, 0);
+  // At most one flush interval (0.1 s, 21 ticks) and the kill's latency behind the progress seen.
+  EXPECT_GE(f.history.samples(), first + 300) << "progress was at drive sample " << progress_seen;
+  const Eigen::Index cmd = f.history.find_channel("CMD_LEFT_Z");
+  ASSERT_GE(cmd, 0);
+  EXPECT_EQ(f.history(0, cmd), 0.0) << "the recording starts at the hold position";
+  for (Eigen::Index k = 0; first + k < f.history.samples(); ++k) {
+    ASSERT_EQ(f.history(first + k, cmd), static_cast<double>(static_cast<float>(drive(k, 0)))) << "drive sample " << k;
+  }
+  std::filesystem::remove_all(o.rig.recording_dir);
 }

@@ -53,6 +53,11 @@ struct RigConfig {
   int rt_priority = 80;            // SCHED_FIFO priority of the RT loop, 1..99
   int rt_cpu = -1;                 // CPU to pin the RT loop to, -1 = no pinning
   double watchdog_stall_s = 0.5;   // the loop counts as stalled when no tick for this long
+  // Every playback's full record (responses, commands, feedback, ramps included) is streamed to
+  // <recording_dir>/play-<UTC time>-<n>.rsp as it plays (PATH.partial until it ends), flushed
+  // every recording_flush_s. "" records in memory only (tests; nothing survives a crash).
+  std::string recording_dir = "/var/lib/rigdrive/recordings";
+  double recording_flush_s = 1.0;
 
   double period_s() const { return 1.0 / sample_rate_hz; }
   // Ticks of a ramp of `seconds`, at least 1.
