@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -28,8 +29,31 @@ ControlClient::ControlClient(const std::string& socket_path) {
   }
 }
 
+namespace {
+
+// The daemon refuses a peer outside its group on connect, then closes: a request sent meanwhile
+// fails (EPIPE), but the refusal is already in our receive buffer and says why. Sends `send`;
+// when it fails, returns the refusal if there is one, else rethrows.
+template <typename Send>
+std::optional<std::string> send_or_refusal(LineChannel& channel, Send send) {
+  try {
+    send();
+    return std::nullopt;
+  } catch (const std::runtime_error&) {
+    std::optional<std::string> reply;
+    try {
+      reply = channel.read_line();
+    } catch (const std::exception&) {
+    }
+    if (reply && reply->rfind("refused", 0) == 0) return reply;
+    throw;
+  }
+}
+
+}  // namespace
+
 std::string ControlClient::request(const std::string& line) {
-  channel_->send_line(line);
+  if (auto refused = send_or_refusal(*channel_, [&] { channel_->send_line(line); })) return *refused;
   auto reply = channel_->read_line();
   if (!reply) throw std::runtime_error("the daemon closed the connection");
   return *reply;
@@ -37,9 +61,15 @@ std::string ControlClient::request(const std::string& line) {
 
 ControlClient::PlayResult ControlClient::play(const std::vector<std::uint8_t>& drive_rpc3,
                                               const std::function<void(long long, long long, const std::string&)>& progress) {
-  channel_->send_line("play " + std::to_string(drive_rpc3.size()));
-  channel_->send_blob(drive_rpc3);
   PlayResult result;
+  if (auto refused = send_or_refusal(*channel_, [&] {
+        channel_->send_line("play " + std::to_string(drive_rpc3.size()));
+        channel_->send_blob(drive_rpc3);
+      })) {
+    result.refused = true;
+    result.reply = *refused;
+    return result;
+  }
   for (;;) {
     auto line = channel_->read_line();
     if (!line) throw std::runtime_error("the daemon closed the connection during the playback");
