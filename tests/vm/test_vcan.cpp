@@ -9,19 +9,27 @@
 #include "rigdrive/can/playback_session.hpp"
 #include "rigdrive/can/protocol.hpp"
 #include "rigdrive/can/socketcan_bus.hpp"
+#include "rigdrive/daemon/playback_engine.hpp"
+#include "rigdrive/daemon/recorder.hpp"
 #include "rigdrive/sim/rig_nodes.hpp"
 #include "rigdrive/sim/trailer.hpp"
 
 #include <gtest/gtest.h>
 
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <net/if.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <random>
@@ -116,6 +124,24 @@ signal::TimeHistory noise(Eigen::Index samples, double rms_m, unsigned seed) {
     }
   }
   return d;
+}
+
+// What a CAN controller's driver delivers when it goes bus-off (or restarts): an error frame.
+// vcan has no controller, so the test sends the frame itself through a raw socket; the kernel
+// hands it to every socket whose CAN_RAW_ERR_FILTER asks for that error class, as it would the
+// driver's.
+void inject_error_frame(std::uint32_t error_class) {
+  const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  ASSERT_GE(fd, 0) << std::strerror(errno);
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = static_cast<int>(if_nametoindex(interface.c_str()));
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0) << std::strerror(errno);
+  can_frame cf{};
+  cf.can_id = CAN_ERR_FLAG | error_class;
+  cf.len = CAN_ERR_DLC;
+  ASSERT_EQ(::write(fd, &cf, sizeof cf), static_cast<ssize_t>(sizeof cf)) << std::strerror(errno);
+  ::close(fd);
 }
 
 void ip(const std::string& args) {
@@ -390,4 +416,85 @@ TEST(VcanSim, InterfaceGoingDownIsReportedNotSpunOn) {
   EXPECT_EQ(host.state(), BusState::down);
   EXPECT_LT(r.counters.ticks, 100000U);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 30s);
+}
+
+TEST(VcanSocket, BusOffErrorFrameSetsTheStateAndRestartClearsIt) {
+  SocketCanBus bus(SocketCanOptions{interface, {}, false, true, 0});
+  inject_error_frame(CAN_ERR_BUSOFF);
+  Frame f;
+  EXPECT_EQ(bus.receive(f, 200ms), IoResult::timeout) << "error frames are consumed, never returned";
+  EXPECT_EQ(bus.state(), BusState::bus_off);
+  EXPECT_EQ(bus.statistics().bus_off_events, 1U);
+  EXPECT_EQ(bus.statistics().error_frames, 1U);
+  inject_error_frame(CAN_ERR_RESTARTED);
+  EXPECT_EQ(bus.receive(f, 200ms), IoResult::timeout);
+  EXPECT_EQ(bus.state(), BusState::active);
+}
+
+// The daemon's engine playing to rigdrive-sim over vcan0: a bus-off error frame mid-play is a
+// fault with cause bus_off, the command ramps out to hold (recorded: a ramp, not a step), FAULT
+// latches.
+TEST(VcanDaemon, BusOffWhilePlayingFaultsAndRampsOut) {
+  auto sim = start_sim();
+  daemon::RigConfig rig;
+  rig.sample_rate_hz = rate;
+  rig.pacing = daemon::Pacing::lockstep;
+  rig.lockstep_timeout_s = 0.5;
+  rig.ramp_in_s = 0.25;
+  rig.ramp_out_s = 0.25;
+  rig.max_consecutive_lost = 1 << 20;  // only the bus state may raise this fault
+  rig.heartbeat_timeout_s = 5.0;       // QEMU stalls must not look like a lost node
+  for (int i = 0; i < 2; ++i) {
+    daemon::ActuatorConfig a;
+    a.name = "A" + std::to_string(i + 1);
+    a.node = static_cast<std::uint8_t>(i + 1);
+    rig.actuators.push_back(a);
+  }
+  rig.responses = {{"R1", "m/s^2", 1}, {"R2", "m/s^2", 2}};
+  daemon::validate(rig);
+  SocketCanBus host = open_host();
+  can::PlaybackSession session(host, daemon::session_config(rig));
+  rt::Handoff<daemon::TickRecord> records(8192);
+  rt::Handoff<daemon::FaultEvent> faults(64);
+  daemon::PlaybackEngine engine(rig, session, &records, nullptr, &faults);
+  signal::TimeHistory drive({{"A1", "m"}, {"A2", "m"}}, rate, 1000);
+  for (Eigen::Index k = 0; k < drive.samples(); ++k) {
+    const double x = 0.01 * std::sin(3.141592653589793 * static_cast<double>(k) / 999.0) *
+                     std::sin(2 * 3.141592653589793 * 1.5 * static_cast<double>(k) / rate);
+    drive(k, 0) = x;
+    drive(k, 1) = -x;
+  }
+  const daemon::LoadedDrive loaded = daemon::load_drive(drive, rig);
+  daemon::Recorder recorder(rig, loaded.samples);
+  ASSERT_TRUE(engine.request({daemon::RequestKind::arm, &loaded}));
+  engine.tick();
+  ASSERT_TRUE(engine.request({daemon::RequestKind::start, nullptr}));
+  for (int t = 0; t < 3000 && !recorder.finished(); ++t) {
+    if (t == 300) {
+      ASSERT_EQ(engine.state(), daemon::PlaybackState::playing);
+      inject_error_frame(CAN_ERR_BUSOFF);
+    }
+    engine.tick();
+    daemon::TickRecord r;
+    while (records.pop(r)) recorder.add(r);
+  }
+  ASSERT_TRUE(recorder.finished());
+  EXPECT_EQ(engine.state(), daemon::PlaybackState::fault);
+  daemon::FaultEvent e;
+  ASSERT_TRUE(faults.pop(e));
+  EXPECT_EQ(e.cause, daemon::FaultCause::bus_off) << daemon::describe(e);
+  EXPECT_EQ(e.state, daemon::PlaybackState::playing);
+  EXPECT_GE(e.tick, 300U) << daemon::describe(e);
+  EXPECT_LE(e.tick, 303U) << "seen within a tick or two of the error frame: " << daemon::describe(e);
+  const daemon::Recording rec = recorder.result();
+  const Eigen::Index cmd = rec.full.find_channel("CMD_A1");
+  const Eigen::Index last = rec.full.samples() - 1;
+  const int ramp_out = rig.ramp_ticks(rig.ramp_out_s);
+  EXPECT_EQ(rec.full(last, cmd), 0.0) << "ramped out to hold";
+  const double from = std::fabs(rec.full(last - ramp_out, cmd));
+  for (Eigen::Index t = last - ramp_out + 1; t <= last; ++t) {
+    EXPECT_LE(std::fabs(rec.full(t, cmd) - rec.full(t - 1, cmd)), 3.141592653589793 * from / (2.0 * ramp_out) + 1e-12)
+        << "tick " << t;
+  }
+  inject_error_frame(CAN_ERR_RESTARTED);  // leave vcan0's readers as they were
 }
