@@ -32,14 +32,19 @@ find_file(RIGDRIVE_LCM_JAVA_JAR lcm.jar PATHS /usr/share/java NO_DEFAULT_PATH)
 if(RIGDRIVE_JAVAC AND RIGDRIVE_JAR AND RIGDRIVE_LCM_JAVA_JAR)
   set(java_dir ${PROJECT_BINARY_DIR}/generated/lcmtypes-java)
   set(RIGDRIVE_LCM_TYPES_JAR ${PROJECT_BINARY_DIR}/rigdrive-lcmtypes.jar)
+  # Every type in lcmtypes/ goes into the jar: lcm-spy decodes only what it finds there.
+  set(RIGDRIVE_LCM_JAVA_SOURCES)
+  foreach(lcm_file IN LISTS RIGDRIVE_LCM_TYPES)
+    get_filename_component(type_name ${lcm_file} NAME_WE)
+    list(APPEND RIGDRIVE_LCM_JAVA_SOURCES ${java_dir}/src/rigdrive_lcm/${type_name}.java)
+  endforeach()
   add_custom_command(
     OUTPUT ${RIGDRIVE_LCM_TYPES_JAR}
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${java_dir}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${java_dir}/src ${java_dir}/classes
     COMMAND ${LCM_GEN} --java --jpath ${java_dir}/src ${RIGDRIVE_LCM_TYPES}
     COMMAND ${RIGDRIVE_JAVAC} -nowarn -source 8 -target 8 -cp ${RIGDRIVE_LCM_JAVA_JAR} -d ${java_dir}/classes
-            ${java_dir}/src/rigdrive_lcm/sample_t.java ${java_dir}/src/rigdrive_lcm/status_t.java
-            ${java_dir}/src/rigdrive_lcm/fault_t.java
+            ${RIGDRIVE_LCM_JAVA_SOURCES}
     COMMAND ${RIGDRIVE_JAR} cf ${RIGDRIVE_LCM_TYPES_JAR} -C ${java_dir}/classes .
     DEPENDS ${RIGDRIVE_LCM_TYPES}
     COMMENT "lcm-gen + javac: rigdrive-lcmtypes.jar for lcm-spy"
