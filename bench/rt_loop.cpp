@@ -4,8 +4,8 @@
 // daemon's real tick: the playback engine against the simulated trailer on the in-process bus.
 //
 //   bench_rt_loop                 30 s per phase (default)
-//   bench_rt_loop --seconds 600   the issue's 10-minute run
-//   options: --rate 204.8 --priority 80 --cpu 0 --load-cpu 1
+//   bench_rt_loop --seconds 600 --phases quiet   the issue's 10-minute zero-overrun run, once
+//   options: --rate 204.8 --priority 80 --cpu 0 --load-cpu 1 --phases both|quiet|loaded
 //
 // Goal (issue 6): the loop's p99.9 within 1.5 x cyclictest's; zero overruns at 204.8 Hz.
 // Needs root (or CAP_SYS_NICE) for SCHED_FIFO; says so and runs anyway otherwise.
@@ -163,6 +163,7 @@ int main(int argc, char** argv) {
   int priority = 80;
   int cpu = 0;
   int load_cpu = 1;
+  std::string phases = "both";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -171,15 +172,24 @@ int main(int argc, char** argv) {
     else if (k == "--priority") priority = std::atoi(v);
     else if (k == "--cpu") cpu = std::atoi(v);
     else if (k == "--load-cpu") load_cpu = std::atoi(v);
+    else if (k == "--phases") phases = v;
     else {
-      std::fprintf(stderr, "unknown option %s (--seconds --rate --priority --cpu --load-cpu)\n", k.c_str());
+      std::fprintf(stderr, "unknown option %s (--seconds --rate --priority --cpu --load-cpu --phases)\n", k.c_str());
       return 2;
     }
+  }
+  if (phases != "both" && phases != "quiet" && phases != "loaded") {
+    std::fprintf(stderr, "--phases %s: expected both, quiet (no load) or loaded (load on the other core)\n", phases.c_str());
+    return 2;
+  }
+  if (seconds < 1) {
+    std::fprintf(stderr, "--seconds must be at least 1\n");
+    return 2;
   }
   const double period_us = 1e6 / rate;
   std::printf("RT loop vs cyclictest: %.1f Hz (period %.1f us), SCHED_FIFO %d, CPU %d, %d s per phase\n", rate,
               period_us, priority, cpu, seconds);
-  for (int phase = 0; phase < 2; ++phase) {
+  for (int phase = phases == "loaded" ? 1 : 0; phase < (phases == "quiet" ? 1 : 2); ++phase) {
     std::atomic<bool> stop{false};
     std::vector<std::thread> load;
     if (phase == 1) {
