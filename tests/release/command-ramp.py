@@ -54,17 +54,26 @@ def main() -> int:
     if h == len(values):
         print(f"command-ramp: FAIL: the last command is {values[-1]} counts, not hold ({a.hold_counts})")
         return 1
-    end = h  # x_N = hold exactly, at index `end`
-    start = end - a.ticks  # `from`, the last command before the ramp
-    if start < 0:
-        print(f"command-ramp: FAIL: hold reached {end} ticks after the stop request, sooner than a "
+    # x_N = hold exactly; the last few ramp commands before it round to hold as well, so x_N is
+    # one of the first frames of that run: take the alignment that fits best.
+    best = None
+    for end in range(h, min(h + 8, len(values))):
+        start = end - a.ticks  # `from`, the last command before the ramp
+        if start < 0:
+            continue
+        frm = values[start]
+        worst = 0.0
+        for k in range(1, a.ticks + 1):
+            expected = frm + (a.hold_counts - frm) * (1.0 - math.cos(math.pi * k / a.ticks)) / 2.0
+            worst = max(worst, abs(values[start + k] - expected))
+        if best is None or worst < best[0]:
+            best = (worst, start, end)
+    if best is None:
+        print(f"command-ramp: FAIL: hold reached {h} ticks after the stop request, sooner than a "
               f"{a.ticks}-tick ramp allows (a jump, or a shorter ramp)")
         return 1
+    worst, start, end = best
     frm = values[start]
-    worst = 0.0
-    for k in range(1, a.ticks + 1):
-        expected = frm + (a.hold_counts - frm) * (1.0 - math.cos(math.pi * k / a.ticks)) / 2.0
-        worst = max(worst, abs(values[start + k] - expected))
     step_before = abs(values[start] - values[start - 1]) if start > 0 else float("nan")
     ramp_s = setpoints[end][0] - setpoints[start][0]
     print(f"command-ramp: ramp from {frm} counts to hold {a.hold_counts} over {a.ticks} ticks "
