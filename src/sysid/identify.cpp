@@ -1,14 +1,14 @@
 #include "rigdrive/sysid/identify.hpp"
 
 #include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/sysid/cholesky.hpp"
 #include "rigdrive/sysid/gcv.hpp"
-
-#include <Eigen/Cholesky>
 
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace rigdrive::sysid {
 
@@ -88,11 +88,11 @@ Eigen::MatrixXd solve_regularized(const NormalEquations& ne, const Eigen::Matrix
   if (gamma > 0.0) {
     for (Eigen::Index j = 0; j * r < mr; ++j) a.block(j * r, j * r, r, r) += gamma * q0;
   }
-  Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(a);
-  const double rc = llt.info() == Eigen::Success ? llt.rcond() : 0.0;
+  CholeskyResult chol = cholesky_solve(a, ne.cross);
+  const double rc = chol.rcond;
   if (rcond) *rcond = rc;
   // Below ~100 eps the solution's digits are noise: the data do not determine every tap.
-  if (llt.info() != Eigen::Success || !(rc > 100.0 * std::numeric_limits<double>::epsilon())) {
+  if (!chol.positive_definite || !(rc > 100.0 * std::numeric_limits<double>::epsilon())) {
     std::ostringstream os;
     os << "the normal equations of " << mr << " unknowns per drive channel are singular (reciprocal condition "
        << rc << "): the response does not determine every tap. ";
@@ -104,7 +104,7 @@ Eigen::MatrixXd solve_regularized(const NormalEquations& ne, const Eigen::Matrix
     }
     throw SingularSystemError("sysid: " + os.str());
   }
-  return llt.solve(ne.cross);
+  return std::move(chol.x);
 }
 
 Identification identify_inverse_fir(const signal::TimeHistory& drive, const signal::TimeHistory& response,

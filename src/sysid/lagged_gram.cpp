@@ -1,9 +1,11 @@
 #include "rigdrive/sysid/lagged_gram.hpp"
 
-#include "rigdrive/signal/fft.hpp"
+#include "rigdrive/sysid/block_correlation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -11,19 +13,6 @@
 namespace rigdrive::sysid {
 
 namespace {
-
-// Full correlation c(d) = sum_t x(t) y(t + d) of two zero-padded records, read from the
-// circular correlation of their spectra (nfft long enough that the lags used do not wrap).
-class Correlation {
- public:
-  Correlation(const Eigen::VectorXcd& x_spec, const Eigen::VectorXcd& y_spec, Eigen::Index nfft)
-      : nfft_(nfft), c_(signal::irfft((x_spec.conjugate().array() * y_spec.array()).matrix(), nfft)) {}
-  double operator()(Eigen::Index d) const { return c_[d >= 0 ? d : d + nfft_]; }
-
- private:
-  Eigen::Index nfft_;
-  Eigen::VectorXd c_;
-};
 
 // sum_k x(k - i) y(k - i + d) for k = 0..l-1, i.e. sum_t x(t) y(t + d) over the t that the
 // regressor's window [-i, l-1-i] keeps: the full correlation minus the samples of [0, l-1] it cuts off.
@@ -51,13 +40,28 @@ NormalEquations lagged_normal_equations(const Eigen::Ref<const Eigen::MatrixXd>&
   if (kmin > kmax) throw std::invalid_argument("normal equations: kmin above kmax");
   if (response.rows() != drive.rows()) throw std::invalid_argument("normal equations: drive and response lengths differ");
   const Eigen::Index l = response.rows(), m = response.cols(), n = drive.cols();
-  const Eigen::Index r = kmax - kmin + 1;
-  const Eigen::Index max_lag = std::max<Eigen::Index>({r - 1, std::abs(kmin), std::abs(kmax)});
-  const Eigen::Index nfft = signal::fast_fft_size(l + max_lag);
+  const Eigen::Index r = static_cast<Eigen::Index>(kmax) - kmin + 1;
 
-  std::vector<Eigen::VectorXcd> rs, ns;
-  for (Eigen::Index j = 0; j < m; ++j) rs.push_back(signal::rfft(response.col(j), nfft));
-  for (Eigen::Index c = 0; c < n; ++c) ns.push_back(signal::rfft(drive.col(c), nfft));
+  // All full correlations in one segment-wise pass (block_correlation.hpp), memory O(m^2 r):
+  // Gram pairs (a, b), a <= b, at lags -(r-1)..r-1; cross pairs (response a, drive c) at
+  // kmin..kmax. y columns are the responses, then the drives.
+  std::vector<std::span<const double>> x_cols, y_cols;
+  for (Eigen::Index j = 0; j < m; ++j) x_cols.emplace_back(response.col(j).data(), static_cast<std::size_t>(l));
+  y_cols = x_cols;
+  for (Eigen::Index c = 0; c < n; ++c) y_cols.emplace_back(drive.col(c).data(), static_cast<std::size_t>(l));
+  std::vector<CorrelationPair> pairs;
+  for (Eigen::Index a = 0; a < m; ++a) {
+    for (Eigen::Index b = a; b < m; ++b) pairs.push_back({a, b});
+  }
+  const Eigen::Index gram_pairs = static_cast<Eigen::Index>(pairs.size());
+  for (Eigen::Index a = 0; a < m; ++a) {
+    for (Eigen::Index c = 0; c < n; ++c) pairs.push_back({a, m + c});
+  }
+  const Eigen::Index dlo = std::min<Eigen::Index>(-(r - 1), kmin), dhi = std::max<Eigen::Index>(r - 1, kmax);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Eigen::MatrixXd corr = block_correlations(x_cols, y_cols, l, pairs, dlo, dhi);
+  const auto t1 = std::chrono::steady_clock::now();
+  auto full = [&](Eigen::Index pair, Eigen::Index d) { return corr(d - dlo, pair); };
   auto at = [&](Eigen::Index ch, Eigen::Index t) { return t >= 0 && t < l ? response(t, ch) : 0.0; };
 
   NormalEquations ne;
@@ -67,30 +71,45 @@ NormalEquations lagged_normal_equations(const Eigen::Ref<const Eigen::MatrixXd>&
   ne.cross.resize(m * r, n);
   ne.drive_energy = drive.squaredNorm();
 
+  // Samples entering (enter(p) = r(-1-i)) and leaving (leave(p) = r(l-1-i)) the window when the
+  // lag i = kmin + p steps by one.
+  Eigen::MatrixXd enter(r, m), leave(r, m);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    for (Eigen::Index p = 0; p < r; ++p) {
+      enter(p, j) = at(j, -1 - (kmin + p));
+      leave(p, j) = at(j, l - 1 - (kmin + p));
+    }
+  }
+
+  Eigen::Index pair = 0;
   for (Eigen::Index a = 0; a < m; ++a) {
-    for (Eigen::Index b = a; b < m; ++b) {
-      const Correlation cab(rs[static_cast<std::size_t>(a)], rs[static_cast<std::size_t>(b)], nfft);
+    for (Eigen::Index b = a; b < m; ++b, ++pair) {
       auto block = ne.gram.block(a * r, b * r, r, r);
       // First row (lag i = kmin against i' = kmin + q, d = -q) and first column (the first
       // row of block (b, a), whose correlation is c_ab at the opposite lag).
       for (Eigen::Index q = 0; q < r; ++q) {
-        block(0, q) = windowed_correlation(response.col(a), response.col(b), cab(-q), kmin, -q);
-        block(q, 0) = windowed_correlation(response.col(b), response.col(a), cab(q), kmin, -q);
+        block(0, q) = windowed_correlation(response.col(a), response.col(b), full(pair, -q), kmin, -q);
+        block(q, 0) = windowed_correlation(response.col(b), response.col(a), full(pair, q), kmin, -q);
       }
-      for (Eigen::Index p = 0; p + 1 < r; ++p) {
-        const Eigen::Index i = kmin + p;
-        for (Eigen::Index q = 0; q + 1 < r; ++q) {
-          const Eigen::Index ip = kmin + q;
-          block(p + 1, q + 1) = block(p, q) + at(a, -1 - i) * at(b, -1 - ip) - at(a, l - 1 - i) * at(b, l - 1 - ip);
+      // Down the diagonals, a column at a time (contiguous in memory): column q + 1 needs only
+      // column q.
+      for (Eigen::Index q = 0; q + 1 < r; ++q) {
+        const double eb = enter(q, b), lb = leave(q, b);
+        for (Eigen::Index p = 0; p + 1 < r; ++p) {
+          block(p + 1, q + 1) = block(p, q) + enter(p, a) * eb - leave(p, a) * lb;
         }
       }
       if (b != a) ne.gram.block(b * r, a * r, r, r) = block.transpose();
     }
+  }
+  for (Eigen::Index a = 0; a < m; ++a) {
     for (Eigen::Index c = 0; c < n; ++c) {
-      const Correlation xc(rs[static_cast<std::size_t>(a)], ns[static_cast<std::size_t>(c)], nfft);
-      for (Eigen::Index p = 0; p < r; ++p) ne.cross(a * r + p, c) = xc(kmin + p);
+      const Eigen::Index cp = gram_pairs + a * n + c;
+      for (Eigen::Index p = 0; p < r; ++p) ne.cross(a * r + p, c) = full(cp, kmin + p);
     }
   }
+  ne.seconds_correlations = std::chrono::duration<double>(t1 - t0).count();
+  ne.seconds_assembly = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   return ne;
 }
 

@@ -48,7 +48,9 @@ TEST_P(GramAgainstRegressor, MatchesExplicitProducts) {
 INSTANTIATE_TEST_SUITE_P(Lags, GramAgainstRegressor,
                          ::testing::Values(LagCase{0, 0, 50, 1, 1}, LagCase{-5, 7, 200, 2, 2}, LagCase{3, 9, 120, 3, 1},
                                            LagCase{-9, -2, 120, 2, 3}, LagCase{-30, 30, 90, 2, 1},
-                                           LagCase{-40, 45, 60, 1, 2}));
+                                           LagCase{-40, 45, 60, 1, 2},
+                                           // long enough for several correlation segments
+                                           LagCase{-10, 10, 3000, 2, 2}, LagCase{-3, 25, 5000, 3, 2}));
 
 TEST(InverseFirApply, FftMatchesDirectSum) {
   const int kmin = -4, kmax = 6;

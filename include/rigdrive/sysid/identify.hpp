@@ -46,7 +46,7 @@ struct FitReport {
   bool gamma_from_gcv = false;
   double gcv_score = 0.0;            // when gamma_from_gcv
   double effective_parameters = 0.0; // tr((G + gamma Q)^-1 G) per drive channel, when gamma_from_gcv
-  double reciprocal_condition = 0.0; // LLT estimate for the factored (normalized) matrix
+  double reciprocal_condition = 0.0; // 1-norm estimate (LLT or dpocon) for the factored (normalized) matrix
   std::string regularizer;           // describe() of the regularizer
   double seconds_normal_equations = 0.0;
   double seconds_solve = 0.0;

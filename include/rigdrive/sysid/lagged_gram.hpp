@@ -8,9 +8,10 @@
 //   [Phi^T Phi]_(a,i),(b,i') = sum_k r_a(k - i) r_b(k - i')   (lagged auto/cross-correlation)
 //   [Phi^T N]_(j,i),c        = sum_t r_j(t) n_c(t + i)        (exact cross-correlation)
 //
-// Each Gram block follows from ONE full cross-correlation of its channel pair (FFT) with exact
-// corrections for the samples the zero padding cuts off: its first row and column directly, the
-// rest by the recursion along diagonals
+// Each Gram block follows from ONE full cross-correlation of its channel pair, lags -(r-1)..r-1
+// (computed segment-wise by FFT, block_correlation.hpp, so memory is O(m^2 r) besides the data
+// whatever l), with exact corrections for the samples the zero padding cuts off: its first row
+// and column directly, the rest by the recursion along diagonals
 //   G(i+1, i'+1) = G(i, i') + r_a(-1-i) r_b(-1-i') - r_a(l-1-i) r_b(l-1-i')
 // (0-based samples; the one-channel form is Opus SILK's corrMatrix), O(m^2 r^2) after the FFTs.
 
@@ -24,6 +25,9 @@ struct NormalEquations {
   Eigen::MatrixXd gram;   // Phi^T Phi, (m r) x (m r), both triangles filled
   Eigen::MatrixXd cross;  // Phi^T N, (m r) x n
   double drive_energy = 0.0;  // ||N||_F^2, for residuals without the regressor
+  // Where the time went (wall clock), for the benchmark and the fit report.
+  double seconds_correlations = 0.0;  // the segment-wise FFT correlations
+  double seconds_assembly = 0.0;      // edge corrections and the diagonal recursion
 };
 
 // response: l x m, drive: l x n (same l). kmin <= kmax. No checks on NaN or rank: the solver
