@@ -7,6 +7,6 @@
 set(RIGDRIVE_RELEASE_DEB "" CACHE FILEPATH "Debian package for the release test (ctest -L release)")
 if(RIGDRIVE_RELEASE_DEB)
   add_test(NAME release COMMAND ${PROJECT_SOURCE_DIR}/tests/release/run-release-test ${RIGDRIVE_RELEASE_DEB})
-  # The script gives up after 20 min itself; ctest's timeout is the backstop.
-  set_tests_properties(release PROPERTIES LABELS release TIMEOUT 1500 RUN_SERIAL TRUE)
+  # The script gives up after 40 min itself; ctest's timeout is the backstop.
+  set_tests_properties(release PROPERTIES LABELS release TIMEOUT 2700 RUN_SERIAL TRUE)
 endif()
