@@ -13,7 +13,9 @@
 #include "../src/limits/cholmod_solve.hpp"
 #include "../src/limits/drive_problem.hpp"
 
+#include "rigdrive/limits/clip.hpp"
 #include "rigdrive/limits/constrain.hpp"
+#include "rigdrive/signal/metrics.hpp"
 
 #include <Eigen/Cholesky>
 
@@ -59,7 +61,7 @@ signal::TimeHistory road(Eigen::Index samples, Eigen::Index n, double fs) {
   for (Eigen::Index c = 0; c < n; ++c) {
     for (int s = 0; s < 6; ++s) {
       const double f = freq(gen), ph = phase(gen);
-      for (Eigen::Index k = 0; k < samples; ++k) x(k, c) += 0.005 * std::sin(2.0 * std::numbers::pi * f * k / fs + ph);
+      for (Eigen::Index k = 0; k < samples; ++k) x(k, c) += 0.005 * std::sin(2.0 * std::numbers::pi * f * static_cast<double>(k) / fs + ph);
     }
   }
   return signal::TimeHistory(signal::numbered_channels(n, "m"), fs, x);

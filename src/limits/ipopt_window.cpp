@@ -221,6 +221,10 @@ IpoptWindowResult ipopt_solve_window(const WindowSystem& system, const std::vect
   opt.SetStringValue("jac_c_constant", "yes");
   opt.SetStringValue("jac_d_constant", "yes");
   opt.SetStringValue("mu_strategy", "adaptive");
+  // The problem is scaled already (objective by ||W a||^2, drive in its own units): MUMPS's
+  // MC64 permutation and scaling cost a third of the solve time here and bought nothing.
+  opt.SetIntegerValue("mumps_permuting_scaling", 0);
+  opt.SetIntegerValue("mumps_scaling", 0);
   // Ipopt relaxes bounds by 1e-8 by default: the stroke must hold exactly.
   opt.SetNumericValue("bound_relax_factor", 0.0);
   if (app->Initialize() != Ipopt::Solve_Succeeded) throw std::runtime_error("limits: Ipopt initialization failed");
