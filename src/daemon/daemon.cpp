@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <condition_variable>
 #include <cstring>
 #include <ctime>
@@ -35,6 +36,13 @@ namespace rigdrive::daemon {
 
 namespace {
 void log_line(const std::string& s) { std::cerr << s << std::endl; }
+// The shortest text that reads back as exactly `x`: a client takes the rig's rate from the status
+// line and must not get 204.9 for 204.85.
+std::string shortest(double x) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
 }  // namespace
 
 struct Daemon::Impl {
@@ -139,7 +147,8 @@ struct Daemon::Impl {
         << " latency_p50_us=" << t.latency_p50_us << " latency_p99_us=" << t.latency_p99_us
         << " latency_max_us=" << t.latency_max_us << " fifo=" << (loop->setup().fifo ? 1 : 0)
         << " mlock=" << (loop->setup().memory_locked ? 1 : 0) << " interface=" << host_bus->name()
-        << " rate_hz=" << opt.rig.sample_rate_hz;
+        << " rate_hz=" << shortest(opt.rig.sample_rate_hz) << " actuators=" << opt.rig.actuators.size()
+        << " responses=" << opt.rig.responses.size();
     return out.str();
   }
 

@@ -77,6 +77,8 @@ TEST(DaemonSocket, PlaysADriveAndReturnsTheRecording) {
   daemon::ControlClient client(d.socket_path());
   const std::string status = client.request("status");
   EXPECT_EQ(status.rfind("status state=IDLE", 0), 0U) << status;
+  // What a campaign's DaemonRig needs to know before it sends a drive.
+  EXPECT_NE(status.find(" rate_hz=204.8 actuators=2 responses=2"), std::string::npos) << status;
   int progress_lines = 0;
   const auto r = client.play(drive_bytes(drive), [&](long long, long long n, const std::string&) {
     ++progress_lines;
