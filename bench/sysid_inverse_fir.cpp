@@ -1,27 +1,35 @@
 // Inverse FIR identification at the paper's size and beyond: the FFT-built normal equations
-// against the explicit-regressor baseline (l x m r matrix, SYRK/GEMM, Cholesky) in the same run.
+// against the explicit-regressor baseline (l x m r matrix, SYRK/GEMM, Cholesky) in the same run,
+// the time per phase, both Cholesky backends on the same matrix, and the peak memory for l and
+// 4 l samples (it must not grow with l beyond the data).
 //
-//   bench_sysid_inverse_fir [--no-baseline] [--lapack]
+//   bench_sysid_inverse_fir [--no-baseline] [--baseline-all]
 //
-// --lapack also times LAPACK's dpotrf/dpotrs (liblapack.so.3 through dlopen, whichever
-// implementation Debian's alternatives select) beside Eigen's LLT on the same matrix.
-// The explicit baseline is skipped where its regressor would pass 3 GB; the output says so.
+// By default the baseline runs for the paper's case only (about half a minute on an idle core);
+// --baseline-all also runs it for m = n = 4, l = 204800 (2.6 GB, minutes). It is skipped where
+// its regressor would pass 3 GB; the output says so. The baseline gets the best this build
+// has: OpenBLAS's dsyrk when linked (weak symbol, see below), else Eigen's rank update.
 
 #include "rigdrive/signal/time_history.hpp"
+#include "rigdrive/sysid/cholesky.hpp"
 #include "rigdrive/sysid/identify.hpp"
 #include "rigdrive/sysid/lagged_gram.hpp"
 
-#include <Eigen/Cholesky>
-
-#include <dlfcn.h>
+#include <malloc.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <cstring>
 #include <fstream>
 #include <random>
 #include <string>
+
+// The library links OpenBLAS privately when found; weak, so this still links without it.
+extern "C" void dsyrk_(const char* uplo, const char* trans, const int* n, const int* k, const double* alpha,
+                       const double* a, const int* lda, const double* beta, double* c, const int* ldc)
+    __attribute__((weak));
 
 using namespace rigdrive;
 using Clock = std::chrono::steady_clock;
@@ -29,6 +37,9 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+// Processor time of this process (one thread: OpenBLAS serial): on a machine shared with
+// compilers the wall clock measures the scheduler as much as the code, this does not.
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 // Resets the peak-RSS mark (Linux >= 4.0), so each case reports its own peak.
 void reset_peak_rss() {
@@ -36,13 +47,21 @@ void reset_peak_rss() {
   f << "5";
 }
 
-double peak_rss_mb() {
+double status_mb(const char* key) {
   std::ifstream f("/proc/self/status");
   std::string line;
+  const std::size_t n = std::strlen(key);
   while (std::getline(f, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+    if (line.compare(0, n, key) == 0) return std::stod(line.substr(n)) / 1024.0;
   }
   return 0.0;
+}
+double peak_rss_mb() { return status_mb("VmHWM:"); }
+// Resident memory after handing freed heap pages back: without malloc_trim, the pages an
+// earlier case freed stay resident and a later case's peak hides in them.
+double rss_mb() {
+  malloc_trim(0);
+  return status_mb("VmRSS:");
 }
 
 // A noise run of a coupled rig: white drives, each response a short FIR of two drives plus 1 %
@@ -62,58 +81,75 @@ void make_run(Eigen::Index l, Eigen::Index n, Eigen::Index m, Eigen::MatrixXd& d
   }
 }
 
-using potrf_t = void (*)(const char*, const int*, double*, const int*, int*);
-using potrs_t = void (*)(const char*, const int*, const int*, const double*, const int*, double*, const int*, int*);
+struct Ours {
+  double correlations = 1e300, assembly = 1e300, normal_equations = 1e300, solve = 1e300;
+  double cpu_total = 1e300;  // processor seconds of normal equations + solve, best rep
+  double peak_above_data_mb = 0.0;
+  Eigen::MatrixXd x;
+};
 
-void time_lapack(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double eigen_seconds) {
-  void* lib = dlopen("liblapack.so.3", RTLD_NOW);
-  if (!lib) {
-    std::printf("  LAPACK: not loadable (%s)\n", dlerror());
-    return;
+// Best of `reps`: the machine is shared, the first run also pays page faults.
+Ours time_ours(const Eigen::MatrixXd& response, const Eigen::MatrixXd& drive, int kmin, int kmax, int reps) {
+  Ours o;
+  const Eigen::Index r = kmax - kmin + 1;
+  const Eigen::MatrixXd q0 = Eigen::MatrixXd::Zero(r, r);
+  const double data_rss = rss_mb();
+  reset_peak_rss();
+  for (int rep = 0; rep < reps; ++rep) {
+    const double c0 = cpu_seconds();
+    auto t0 = Clock::now();
+    const sysid::NormalEquations ne = sysid::lagged_normal_equations(response, drive, kmin, kmax);
+    o.normal_equations = std::min(o.normal_equations, since(t0));
+    o.correlations = std::min(o.correlations, ne.seconds_correlations);
+    o.assembly = std::min(o.assembly, ne.seconds_assembly);
+    t0 = Clock::now();
+    o.x = sysid::solve_regularized(ne, q0, 0.0);
+    o.solve = std::min(o.solve, since(t0));
+    o.cpu_total = std::min(o.cpu_total, cpu_seconds() - c0);
   }
-  auto potrf = reinterpret_cast<potrf_t>(dlsym(lib, "dpotrf_"));
-  auto potrs = reinterpret_cast<potrs_t>(dlsym(lib, "dpotrs_"));
-  Dl_info info{};
-  dladdr(reinterpret_cast<void*>(potrf), &info);
-  Eigen::MatrixXd f = a, x = b;
-  const int nn = static_cast<int>(a.rows()), nrhs = static_cast<int>(b.cols());
-  int err = 0;
-  const auto t0 = Clock::now();
-  potrf("L", &nn, f.data(), &nn, &err);
-  if (err == 0) potrs("L", &nn, &nrhs, f.data(), &nn, x.data(), &nn, &err);
-  const double s = since(t0);
-  std::printf("  LAPACK dpotrf+dpotrs (%s): %.3f s  vs Eigen LLT %.3f s  (info %d)\n",
-              info.dli_fname ? info.dli_fname : "?", s, eigen_seconds, err);
+  o.peak_above_data_mb = peak_rss_mb() - data_rss;
+  return o;
 }
 
-void run_case(Eigen::Index n, Eigen::Index m, int kmin, int kmax, Eigen::Index l, bool baseline, bool lapack) {
+void compare_cholesky(const Eigen::MatrixXd& response, const Eigen::MatrixXd& drive, int kmin, int kmax) {
+  const sysid::NormalEquations ne = sysid::lagged_normal_equations(response, drive, kmin, kmax);
+  std::printf("  Cholesky of %ld unknowns, %ld right-hand sides (best of 3):", static_cast<long>(ne.gram.rows()),
+              static_cast<long>(ne.cross.cols()));
+  for (auto backend : {sysid::CholeskyBackend::Eigen, sysid::CholeskyBackend::Lapack}) {
+    if (backend == sysid::CholeskyBackend::Lapack && !sysid::lapack_linked()) {
+      std::printf("  %s not linked", sysid::backend_name(backend));
+      continue;
+    }
+    double best = 1e300;
+    for (int rep = 0; rep < 3; ++rep) {
+      Eigen::MatrixXd a = ne.gram;
+      const auto t0 = Clock::now();
+      const auto res = sysid::cholesky_solve(a, ne.cross, backend);
+      best = std::min(best, since(t0));
+      if (!res.positive_definite) std::printf(" (not positive definite!)");
+    }
+    std::printf("  %s %.3f s", sysid::backend_name(backend), best);
+  }
+  std::printf("\n");
+}
+
+void run_case(Eigen::Index n, Eigen::Index m, int kmin, int kmax, Eigen::Index l, bool baseline) {
   const Eigen::Index r = kmax - kmin + 1;
   std::printf("\nn = %ld drives, m = %ld responses, kmin = %d, kmax = %d (r = %ld), l = %ld: %ld unknowns per drive\n",
               static_cast<long>(n), static_cast<long>(m), kmin, kmax, static_cast<long>(r), static_cast<long>(l),
               static_cast<long>(m * r));
   Eigen::MatrixXd drive, response;
-  reset_peak_rss();
   make_run(l, n, m, drive, response);
-  const double rss_data = peak_rss_mb();
+  const double data_mb = static_cast<double>(drive.size() + response.size()) * 8.0 / 1048576.0;
 
-  // Best of three: the machine is shared, the first run also pays page faults.
-  double t_ne = 1e300, t_solve = 1e300;
-  sysid::NormalEquations ne;
-  Eigen::MatrixXd x;
-  const Eigen::MatrixXd q0 = Eigen::MatrixXd::Zero(r, r);
-  for (int rep = 0; rep < 3; ++rep) {
-    auto t0 = Clock::now();
-    ne = sysid::lagged_normal_equations(response, drive, kmin, kmax);
-    t_ne = std::min(t_ne, since(t0));
-    t0 = Clock::now();
-    x = sysid::solve_regularized(ne, q0, 0.0);
-    t_solve = std::min(t_solve, since(t0));
-  }
-  const double rss_fast = peak_rss_mb();
-  std::printf("  ours (best of 3): normal equations %.3f s + Cholesky solve %.3f s = %.3f s; peak RSS %.0f MB "
-              "(data alone %.0f MB)\n",
-              t_ne, t_solve, t_ne + t_solve, rss_fast, rss_data);
-  auto t0 = Clock::now();
+  const Ours ours = time_ours(response, drive, kmin, kmax, 3);
+  const double total = ours.normal_equations + ours.solve;
+  std::printf("  ours (best of 3): correlations %.3f s + gram assembly %.3f s + Cholesky solve %.3f s = %.3f s wall, "
+              "%.3f s cpu\n",
+              ours.correlations, ours.assembly, ours.solve, total, ours.cpu_total);
+  std::printf("  ours: peak memory above the data %.0f MB (data %.1f MB; the Gram matrix alone %.0f MB)\n",
+              ours.peak_above_data_mb, data_mb, static_cast<double>(m * r * m * r) * 8.0 / 1048576.0);
+  compare_cholesky(response, drive, kmin, kmax);
 
   // The whole library path on TimeHistory, with normalization and the fit report.
   {
@@ -122,63 +158,82 @@ void run_case(Eigen::Index n, Eigen::Index m, int kmin, int kmax, Eigen::Index l
     o.kmax = kmax;
     const auto th_d = signal::TimeHistory(signal::numbered_channels(n), 204.8, drive);
     const auto th_r = signal::TimeHistory(signal::numbered_channels(m), 204.8, response);
-    t0 = Clock::now();
+    const auto t0 = Clock::now();
     const auto id = sysid::identify_inverse_fir(th_d, th_r, o);
     std::printf("  identify_inverse_fir (normalize + solve + fit report): %.3f s, training error ratio %.4f\n",
                 since(t0), id.fit.train_error_ratio.maxCoeff());
   }
 
-  if (lapack) {
-    Eigen::MatrixXd a = ne.gram;
-    t0 = Clock::now();
-    Eigen::LLT<Eigen::MatrixXd> llt(a);
-    const Eigen::MatrixXd xe = llt.solve(ne.cross);
-    time_lapack(ne.gram, ne.cross, since(t0));
-  }
-
   const double phi_gb = static_cast<double>(l) * static_cast<double>(m * r) * 8.0 / 1e9;
   if (!baseline || phi_gb > 3.0) {
     std::printf("  baseline: SKIPPED (explicit regressor would be %.1f GB%s; its SYRK alone is %.2g flops)\n", phi_gb,
-                baseline ? " > 3 GB limit" : ", --no-baseline",
+                phi_gb > 3.0 ? " > 3 GB limit" : "; --baseline-all runs it",
                 static_cast<double>(l) * static_cast<double>(m * r) * static_cast<double>(m * r));
     return;
   }
-  t0 = Clock::now();
+  reset_peak_rss();
+  const double c0 = cpu_seconds();
+  auto t0 = Clock::now();
   const Eigen::MatrixXd phi = sysid::explicit_regressor(response, kmin, kmax);
   const double t_build = since(t0);
   t0 = Clock::now();
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(m * r, m * r);
-  g.selfadjointView<Eigen::Lower>().rankUpdate(phi.transpose());
+  const char* syrk = "Eigen rank update";
+  if (dsyrk_ != nullptr) {
+    const int nn = static_cast<int>(m * r), kk = static_cast<int>(l);
+    const double one = 1.0, zero = 0.0;
+    dsyrk_("L", "T", &nn, &kk, &one, phi.data(), &kk, &zero, g.data(), &nn);
+    syrk = "OpenBLAS dsyrk";
+  } else {
+    g.selfadjointView<Eigen::Lower>().rankUpdate(phi.transpose());
+  }
   const Eigen::MatrixXd rhs = phi.transpose() * drive;
   const double t_gemm = since(t0);
   t0 = Clock::now();
-  Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(g);
-  const Eigen::MatrixXd xb = llt.solve(rhs);
+  const auto chol = sysid::cholesky_solve(g, rhs);
   const double t_chol = since(t0);
-  const double total = t_build + t_gemm + t_chol;
-  std::printf("  baseline: regressor %.3f s (%.2f GB) + SYRK/GEMM %.3f s + Cholesky %.3f s = %.3f s; peak RSS %.0f MB\n",
-              t_build, phi_gb, t_gemm, t_chol, total, peak_rss_mb());
-  std::printf("  speed-up %.1fx; taps agree to %.1e (relative)\n", total / (t_ne + t_solve),
-              (x - xb).norm() / xb.norm());
+  const double base = t_build + t_gemm + t_chol, base_cpu = cpu_seconds() - c0;
+  std::printf("  baseline: regressor %.3f s (%.2f GB) + %s/GEMM %.3f s + Cholesky %.3f s = %.3f s wall, %.3f s cpu; "
+              "peak RSS %.0f MB\n",
+              t_build, phi_gb, syrk, t_gemm, t_chol, base, base_cpu, peak_rss_mb());
+  std::printf("  speed-up %.1fx wall, %.1fx cpu; taps agree to %.1e (relative)\n", base / total,
+              base_cpu / ours.cpu_total, (ours.x - chol.x).norm() / chol.x.norm());
+}
+
+// The paper's case at l and 4 l: time and peak memory side by side.
+void memory_against_length() {
+  std::printf("\nMemory against record length (n = m = 2, kmin = -400, kmax = 400):\n");
+  for (Eigen::Index l : {Eigen::Index{61440}, Eigen::Index{4 * 61440}}) {
+    Eigen::MatrixXd drive, response;
+    make_run(l, 2, 2, drive, response);
+    const Ours o = time_ours(response, drive, -400, 400, 1);
+    std::printf("  l = %6ld: data %5.1f MB, peak above the data %4.0f MB, normal equations %.3f s (correlations %.3f s)\n",
+                static_cast<long>(l), static_cast<double>(4 * l) * 8.0 / 1048576.0, o.peak_above_data_mb,
+                o.normal_equations, o.correlations);
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress shows line by line even into a file
-  bool baseline = true, lapack = false;
+  bool baseline = true, baseline_all = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--no-baseline") == 0) baseline = false;
-    else if (std::strcmp(argv[i], "--lapack") == 0) lapack = true;
-    else {
-      std::fprintf(stderr, "usage: %s [--no-baseline] [--lapack]\n", argv[0]);
+    if (std::strcmp(argv[i], "--no-baseline") == 0) {
+      baseline = false;
+    } else if (std::strcmp(argv[i], "--baseline-all") == 0) {
+      baseline_all = true;
+    } else {
+      std::fprintf(stderr, "usage: %s [--no-baseline] [--baseline-all]\n", argv[0]);
       return 2;
     }
   }
-  std::printf("Inverse FIR identification, Eigen %d.%d.%d, single thread, %s\n", EIGEN_WORLD_VERSION,
-              EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION, Eigen::SimdInstructionSetsInUse());
-  run_case(2, 2, -400, 400, 61440, baseline, lapack);   // the paper: 5 min at 204.8 Hz
-  run_case(4, 4, -200, 200, 204800, baseline, lapack);  // 4-poster, 1000 s
-  run_case(4, 12, -200, 200, 204800, baseline, lapack); // 12 responses, 4 actuators
+  std::printf("Inverse FIR identification, Eigen %d.%d.%d (%s), single thread; solve by %s\n", EIGEN_WORLD_VERSION,
+              EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION, Eigen::SimdInstructionSetsInUse(),
+              sysid::backend_name(sysid::default_cholesky_backend()));
+  run_case(2, 2, -400, 400, 61440, baseline);                   // the paper: 5 min at 204.8 Hz
+  memory_against_length();
+  run_case(4, 4, -200, 200, 204800, baseline && baseline_all);  // 4-poster, 1000 s
+  run_case(4, 12, -200, 200, 204800, baseline);                 // 12 responses, 4 actuators: > 3 GB, skipped
   return 0;
 }
