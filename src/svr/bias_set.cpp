@@ -26,8 +26,11 @@ double nearest_on_scaled_face(const double* G, const double* g, const double* b,
   // q = inf: z on the maximal coordinates M with the signs of G, sum_M s_k z_k = 1, zero elsewhere.
   double n = 0;
   for (Eigen::Index k = 0; k < d; ++k) n = std::max(n, std::abs(G[k]));
-  std::vector<double> face;
-  std::vector<Eigen::Index> idx;
+  // Called ~100 times per row and selection in the solver's final phase: no allocation.
+  thread_local std::vector<double> face, sorted;
+  thread_local std::vector<Eigen::Index> idx;
+  face.clear();
+  idx.clear();
   for (Eigen::Index k = 0; k < d; ++k) {
     if (std::abs(G[k]) >= n * (1 - 1e-14)) {
       idx.push_back(k);
@@ -36,7 +39,7 @@ double nearest_on_scaled_face(const double* G, const double* g, const double* b,
       out[k] = -g[k];
     }
   }
-  face = project_simplex(std::move(face));
+  project_simplex_in_place(face, sorted);
   for (std::size_t m = 0; m < idx.size(); ++m) out[idx[m]] = -g[idx[m]] - t * sign(G[idx[m]]) * face[m];
   for (Eigen::Index k = 0; k < d; ++k) dist2 += (b[k] - out[k]) * (b[k] - out[k]);
   return dist2;
@@ -47,7 +50,9 @@ double nearest_on_scaled_face(const double* G, const double* g, const double* b,
 double project_on_bias_set(const double* G, const double* g, const double* b, Eigen::Index d, double epsilon,
                            bool at_ball, LossNorm p, double* out) {
   const double nrm = dual_norm(G, d, p);
-  std::vector<double> v(static_cast<std::size_t>(d)), u(v.size());
+  thread_local std::vector<double> v, u;
+  v.resize(static_cast<std::size_t>(d));
+  u.resize(v.size());
   for (Eigen::Index k = 0; k < d; ++k) v[k] = b[k] + g[k];  // b - (-g)
   double dist2 = 0;
   if (nrm == 0) {
@@ -79,7 +84,7 @@ double project_on_bias_set(const double* G, const double* g, const double* b, Ei
   double a = hi - phi * (hi - lo), c = lo + phi * (hi - lo);
   double fa = nearest_on_scaled_face(G, g, b, d, a, p, out);
   double fc = nearest_on_scaled_face(G, g, b, d, c, p, out);
-  for (int it = 0; it < 80; ++it) {
+  for (int it = 0; it < 52; ++it) {  // 0.618^52 ~ 1e-11 of the bracket: far below any tolerance
     if (fa < fc) {
       hi = c; c = a; fc = fa; a = hi - phi * (hi - lo);
       fa = nearest_on_scaled_face(G, g, b, d, a, p, out);

@@ -36,7 +36,7 @@ class DualNlp : public Ipopt::TNLP {
     style = C_STYLE;
     nnz_h = l_ * (l_ + 1) / 2 * d_;
     switch (p_.loss_norm) {
-      case LossNorm::two:  // sum of G = 0 (d rows), ||G_i||^2 - t_i^2 <= 0 (l rows)
+      case LossNorm::two:  // sum of G = 0 (d rows), ||G_i||^2 - t_i^2 <= -delta^2 (l rows)
         n = ld + l_;
         m = d_ + l_;
         nnz_jac = ld + (ld + l_);
@@ -65,7 +65,7 @@ class DualNlp : public Ipopt::TNLP {
     }
     for (Index v = ld; v < n; ++v) {
       xl[v] = 0;
-      xu[v] = C;
+      xu[v] = p_.loss_norm == LossNorm::two ? std::sqrt(C * C + delta_ * delta_) : C;
     }
     for (Index c = 0; c < d_; ++c) gl[c] = gu[c] = 0;
     for (Index c = d_; c < m; ++c) {
@@ -74,6 +74,8 @@ class DualNlp : public Ipopt::TNLP {
     }
     if (p_.loss_norm == LossNorm::infinity)
       for (Index c = d_ + 2 * ld; c < m; ++c) gu[c] = C;
+    if (p_.loss_norm == LossNorm::two)
+      for (Index c = d_; c < m; ++c) gu[c] = -delta_ * delta_;
     return true;
   }
 
@@ -238,10 +240,16 @@ class DualNlp : public Ipopt::TNLP {
   }
 
  private:
+  // q = 2: t_i >= sqrt(||G_i||^2 + delta^2) rather than t_i >= ||G_i||. The exact cone has a
+  // vanishing constraint gradient at its tip G_i = t_i = 0, where most rows end, and there Ipopt
+  // stalled or declared the problem infeasible. The shift keeps t_i >= delta away from the tip;
+  // the optimum then moves by at most eps l delta in value (~1e-8 relative on the test sets), and
+  // the objective reported is the exact one of the Gamma found.
   const DualProblem& p_;
   IpoptResult& out_;
   Index l_, d_;
   Eigen::MatrixXd K_;
+  double delta_ = 1e-6 * (p_.C + 1.0);
 };
 
 }  // namespace

@@ -31,7 +31,8 @@ double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 // tau >= 0 with sum_k (a_k - tau)_+ = r, for a_k >= 0 whose sum exceeds r > 0: the threshold
 // of the projection onto the l1 ball (sort and scan; d is small).
 double l1_threshold(const double* a, Eigen::Index d, double r) {
-  std::vector<double> s(a, a + d);
+  thread_local std::vector<double> s;  // the pair solver calls this thousands of times per step
+  s.assign(a, a + d);
   std::sort(s.begin(), s.end(), std::greater<>());
   double cumulative = 0, tau = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
@@ -102,7 +103,8 @@ void prox_dual_norm_ball(const double* c, Eigen::Index d, double lambda, double 
       return;
     }
     case LossNorm::infinity: {  // q = 1: soft threshold, raised until the l1 ball holds
-      std::vector<double> a(static_cast<std::size_t>(d));
+      thread_local std::vector<double> a;
+      a.resize(static_cast<std::size_t>(d));
       double after = 0;
       for (Eigen::Index k = 0; k < d; ++k) {
         a[static_cast<std::size_t>(k)] = std::abs(c[k]);
@@ -114,7 +116,8 @@ void prox_dual_norm_ball(const double* c, Eigen::Index d, double lambda, double 
       return;
     }
     case LossNorm::one: {  // q = inf: u = c - P_{l1 ball lambda}(c) (Moreau), then clip to radius
-      std::vector<double> a(static_cast<std::size_t>(d));
+      thread_local std::vector<double> a;
+      a.resize(static_cast<std::size_t>(d));
       for (Eigen::Index k = 0; k < d; ++k) a[static_cast<std::size_t>(k)] = std::abs(c[k]);
       if (norm1(c, d) <= lambda) {
         for (Eigen::Index k = 0; k < d; ++k) u[k] = 0;

@@ -8,19 +8,25 @@
 
 namespace rigdrive::svr::detail {
 
-inline std::vector<double> project_simplex(std::vector<double> v) {
-  std::vector<double> s = v;
-  std::sort(s.begin(), s.end(), std::greater<>());
+// In place; `sorted` is scratch (kept by the caller so the solver's inner loop does not allocate).
+inline void project_simplex_in_place(std::vector<double>& v, std::vector<double>& sorted) {
+  sorted.assign(v.begin(), v.end());
+  std::sort(sorted.begin(), sorted.end(), std::greater<>());
   double cum = 0, theta = 0;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    cum += s[k];
+  for (std::size_t k = 0; k < sorted.size(); ++k) {
+    cum += sorted[k];
     const double t = (cum - 1.0) / static_cast<double>(k + 1);
-    if (k + 1 == s.size() || s[k + 1] <= t) {
+    if (k + 1 == sorted.size() || sorted[k + 1] <= t) {
       theta = t;
       break;
     }
   }
   for (auto& x : v) x = std::max(x - theta, 0.0);
+}
+
+inline std::vector<double> project_simplex(std::vector<double> v) {
+  std::vector<double> sorted;
+  project_simplex_in_place(v, sorted);
   return v;
 }
 

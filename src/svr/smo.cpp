@@ -18,6 +18,12 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kTau = 1e-12;  // LIBSVM's TAU: curvature floor for non-positive-definite pairs
+constexpr std::size_t kMaxRefusedPairs = 64;  // bias phase: pairs tried in vain before giving up
+// Bias phase: a partner must offer this fraction of the tolerance as first-order violation (a
+// smaller one gives steps lost in rounding). For p = 2 the worst row always has a partner offering
+// its full distance (b is a mean of the free rows' points). The polyhedral sets give no such
+// bound; 0.05 instead of 0.5 did not let them certify either, only made the runs longer.
+constexpr double kPartnerFraction = 0.5;
 
 double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 
@@ -46,16 +52,23 @@ class Smo {
   static std::size_t at(Index i, Index k, Index stride) { return static_cast<std::size_t>(i * stride + k); }
   const double* G(Index i) const { return &G_[at(i, 0, d_)]; }
   const double* g(Index i) const { return &g_[at(i, 0, d_)]; }
-  bool at_bound(Index i) const { return norm_[static_cast<std::size_t>(i)] >= C_ * (1 - 1e-12); }
+  // d > 1: the iterative pair solver leaves rows 1e-13 inside their ball; taken as free, such a
+  // row's optimality set is a point that a crawl of 1e-14 steps chases for ever. 1e-9 is the same
+  // margin optimality_residual (dual.hpp) uses to call a row bounded.
+  bool at_bound(Index i) const {
+    return norm_[static_cast<std::size_t>(i)] >= C_ * (1 - (d_ == 1 ? 1e-12 : 1e-9));
+  }
   bool all_active() const { return static_cast<Index>(active_.size()) == l_; }
 
   void warm_start();
   double select_by_bias();
+  bool tangent_to_ball(Index i);
   void axis_rates(Index i, double* up, double* dn) const;
   void direction_rates(Index i, const double* dir, double& up, double& dn) const;
   // Returns the gap; sets the chosen pair (i_, j_) (or -1 when nothing violates).
   double select();
   void step();
+  void snap_to_zero(const double* s, double* u) const;
   void shrink();
   void reconstruct_and_unshrink();
   Eigen::VectorXd bias() const;
@@ -79,6 +92,14 @@ class Smo {
   std::optional<detail::KernelRowCache> cache_;
   Index i_ = -1, j_ = -1;
   bool last_step_moved_ = true;
+  double violation_ = 0;  // bias phase: first-order violation of the chosen pair
+  // Bias phase: pairs whose step did not move since the last move that did. The first-order test
+  // can promise a descent the pair cannot take (two rows on their balls with nearly parallel
+  // Gamma leave a feasible lens of width ~0 around the tangent direction); the next pair is
+  // tried instead of giving up.
+  std::vector<std::pair<Index, Index>> refused_;
+  double best_bias_gap_ = kInf;
+  std::int64_t best_bias_gap_at_ = 0;
   std::int64_t iterations_ = 0;
 };
 
@@ -201,6 +222,26 @@ double Smo::select() {
   return gap;
 }
 
+// A row on its ball can only move inward: when the steepest direction points out of the ball
+// (b lies beyond the end of the ray S_i), its tangential part is the best feasible direction.
+// p = 2 only (a sphere); false when no tangential part is left.
+bool Smo::tangent_to_ball(Index i) {
+  const double* Gi = G(i);
+  const double nrm = norm_[static_cast<std::size_t>(i)];
+  double outward = 0;
+  for (Index k = 0; k < d_; ++k) outward += direction_[k] * Gi[k] / nrm;
+  if (outward <= 0) return true;
+  double len2 = 0;
+  for (Index k = 0; k < d_; ++k) {
+    direction_[k] -= outward * Gi[k] / nrm;
+    len2 += direction_[k] * direction_[k];
+  }
+  if (len2 < 1e-12) return false;
+  const double len = std::sqrt(len2);
+  for (Index k = 0; k < d_; ++k) direction_[k] /= len;
+  return true;
+}
+
 // Final phase for d > 1. With b the current bias estimate, the row farthest from b in the sense of
 // its optimality set S_i moves along the steepest direction pi_i - b (pi_i the projection of b on
 // S_i); its partner is chosen by the same second-order rule along that direction. The gap is
@@ -217,16 +258,22 @@ double Smo::select_by_bias() {
   }
   i_ = j_ = -1;
   if (violators.empty()) return 2.0 * worst;
-  // The worst first; a row whose steepest direction no partner can take is passed over.
-  const std::size_t tries = std::min<std::size_t>(violators.size(), 8);
-  std::partial_sort(violators.begin(), violators.begin() + static_cast<std::ptrdiff_t>(tries), violators.end(),
+  // The worst first; a row whose steepest direction no partner can take is passed over. Usually
+  // one of the first few works, so only those are sorted until they all fail.
+  std::size_t sorted = std::min<std::size_t>(violators.size(), 8);
+  std::partial_sort(violators.begin(), violators.begin() + static_cast<std::ptrdiff_t>(sorted), violators.end(),
                     std::greater<>());
   const double gap = 2.0 * violators.front().first;
   direction_.resize(static_cast<std::size_t>(d_));
-  for (std::size_t t = 0; t < tries && j_ < 0; ++t) {
+  for (std::size_t t = 0; t < violators.size() && j_ < 0; ++t) {
+    if (t == sorted) {
+      std::sort(violators.begin() + static_cast<std::ptrdiff_t>(sorted), violators.end(), std::greater<>());
+      sorted = violators.size();
+    }
     const auto [dist, wi] = violators[t];
     detail::project_on_bias_set(G(wi), g(wi), b.data(), d_, eps_, at_bound(wi), pr_.loss_norm, pi.data());
     for (Index k = 0; k < d_; ++k) direction_[k] = (pi[k] - b(k)) / dist;
+    if (at_bound(wi) && pr_.loss_norm == LossNorm::two && !tangent_to_ball(wi)) continue;
     double up_i, unused;
     direction_rates(wi, direction_.data(), up_i, unused);
     if (!std::isfinite(up_i)) continue;
@@ -234,22 +281,43 @@ double Smo::select_by_bias() {
     const double Kii = cache_->diagonal(wi);
     double best_gain = -kInf;
     for (const Index j : active_) {
-      if (j == wi) continue;
+      if (j == wi || std::find(refused_.begin(), refused_.end(), std::pair{wi, j}) != refused_.end()) continue;
       double u, dnj;
       direction_rates(j, direction_.data(), u, dnj);
       const double v = up_i - dnj;
-      // A partner that barely qualifies gives a step lost in rounding: demand half the tolerance.
-      if (!(v > 0.5 * opt_.tolerance)) continue;
+      if (!(v > kPartnerFraction * opt_.tolerance)) continue;
       double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
       if (a <= 0) a = kTau;
       if (v * v / a > best_gain) {
         best_gain = v * v / a;
+        violation_ = v;
         j_ = j;
       }
     }
     if (j_ >= 0) i_ = wi;
   }
   return gap;
+}
+
+// The iterative pair solver (d > 1) reaches G = 0 only up to rounding, and s - u leaves residues
+// like 1e-19 where G_j should vanish. Such a row would count as a free support vector whose
+// direction G / ||G|| is noise: its optimality set becomes a spurious point, the bias phase
+// steers by it and stalls (the pair step rightly refuses to move). Rows that small are zero.
+void Smo::snap_to_zero(const double* s, double* u) const {
+  const double tiny = 1e-12 * C_;
+  std::array<double, 16> small{};
+  std::vector<double> large;
+  double* rest = small.data();
+  if (d_ > 16) {
+    large.resize(static_cast<std::size_t>(d_));
+    rest = large.data();
+  }
+  for (Index k = 0; k < d_; ++k) rest[k] = s[k] - u[k];
+  if (dual_norm(u, d_, pr_.loss_norm) <= tiny) {
+    for (Index k = 0; k < d_; ++k) u[k] = 0.0;
+  } else if (dual_norm(rest, d_, pr_.loss_norm) <= tiny) {
+    for (Index k = 0; k < d_; ++k) u[k] = s[k];
+  }
 }
 
 void Smo::step() {
@@ -265,6 +333,7 @@ void Smo::step() {
   }
   detail::PairProblem sub{c.data(), s.data(), G(i), d_, eta, eps_, C_, pr_.loss_norm};
   const double decrease = detail::solve_pair(sub, u.data());
+  if (d_ > 1) snap_to_zero(s.data(), u.data());
   bool moved = false;
   for (Index k = 0; k < d_; ++k) {
     delta[k] = u[k] - G(i)[k];
@@ -276,6 +345,10 @@ void Smo::step() {
   norm_[static_cast<std::size_t>(j)] = dual_norm(G(j), d_, pr_.loss_norm);
   // A decrease at rounding level is no progress: the selection would pick the same pair forever.
   last_step_moved_ = moved && decrease > 1e-16 * (1.0 + std::abs(eps_) + C_);
+  // Bias phase: the pair was chosen for a first-order violation v, worth ~v^2 / eta unblocked. A
+  // step a billion times smaller was blocked by a ball (a crawl along it, not progress).
+  if (bias_phase_ && decrease <= 1e-9 * std::min(violation_ * violation_ / eta, violation_ * C_))
+    last_step_moved_ = false;
   if (!moved) return;
   for (const Index t : active_) {
     const double w = static_cast<double>(Ki[t]) - static_cast<double>(Kj[t]);
@@ -438,18 +511,34 @@ SmoResult Smo::run() {
       converged = gap < opt_.tolerance;
       break;
     }
+    if (bias_phase_) {
+      // Stall guard: the bias phase has no convergence proof for every case (see smo.hpp); when
+      // its best gap has not fallen by 0.1% for 20 l + 1000 steps it is crawling, and it stops
+      // (converged = false, the gap reached reported) rather than run to max_iterations.
+      if (gap < 0.999 * best_bias_gap_) {
+        best_bias_gap_ = gap;
+        best_bias_gap_at_ = iterations_;
+      } else if (iterations_ - best_bias_gap_at_ > 20 * l_ + 1000) {
+        break;
+      }
+    }
     step();
     ++iterations_;
     if (!last_step_moved_) {
       // A pair that cannot improve: in the axis phase the axes have said all they can; in the
-      // bias phase nothing is left to try.
+      // bias phase the next pair is tried, until kMaxRefusedPairs in a row have refused.
       if (d_ > 1 && !bias_phase_) {
         if (!all_active()) reconstruct_and_unshrink();
         bias_phase_ = true;
         continue;
       }
+      if (refused_.size() < kMaxRefusedPairs) {
+        refused_.emplace_back(i_, j_);
+        continue;
+      }
       break;
     }
+    refused_.clear();
     if (opt_.progress && opt_.progress_every > 0 && iterations_ % opt_.progress_every == 0) {
       SmoProgress p{iterations_, gap, static_cast<Index>(active_.size()), support_vectors()};
       if (!opt_.progress(p)) break;

@@ -1,7 +1,7 @@
 // d > 1: our SMO against the Ipopt reference solver of the same dual (a different algorithm: an
 // interior point method on a smooth reformulation), for p = 1, 2, infinity. The objectives agree
-// to 1e-5 relative, and the SMO solution satisfies the optimality conditions (residual below the tolerance), checked by
-// optimality_residual from a gradient recomputed from scratch.
+// to 1e-5 relative, and the SMO solution satisfies the optimality conditions (residual below the
+// tolerance), checked by optimality_residual from a gradient recomputed from scratch.
 #include "rigdrive/svr/ipopt_solver.hpp"
 #include "rigdrive/svr/smo.hpp"
 
@@ -14,45 +14,89 @@
 namespace rigdrive::svr {
 namespace {
 
-class SvrIpoptAgreement : public ::testing::TestWithParam<std::tuple<LossNorm, int>> {};
+struct Case {
+  LossNorm p;
+  int d;
+  unsigned seed;
+};
 
-TEST_P(SvrIpoptAgreement, ObjectivesAgreeAndSmoIsOptimal) {
-  const auto [p, d] = GetParam();
-  const auto ds = testing::make_dataset(120, 3, d, 0.2, 21 + static_cast<unsigned>(d));
+DualProblem make_problem(const Case& c) {
+  const auto ds = testing::make_dataset(120, 3, c.d, 0.2, c.seed);
   DualProblem prob;
   prob.inputs = ds.inputs;
   prob.targets = ds.targets;
   prob.kernel = Kernel{KernelType::rbf, 0.4};
   prob.C = 1.5;
   prob.epsilon = 0.15;
-  prob.loss_norm = p;
-  SmoOptions o;
-  // 1e-4: below ~1e-5 the single-precision kernel cache (as LIBSVM's Qfloat) limits the gradient.
-  o.tolerance = 1e-4;
-  const SmoResult smo = solve_smo(prob, o);
-  ASSERT_TRUE(smo.converged) << "gap " << smo.gap;
+  prob.loss_norm = c.p;
+  return prob;
+}
+
+// 1e-4: below ~1e-5 the single-precision kernel cache (as LIBSVM's Qfloat) limits the gradient.
+constexpr double kTolerance = 1e-4;
+
+// What both solvers must agree on, whether or not the SMO certified its own gap.
+void expect_agreement(const DualProblem& prob, const SmoResult& smo) {
   const IpoptResult ref = solve_ipopt(prob, 1e-11);
   ASSERT_TRUE(ref.converged) << "ipopt status " << ref.status;
   EXPECT_NEAR(smo.dual_objective, ref.dual_objective, 1e-5 * std::abs(ref.dual_objective))
       << "smo " << smo.dual_objective << " ipopt " << ref.dual_objective;
   // The solver's objective comes from its gradient, accumulated with single-precision kernel rows.
   EXPECT_NEAR(dual_objective(prob, smo.gamma), smo.dual_objective, 1e-6 * std::abs(smo.dual_objective));
-  EXPECT_LT(optimality_residual(prob, smo.gamma, smo.bias), o.tolerance);
+  EXPECT_LT(optimality_residual(prob, smo.gamma, smo.bias), kTolerance);
   EXPECT_LT((smo.bias - ref.bias).cwiseAbs().maxCoeff(), 1e-4);  // b: Ipopt's multiplier of sum G = 0
   EXPECT_GT(smo.support_vectors, 0);
   EXPECT_LT(smo.support_vectors, prob.size());
 }
 
-INSTANTIATE_TEST_SUITE_P(EuclideanLoss, SvrIpoptAgreement,
-                         ::testing::Combine(::testing::Values(LossNorm::two), ::testing::Values(2, 3)));
+class SvrIpoptAgreement : public ::testing::TestWithParam<std::tuple<LossNorm, int, unsigned>> {};
 
-// KNOWN FAILURE, kept visible: for the polyhedral losses p = 1 and p = infinity with d > 1 the SMO
-// stalls (a pair step that its first-order test calls improving does not move) with an objective
-// 1e-4 .. 5e-2 relative above Ipopt's. Run with --gtest_also_run_disabled_tests to see it. Until
-// fixed, use DualSolver::ipopt for p = 1 / infinity with d > 1 on small sets.
+// The full claim: the SMO stops by its own optimality gap (converged) and agrees with Ipopt.
+TEST_P(SvrIpoptAgreement, ObjectivesAgreeAndSmoIsOptimal) {
+  const auto [p, d, seed] = GetParam();
+  const DualProblem prob = make_problem({p, d, seed});
+  SmoOptions o;
+  o.tolerance = kTolerance;
+  const SmoResult smo = solve_smo(prob, o);
+  ASSERT_TRUE(smo.converged) << "gap " << smo.gap << " after " << smo.iterations << " iterations";
+  EXPECT_LT(smo.gap, kTolerance);
+  expect_agreement(prob, smo);
+}
+
+// p = 2, d = 2, 3, 4, two data sets each (last session's failures were seed dependent: rows left
+// at 1e-19 or 1e-13 inside their ball by rounding stalled the final phase).
+INSTANTIATE_TEST_SUITE_P(EuclideanLoss, SvrIpoptAgreement,
+                         ::testing::Combine(::testing::Values(LossNorm::two), ::testing::Values(2, 3, 4),
+                                            ::testing::Values(1u, 23u)));
+
+// KNOWN LIMITATION, kept visible: for the polyhedral losses p = 1 and p = infinity with d > 1 the
+// solver's own certificate often misses: the final gap is 1.1 .. 1.6 x the tolerance (e.g. 1.23e-4
+// at tol 1e-4) when no pair offers half the tolerance any more. Its optimality sets are faces, not
+// points, so the bias estimate b gives no guarantee (as it does for p = 2) that the worst row has a
+// partner. The solution itself is fine (see PolyhedralLoss below). Run with
+// --gtest_also_run_disabled_tests to see it.
 INSTANTIATE_TEST_SUITE_P(DISABLED_PolyhedralLoss, SvrIpoptAgreement,
                          ::testing::Combine(::testing::Values(LossNorm::one, LossNorm::infinity),
-                                            ::testing::Values(2, 3)));
+                                            ::testing::Values(2, 3), ::testing::Values(24u)));
+
+class SvrIpoptPolyhedral : public ::testing::TestWithParam<std::tuple<LossNorm, unsigned>> {};
+
+// What does hold for p = 1 and infinity (d = 2): the objective agrees with Ipopt to 1e-5 (seen:
+// 1e-7), the independently checked optimality residual is below the tolerance, and the solver's
+// gap, certified or not, is within twice the tolerance.
+TEST_P(SvrIpoptPolyhedral, ObjectivesAgreeAndResidualIsBelowTolerance) {
+  const auto [p, seed] = GetParam();
+  const DualProblem prob = make_problem({p, 2, seed});
+  SmoOptions o;
+  o.tolerance = kTolerance;
+  const SmoResult smo = solve_smo(prob, o);
+  EXPECT_LT(smo.gap, 2 * kTolerance) << "converged " << smo.converged;
+  expect_agreement(prob, smo);
+}
+
+INSTANTIATE_TEST_SUITE_P(PolyhedralLoss, SvrIpoptPolyhedral,
+                         ::testing::Combine(::testing::Values(LossNorm::one, LossNorm::infinity),
+                                            ::testing::Values(24u, 25u)));
 
 }  // namespace
 }  // namespace rigdrive::svr

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -78,26 +79,57 @@ TEST(SvrModel, PredictionReproducesTheDualGradient) {
   }
 }
 
-// Warm start: the optimum is the same. (Iteration counts are printed, not asserted: on this data a
-// warm start from 250 of 300 samples did NOT save iterations for d = 1; see the report.)
-TEST(SvrSolver, WarmStartReachesTheSameOptimum) {
-  // d = 1 only: for d > 1 the warm-started run can end in the known bias-phase stall (see smo.hpp).
-  for (const Eigen::Index d : {1}) {
+// Warm start as observe-adapt uses it (control::TrainingSet): the set grows record by record and
+// each training starts from the previous dual, new rows at Gamma = 0. At every size the warm run
+// reaches the cold run's optimum, and over the growth it needs fewer iterations. Measured here
+// (300 -> 400 -> 500 rows): 10% fewer for d = 1, 16% for d = 2; elsewhere 20-40% (a third new
+// rows start far from optimal and the bias moves, so much of a cold run's work is redone; it is
+// not the ~0 of an unchanged set, tested below). Deterministic: no timing is involved.
+TEST(SvrSolver, WarmStartOnAGrowingSetSavesIterations) {
+  for (const Eigen::Index d : {1, 2}) {
+    const auto ds = testing::make_dataset(500, 3, d, 0.1, 8);
+    TrainOptions o = options_for(d);
+    o.smo.tolerance = 1e-3;
+    // Standardization is refit on a grown set; raw inputs keep the kernel, so the start is like for like.
+    o.standardize = false;
+    std::int64_t cold_total = 0, warm_total = 0;
+    Eigen::MatrixXd previous;
+    for (Eigen::Index l = 300; l <= 500; l += 100) {
+      TrainReport cold, warm;
+      train(ds.inputs.topRows(l), ds.targets.topRows(l), o, &cold);
+      TrainOptions w = o;
+      if (previous.size() > 0) {
+        w.smo.initial_gamma = Eigen::MatrixXd::Zero(l, d);
+        w.smo.initial_gamma.topRows(previous.rows()) = previous;
+      }
+      train(ds.inputs.topRows(l), ds.targets.topRows(l), w, &warm);
+      ASSERT_TRUE(cold.converged && warm.converged) << "d " << d << " l " << l;
+      EXPECT_NEAR(warm.dual_objective, cold.dual_objective, 1e-4 * std::abs(cold.dual_objective)) << "d " << d;
+      if (previous.size() > 0) {
+        cold_total += cold.iterations;
+        warm_total += warm.iterations;
+      }
+      previous = warm.gamma;
+    }
+    std::printf("warm start d=%ld on a growing set: %lld iterations warm, %lld cold\n", static_cast<long>(d),
+                static_cast<long long>(warm_total), static_cast<long long>(cold_total));
+    EXPECT_LT(warm_total, cold_total) << "d " << d;
+  }
+}
+
+// Tighter: from the optimum of the same set a warm start has nothing to do.
+TEST(SvrSolver, WarmStartFromTheOptimumStopsAtOnce) {
+  for (const Eigen::Index d : {1, 2}) {
     const auto ds = testing::make_dataset(300, 3, d, 0.1, 8);
     TrainOptions o = options_for(d);
-    TrainReport warm;
-    // Standardization is refit on a grown set, so train on raw inputs for a like-for-like start.
     o.standardize = false;
-    TrainReport cold_raw;
-    train(ds.inputs, ds.targets, o, &cold_raw);
-    TrainReport small_raw;
-    train(ds.inputs.topRows(250), ds.targets.topRows(250), o, &small_raw);
-    o.smo.initial_gamma = small_raw.gamma;
+    TrainReport cold, warm;
+    train(ds.inputs, ds.targets, o, &cold);
+    o.smo.initial_gamma = cold.gamma;
     train(ds.inputs, ds.targets, o, &warm);
     ASSERT_TRUE(warm.converged);
-    EXPECT_NEAR(warm.dual_objective, cold_raw.dual_objective, 1e-5 * std::abs(cold_raw.dual_objective)) << "d " << d;
-    std::printf("warm start d=%ld: %lld iterations warm, %lld cold\n", static_cast<long>(d),
-                static_cast<long long>(warm.iterations), static_cast<long long>(cold_raw.iterations));
+    EXPECT_LT(warm.iterations, cold.iterations / 20) << "d " << d;
+    EXPECT_NEAR(warm.dual_objective, cold.dual_objective, 1e-6 * std::abs(cold.dual_objective));
   }
 }
 

@@ -1,11 +1,13 @@
 #pragma once
 // Reference solver: the same dual (dual.hpp) as a smooth nonlinear program for Ipopt, for small
-// sets (l up to a few hundred: the Hessian K kron I_d is dense). With t_i >= ||G_i||_q as extra
-// variables:
-//   q = 2:   ||G_i||_2^2 - t_i^2 <= 0, t_i >= 0
-//   q = 1:   -a_ik <= G_ik <= a_ik, sum_k a_ik <= C, and eps sum a_ik in the objective
-//   q = inf: -t_i <= G_ik <= t_i
-// with 0 <= t_i <= C, objective 1/2 G'(K kron I)G - y'G + eps sum t_i, and sum_i G_i = 0.
+// sets (l up to a few hundred: the Hessian K kron I_d is dense). Objective
+// 1/2 G'(K kron I)G - y'G + eps sum_i N_i, constraint sum_i G_i = 0, and per loss norm:
+//   q = 2:   N_i = sqrt(||G_i||^2 + delta^2), ||G_i||^2 <= C^2 (delta = 1e-8 (C + 1): the exact
+//            epigraph ||G_i||^2 <= t_i^2 is degenerate at G_i = t_i = 0 and made Ipopt report
+//            "infeasible"; the smoothing moves the optimum by at most eps l delta in value)
+//   q = 1:   N_i = sum_k a_ik, -a_ik <= G_ik <= a_ik, sum_k a_ik <= C
+//   q = inf: N_i = t_i, -t_i <= G_ik <= t_i, 0 <= t_i <= C
+// The objective reported is the exact dual objective of the Gamma found.
 
 #include "rigdrive/svr/dual.hpp"
 

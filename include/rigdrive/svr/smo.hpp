@@ -15,11 +15,19 @@
 // meet pairwise without a common point, which no per-direction test sees) and steers the pairs
 // by it. The step itself is never restricted to a direction.
 //
-// KNOWN LIMITATION (d > 1): the final phase can stall (no pair improves) before the gap reaches
-// the tolerance; the result then says converged = false with the gap reached. Seen for p = 1 and
-// p = infinity on small sets, and for p = 2 on the 40-input benchmark (gap 2.3 at tol 1e-3) and
-// some warm starts; on the p = 2 test sets (l = 120, d = 2, 3) it converges and matches Ipopt.
-// Multi-row steps or a better bias estimate are the likely fix.
+// The bias phase keeps rows exact: rows within 1e-12 C of zero are zero and rows within 1e-9 C of
+// the ball are on it (rounding residues there made spurious optimality sets and stalled it), a
+// row on its ball moves only tangentially or inward, and a pair whose step cannot move is set
+// aside for the next one. With b the mean of the free rows' points (p = 2), the worst row always
+// has a partner violating by at least its distance, so for p = 2 the gap does reach the
+// tolerance (tested against Ipopt for d = 2, 3, 4; the 40-input benchmark converges for d = 2, 4).
+//
+// KNOWN LIMITATIONS (d > 1): for p = 1 and p = infinity the optimality sets are faces, no such
+// partner bound holds, and the final gap often stops at 1.1 .. 1.6 x the tolerance (converged =
+// false; the solution still agrees with Ipopt to 1e-7 and its residual is below the tolerance).
+// With the polynomial and linear kernels (rank-deficient K, eta ~ 0 pairs) d > 1 can crawl; a
+// stall guard then stops it (no 0.1% gain in 20 l + 1000 steps), converged = false.
+// The bias phase costs ~5x a LIBSVM iteration per step (every row's set is projected on).
 
 #include "rigdrive/svr/dual.hpp"
 
