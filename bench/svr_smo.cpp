@@ -4,7 +4,14 @@
 //   d = 1:   one epsilon-SVR each; the goal is at least LIBSVM's speed.
 //   d = 2,4: one VV-SVR (p = 2) against d separate LIBSVM models; the goal is >= 1.5x faster
 //            with comparable test error (one VV-SVR shares every kernel evaluation).
-// Usage: bench_svr_smo [l] [d...]     e.g. bench_svr_smo 10000 1 2 4
+// Usage: bench_svr_smo [--quick] [--warm] [l] [d...]     e.g. bench_svr_smo 10000 1 2 4
+//   --quick  l = 2000 (about half a minute on an idle core; the full l = 10000 takes many minutes)
+//   --warm   also a warm-start row per d: train on 0.9 l, then on l cold and warm from that dual
+//            (what observe-adapt does when a record is added)
+// Measured 2026-12-14 (l = 2000, loaded machine): d = 1 ours 1.57 s vs LIBSVM 1.17 s, same objective
+// and SVs; d = 2: 9.6 s vs 2.8 s (ratio 0.29), test MSE 0.671 vs 0.688; d = 4: 13.5 s vs 6.1 s (0.45),
+// MSE 0.692 vs 0.729. d > 1 now converges but the 1.5x goal is NOT met: the bias phase projects
+// every row on its optimality set at every step.
 #include "rigdrive/svr/train.hpp"
 
 #include <libsvm/svm.h>
@@ -106,9 +113,22 @@ Eigen::MatrixXd run_libsvm(const Eigen::MatrixXd& zx, const Eigen::MatrixXd& y, 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Eigen::Index l = argc > 1 ? std::atol(argv[1]) : 10000;
+  Eigen::Index l = 10000;
+  bool warm_rows = false, have_l = false;
   std::vector<Eigen::Index> outputs;
-  for (int a = 2; a < argc; ++a) outputs.push_back(std::atol(argv[a]));
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "--quick") {
+      l = 2000;
+    } else if (arg == "--warm") {
+      warm_rows = true;
+    } else if (!have_l) {
+      l = std::atol(argv[a]);
+      have_l = true;
+    } else {
+      outputs.push_back(std::atol(argv[a]));
+    }
+  }
   if (outputs.empty()) outputs = {1, 2, 4};
   std::printf("# l = %ld, %d inputs, RBF gamma 0.025, C 1, eps 0.1, tol 1e-3, cache 100 MB, shrinking on\n",
               static_cast<long>(l), kInputs);
@@ -140,6 +160,21 @@ int main(int argc, char** argv) {
                   obj0, static_cast<long>(rep.support_vectors), nsv0, rep.converged ? 1 : 0);
     else
       std::printf("#   converged %d, final gap %.3g\n", rep.converged ? 1 : 0, rep.gap);
+    if (warm_rows) {
+      // Standardization fixed (raw inputs are unit variance already) so both runs see one kernel.
+      TrainOptions w = o;
+      w.standardize = false;
+      const Eigen::Index l0 = l - l / 10;
+      TrainReport small, cold, warm;
+      train(train_set.x.topRows(l0), train_set.y.topRows(l0), w, &small);
+      train(train_set.x, train_set.y, w, &cold);
+      w.smo.initial_gamma = Eigen::MatrixXd::Zero(l, d);
+      w.smo.initial_gamma.topRows(l0) = small.gamma;
+      train(train_set.x, train_set.y, w, &warm);
+      std::printf("#   warm start %ld -> %ld rows: cold %.2f s %lld it, warm %.2f s %lld it (converged %d %d)\n",
+                  static_cast<long>(l0), static_cast<long>(l), cold.seconds, static_cast<long long>(cold.iterations),
+                  warm.seconds, static_cast<long long>(warm.iterations), cold.converged ? 1 : 0, warm.converged ? 1 : 0);
+    }
     std::fflush(stdout);
   }
   return 0;
