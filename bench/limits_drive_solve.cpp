@@ -7,8 +7,11 @@
 // not sensible, so it is timed on a shorter window of the same problem and extrapolated by the
 // cube of the unknowns, printed as an extrapolation.
 //
-// usage: bench_limits_drive_solve [--taps K] [--seconds S] [--dense-unknowns N]
-// Defaults K = 50 (a 0.25 s forward FIR), S = 60, N = 3072; about a minute on one core.
+// usage: bench_limits_drive_solve [--taps K] [--seconds S] [--dense-unknowns N] [--ipopt-seconds-n4 T]
+// Defaults K = 50 (a 0.25 s forward FIR), S = 60, N = 3072, T = 20: Ipopt at n = 4 runs on a 20 s
+// window and its time is scaled linearly to S (banded factorizations cost linear in the window;
+// printed as an extrapolation); T = 0 times the full window (about 1 min on an idle core, 3 on a
+// loaded one). Measured here with defaults: about 2 minutes, 5 engineers sharing 2 cores.
 
 #include "../src/limits/cholmod_solve.hpp"
 #include "../src/limits/drive_problem.hpp"
@@ -73,12 +76,14 @@ int main(int argc, char** argv) {
   int max_lag = 50;
   double seconds = 60.0;
   Eigen::Index dense_unknowns = 3072;
+  double ipopt_seconds_n4 = 20.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--taps")) max_lag = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--seconds")) seconds = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--dense-unknowns")) dense_unknowns = std::atol(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--ipopt-seconds-n4")) ipopt_seconds_n4 = std::atof(argv[i + 1]);
     else {
-      std::fprintf(stderr, "usage: %s [--taps K] [--seconds S] [--dense-unknowns N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--taps K] [--seconds S] [--dense-unknowns N] [--ipopt-seconds-n4 T]\n", argv[0]);
       return 2;
     }
   }
@@ -124,12 +129,21 @@ int main(int argc, char** argv) {
     co.solve = so;
     co.window_s = 0.0;  // the whole window in one Ipopt problem
     co.skip_when_feasible = false;
-    const limits::ConstrainedDrive c = limits::constrain_drive(model, target, lim, co);
+    const bool shorter = n == 4 && ipopt_seconds_n4 > 0.0 && ipopt_seconds_n4 < seconds;
+    const Eigen::Index ipopt_samples = shorter ? static_cast<Eigen::Index>(std::llround(ipopt_seconds_n4 * fs)) : samples;
+    const signal::TimeHistory ipopt_target = target.segment(0, ipopt_samples);
+    const limits::ConstrainedDrive c = limits::constrain_drive(model, ipopt_target, lim, co);
     const Eigen::VectorXd e_clip = signal::rms_error_ratio(
-        target.data(), model.apply(limits::clip_drive(free.drive, lim).data()));
-    std::printf("  Ipopt     %8.3f s per window (%d iterations, stroke limited to 60 %% of the free drive's peak); "
+        ipopt_target.data(), model.apply(limits::clip_drive(c.unconstrained.drive, lim).data()));
+    std::printf("  Ipopt     %8.3f s per %.0f s window (%d iterations, stroke limited to 60 %% of the free drive's peak); "
                 "error ratio through the model: constrained %.4f, clipped %.4f\n",
-                c.seconds, c.iterations, c.predicted_error_ratio.mean(), e_clip.mean());
+                c.seconds, static_cast<double>(ipopt_samples) / fs, c.iterations, c.predicted_error_ratio.mean(),
+                e_clip.mean());
+    if (shorter) {
+      std::printf("  Ipopt     %8.1f s per %.0f s window: EXTRAPOLATED linearly from the %.0f s window, not measured "
+                  "(--ipopt-seconds-n4 0 measures it)\n",
+                  c.seconds * seconds / ipopt_seconds_n4, seconds, ipopt_seconds_n4);
+    }
 
     // Dense LLT of the same normal equations on a window of dense_unknowns unknowns.
     const Eigen::Index short_samples = std::min(samples, dense_unknowns / n);
