@@ -1,82 +1,195 @@
 // The strategies measured on the default nonlinear trailer, from the same identification data:
-// iterations to max m_i <= 0.05, or the best m_i after N iterations, for linear iteration with
-// the time-domain inverse, predict-correct and observe-adapt.
-//   bench_campaign_strategies [noise_s] [target_s] [iterations]
+// for the FRF baseline, time-domain linear iteration, predict-correct, observe-adapt as the paper
+// states it and observe-adapt with the difference update, the iterations each needs to reach
+// max m_i <= tau, or its best max m_i after N iterations. Also the paper's regularization
+// comparison on the sim: average drive MSE unregularized, time-regularized, frequency-regularized.
+//
+//   bench_campaign_strategies [key=value ...]
+//     noise_s=180 target_s=60 iterations=10 tau=0.05 kmin=-100 kmax=200 gamma=1e-3
+//     roughness=0.02 bumps=6 bump_height=0.04 (the road target, campaign/road_target.hpp)
+//     C=1 eps=0.05 points=1000 strategies=frf,linear,pc,oa,oad
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/signal/excitation.hpp"
 #include "rigdrive/signal/metrics.hpp"
 #include "rigdrive/sim/trailer.hpp"
+#include "rigdrive/sysid/frf.hpp"
 #include "rigdrive/sysid/identify.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <string>
 
 using namespace rigdrive;
 
+namespace {
+
+struct Args {
+  std::map<std::string, std::string> kv;
+  double num(const std::string& k, double fallback) const {
+    auto it = kv.find(k);
+    return it == kv.end() ? fallback : std::atof(it->second.c_str());
+  }
+  std::string text(const std::string& k, const std::string& fallback) const {
+    auto it = kv.find(k);
+    return it == kv.end() ? fallback : it->second;
+  }
+};
+
+struct Outcome {
+  std::string name;
+  int iterations_to_tau = -1;
+  double best = 0.0;
+  int best_at = 0;
+  double seconds = 0.0;
+};
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  const double noise_s = argc > 1 ? std::atof(argv[1]) : 120.0;
-  const double target_s = argc > 2 ? std::atof(argv[2]) : 60.0;
-  const int iterations = argc > 3 ? std::atoi(argv[3]) : 10;
-  const int kmin = argc > 4 ? std::atoi(argv[4]) : -100;
-  const int kmax = argc > 5 ? std::atoi(argv[5]) : 200;
+  Args args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto eq = a.find('=');
+    if (eq == std::string::npos) {
+      std::fprintf(stderr, "bench_campaign_strategies: argument '%s' is not key=value (see the comment at the top of the source)\n", a.c_str());
+      return 2;
+    }
+    args.kv[a.substr(0, eq)] = a.substr(eq + 1);
+  }
+  const int iterations = static_cast<int>(args.num("iterations", 10));
+  const double tau = args.num("tau", 0.05);
+  const std::string which = "," + args.text("strategies", "frf,linear,pc,oa,oad") + ",";
   campaign::OfflineRig rig(std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}));
-  auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
   auto secs = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
   signal::ExcitationSpec noise;
-  noise.duration_s = noise_s;
+  noise.duration_s = args.num("noise_s", 180.0);
+  noise.start_level = 0.005;
+  noise.end_level = 0.025;
+  noise.shape = signal::ExcitationShape::FlatVelocity;
+  noise.corner_hz = 5.0;
   noise.seed = 1;
   const signal::TimeHistory n = signal::generate_excitation(noise);
   const signal::TimeHistory r = rig.play(n);
-  std::printf("noise played: %.1f s (liftoff substeps %ld)  [%.1f s]\n", n.duration(), rig.liftoff_substeps_last_play(), secs());
+  std::printf("noise played: %.1f s  [%.1f s]\n", n.duration(), secs());
 
   sysid::IdentifyOptions id;
-  id.kmin = kmin;
-  id.kmax = kmax;
+  id.kmin = static_cast<int>(args.num("kmin", -100));
+  id.kmax = static_cast<int>(args.num("kmax", 200));
+  id.holdout_fraction = 0.2;
+
+  // The paper's comparison (REGULARIZED LEAST SQUARES): the fit each regularizer costs.
+  std::printf("\nregularization on the sim (k = %d..%d), average drive MSE [m^2]:\n", id.kmin, id.kmax);
+  std::printf("  %-24s %12s %12s\n", "", "train", "held-out");
+  struct Reg {
+    const char* label;
+    sysid::RegularizerKind kind;
+    double gamma;
+  };
+  for (const Reg& reg : {Reg{"unregularized", sysid::RegularizerKind::None, 0.0},
+                         Reg{"time (Q_k)", sysid::RegularizerKind::TimeDecay, 1.0},
+                         Reg{"frequency (Q_theta)", sysid::RegularizerKind::Band, 1.0}}) {
+    sysid::IdentifyOptions o = id;
+    o.regularizer.kind = reg.kind;
+    o.regularizer.f_low_hz = 0.5;
+    o.regularizer.f_up_hz = 50.0;
+    o.gamma = reg.gamma;
+    try {
+      const auto f = sysid::identify_inverse_fir(n, r, o);
+      std::printf("  %-24s %12.4g %12.4g   (%s, gamma %g)\n", reg.label, f.fit.train_mse.mean(), f.fit.holdout_mse.mean(),
+                  f.fit.regularizer.c_str(), reg.gamma);
+    } catch (const std::exception& e) {
+      std::printf("  %-24s failed: %s\n", reg.label, e.what());
+    }
+  }
+
   id.regularizer.kind = sysid::RegularizerKind::Band;
   id.regularizer.f_low_hz = 0.5;
   id.regularizer.f_up_hz = 50.0;
-  id.gamma = argc > 6 ? std::atof(argv[6]) : 1e-3;
+  id.gamma = args.num("gamma", 1e-3);
   const auto ident = sysid::identify_inverse_fir(n, r, id);
-  std::printf("Hinv identified: train mse %g %g  [%.1f s]\n", ident.fit.train_mse[0], ident.fit.train_mse[1], secs());
+  std::printf("\nHinv for the iterations: band-regularized, gamma %g, held-out drive MSE %.4g  [%.1f s]\n", id.gamma,
+              ident.fit.holdout_mse.mean(), secs());
+  sysid::FrfOptions frf_opt;
+  frf_opt.segment_length = 2048;
+  frf_opt.kmin = -1024;
+  frf_opt.kmax = 1023;
+  const sysid::InverseFir frf = sysid::frf_inverse_fir(n, r, frf_opt);
 
   campaign::RoadSpec road;
-  road.duration_s = target_s;
+  road.duration_s = args.num("target_s", 60.0);
+  road.roughness_level = args.num("roughness", road.roughness_level);
+  road.bumps = static_cast<int>(args.num("bumps", road.bumps));
+  road.bump_height = args.num("bump_height", road.bump_height);
   const signal::TimeHistory a = campaign::road_target(rig, road);
-  std::printf("target: liftoff substeps %ld, rms %g %g\n", rig.liftoff_substeps_last_play(), signal::rms(a)[0], signal::rms(a)[1]);
+  std::printf("target: %.0f s, rms %.4g %.4g, tires off the pads %.2f %% of the time\n", a.duration(), signal::rms(a)[0],
+              signal::rms(a)[1],
+              100.0 * static_cast<double>(rig.liftoff_substeps_last_play()) /
+                  (static_cast<double>(a.samples()) * sim::TrailerParams{}.substeps));
 
   control::IterationOptions it;
   it.max_iterations = iterations;
-  it.tau = 0.05;
+  it.tau = tau;
   it.correction_band = {.f_low_hz = 0.5, .f_high_hz = 50.0, .transition_hz = 0.5};
-  auto show = [&](const char* name) {
-    return [name, &secs](const control::IterationStep& s) {
-      std::printf("  %-16s iter %2d  m = %.4f %.4f %s  [%.1f s]\n", name, s.iteration, s.error_ratio[0], s.error_ratio[1],
-                  s.accepted ? "" : "(rejected)", secs());
-    };
-  };
-  control::LinearIteration linear([&](const signal::TimeHistory& e) { return ident.model.apply(e); });
-  auto lin = control::iterate(rig, linear, a, it, show("linear"));
 
   control::NonlinearOptions nl;
-  nl.svr.C = argc > 7 ? std::atof(argv[7]) : 1.0;
-  nl.svr.epsilon = argc > 8 ? std::atof(argv[8]) : 0.05;
+  nl.svr.C = args.num("C", 1.0);
+  nl.svr.epsilon = args.num("eps", 0.05);
   nl.window = {.first_lag = -6, .last_lag = 6, .stride = 2};
-  nl.points_per_record = argc > 9 ? std::atoi(argv[9]) : 1500;
-  nl.max_points = 4 * nl.points_per_record;
-  nl.svr.smo.progress_every = 20000;
-  nl.svr.smo.progress = [](const svr::SmoProgress& p) { std::printf("      smo %lld gap %g active %lld sv %lld\n", static_cast<long long>(p.iterations), p.gap, static_cast<long long>(p.active), static_cast<long long>(p.support_vectors)); return true; };
+  nl.points_per_record = static_cast<Eigen::Index>(args.num("points", 1000));
+  nl.max_points = 6 * nl.points_per_record;
   control::TrainingSet d0(nl);
   d0.add_record(ident.model, n, r, true);
   control::CompositeInverse composite(ident.model);
-  composite.set_nonlinear(d0.train([](const std::string& s) { std::printf("    %s\n", s.c_str()); }));
-  std::printf("psi_0 trained [%.1f s]\n", secs());
-  control::ObserveAdapt oa(composite, d0, [](const std::string& s) { std::printf("    %s\n", s.c_str()); });
-  auto obs = control::iterate(rig, oa, a, it, show("observe-adapt"));
+  const bool composite_needed = which.find(",pc,") != std::string::npos || which.find(",oa") != std::string::npos;
+  if (composite_needed) {
+    composite.set_nonlinear(d0.train());
+    std::printf("psi_0 trained on %lld points  [%.1f s]\n", static_cast<long long>(d0.size()), secs());
+  }
+
+  std::vector<Outcome> outcomes;
+  auto run = [&](const std::string& key, control::Strategy& strategy) {
+    if (which.find("," + key + ",") == std::string::npos) return;
+    const double start = secs();
+    const auto result = control::iterate(rig, strategy, a, it, [&](const control::IterationStep& s) {
+      std::printf("  %-18s iter %2d  max m_i %.4f %s  [%.1f s]\n", strategy.name().c_str(), s.iteration, s.max_error_ratio(),
+                  s.accepted ? "" : "(rejected)", secs());
+      std::fflush(stdout);
+    });
+    Outcome o{strategy.name(), -1, result.best_step().max_error_ratio(), result.best_step().iteration, secs() - start};
+    for (const auto& s : result.steps) {
+      if (s.accepted && s.max_error_ratio() <= tau) {
+        o.iterations_to_tau = s.iteration;
+        break;
+      }
+    }
+    outcomes.push_back(o);
+  };
+  control::LinearIteration frf_linear([&](const signal::TimeHistory& e) { return frf.apply(e); }, {}, "FRF linear");
+  run("frf", frf_linear);
+  control::LinearIteration linear([&](const signal::TimeHistory& e) { return ident.model.apply(e); });
+  run("linear", linear);
   control::PredictCorrect pc(composite);
-  auto pcr = control::iterate(rig, pc, a, it, show("predict-correct"));
+  run("pc", pc);
+  control::ObserveAdapt oa(composite, d0);
+  run("oa", oa);
+  control::ObserveAdapt oad(composite, d0, {}, control::AdaptUpdate::model_difference);
+  run("oad", oad);
+
+  std::printf("\n%-20s %18s %22s %10s\n", "strategy", "iterations to tau", "best max m_i (iter)", "time [s]");
+  for (const auto& o : outcomes) {
+    char to_tau[32];
+    if (o.iterations_to_tau >= 0) {
+      std::snprintf(to_tau, sizeof to_tau, "%d", o.iterations_to_tau);
+    } else {
+      std::snprintf(to_tau, sizeof to_tau, "not in %d", iterations);
+    }
+    std::printf("%-20s %18s %15.4f (%2d) %10.1f\n", o.name.c_str(), to_tau, o.best, o.best_at, o.seconds);
+  }
   return 0;
 }

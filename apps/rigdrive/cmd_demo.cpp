@@ -24,6 +24,7 @@ rigdrive::cli::Runner setup(CLI::App& app) {
   app.add_option("--kmin", opt->kmin, "first lag of Hinv")->capture_default_str();
   app.add_option("--kmax", opt->kmax, "last lag of Hinv")->capture_default_str();
   app.add_option("--tau", opt->tau, "converged when every m_i <= tau")->capture_default_str();
+  app.add_option("--svr-points", opt->svr_points, "observations per played record for psi")->capture_default_str();
   return [opt, out]() {
     opt->output_dir = *out;
     return rigdrive::campaign::run_demo(*opt, std::cout);

@@ -25,8 +25,8 @@ signal::TimeHistory PredictCorrect::propose(const signal::TimeHistory& desired, 
   return next;
 }
 
-ObserveAdapt::ObserveAdapt(CompositeInverse model, TrainingSet training, Log log)
-    : model_(std::move(model)), training_(std::move(training)), log_(std::move(log)) {}
+ObserveAdapt::ObserveAdapt(CompositeInverse model, TrainingSet training, Log log, AdaptUpdate update)
+    : model_(std::move(model)), training_(std::move(training)), log_(std::move(log)), update_(update) {}
 
 signal::TimeHistory ObserveAdapt::first_drive(const signal::TimeHistory& desired) { return model_.drive_for(desired); }
 
@@ -35,9 +35,13 @@ void ObserveAdapt::observe(const signal::TimeHistory& drive, const signal::TimeH
   model_.set_nonlinear(training_.train(log_));
 }
 
-signal::TimeHistory ObserveAdapt::propose(const signal::TimeHistory& desired, const signal::TimeHistory&,
-                                          const signal::TimeHistory&) {
-  return model_.drive_for(desired);
+signal::TimeHistory ObserveAdapt::propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                                          const signal::TimeHistory& best_response) {
+  signal::TimeHistory next = model_.drive_for(desired);
+  if (update_ == AdaptUpdate::model_difference) {
+    next.data() += best_drive.data() - model_.drive_for(best_response).data();
+  }
+  return next;
 }
 
 }  // namespace rigdrive::control

@@ -91,10 +91,12 @@ TEST(Demo, ShortCampaignWritesEveryArtifactAndLinearIterationImproves) {
   opt.iterations = 2;
   opt.kmin = -30;
   opt.kmax = 90;
+  opt.svr_points = 150;
   std::ostringstream log;
   ASSERT_EQ(campaign::run_demo(opt, log), 0);
   for (const char* f : {"noise.drv", "noise.rsp", "hinv.mat", "desired.rsp", "drive_linear.drv", "response_linear.rsp",
-                        "drive_observe_adapt.drv", "drive_predict_correct.drv", "drive_frf_linear.drv", "iterations.csv", "report.html"}) {
+                        "drive_observe-adapt.drv", "drive_observe-adapt-diff.drv", "drive_predict-correct.drv", "drive_frf-linear.drv",
+                        "iterations.csv", "report.html", "campaign.toml", "journal.tsv", "hinv_frf.mat"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   }
   const io::Rpc3File desired = io::read_rpc3((dir / "desired.rsp").string());

@@ -13,6 +13,7 @@
 //      vs achieved time histories and PSDs, and m_i per iteration.
 
 #include <filesystem>
+#include <string>
 #include <ostream>
 
 namespace rigdrive::campaign {
@@ -24,9 +25,15 @@ struct DemoOptions {
   int iterations = 10;
   int kmin = -100, kmax = 200;
   double tau = 0.05;
+  long long svr_points = 1000;  // observations per played record for psi (training time grows ~ quadratically)
 };
 
-// Runs the demo, printing progress and the m_i table to `out`. Returns 0 when it completed.
+// The demo as a campaign file (campaign_spec.hpp), written to the output folder as campaign.toml.
+std::string demo_campaign_toml(const DemoOptions& options);
+
+// Runs the demo campaign (campaign.hpp) in options.output_dir, printing progress and the m_i
+// table to `out`; a folder holding a stopped demo with the same options resumes, one from other
+// options starts over with its plays moved aside. Returns 0 when it completed.
 int run_demo(const DemoOptions& options, std::ostream& out);
 
 }  // namespace rigdrive::campaign

@@ -7,6 +7,12 @@
 //   deviation from the linear model, d_i = c_i - Hinv * a~_i, is observed at phi_{a~_i} and added
 //   to the training set (D_{i+1} = D_i + new observations, bounded as TrainingSet says), psi is
 //   retrained with a warm start, and the next drive is c_{i+1} = Hinv * a + psi(phi_a).
+//   Past the paper, the difference update: c_{i+1} = c_i + F(a) - F(a~_i), F = Hinv * . + psi,
+//   the drive moved by what the adapted model says separates the achieved response from the
+//   desired one. The paper's update trusts F's absolute value, so whatever psi cannot represent
+//   (its short window, its epsilon tube) stays in the drive as a fixed error; the difference
+//   update only needs F's slope between a~_i and a to be right, and F(a~_i) is fitted on the
+//   very play it is evaluated at, so its bias cancels and the iteration keeps converging.
 
 #include "rigdrive/control/composite.hpp"
 #include "rigdrive/control/iteration.hpp"
@@ -31,11 +37,19 @@ class PredictCorrect : public Strategy {
   Eigen::VectorXd weights_;
 };
 
+enum class AdaptUpdate {
+  model_drive,       // the paper: c_{i+1} = Hinv * a + psi(phi_a)
+  model_difference,  // c_{i+1} = c_i + F(a) - F(a~_i)
+};
+
 class ObserveAdapt : public Strategy {
  public:
   // `model` holds Hinv and psi_0 trained on `training` (D_0); both are copied and adapted here.
-  ObserveAdapt(CompositeInverse model, TrainingSet training, Log log = {});
-  std::string name() const override { return "observe-adapt"; }
+  ObserveAdapt(CompositeInverse model, TrainingSet training, Log log = {},
+               AdaptUpdate update = AdaptUpdate::model_drive);
+  std::string name() const override {
+    return update_ == AdaptUpdate::model_drive ? "observe-adapt" : "observe-adapt-diff";
+  }
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override;
   void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override;
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
@@ -47,6 +61,7 @@ class ObserveAdapt : public Strategy {
   CompositeInverse model_;
   TrainingSet training_;
   Log log_;
+  AdaptUpdate update_;
 };
 
 }  // namespace rigdrive::control

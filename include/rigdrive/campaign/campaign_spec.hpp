@@ -1,0 +1,105 @@
+#pragma once
+// A campaign file (TOML; documented example: config/campaign-trailer.toml): everything a drive
+// development run needs, from the noise drive to the iterations, so that the same file always
+// gives the same campaign and a stopped campaign can resume where it stopped.
+//
+//   [campaign]        name, directory (relative to the file; default: next to it, named after it)
+//   [rig]             kind = "offline" (an in-process plant of rigdrive-sim, as fast as the CPU
+//                     allows) with sim_config = "sim-trailer.toml" or plant = "trailer"|"corners";
+//                     or kind = "daemon" (the real rig, through rigdrived's control socket)
+//   [excitation]      the noise drive: the keys of `rigdrive excite`, or file = "noise.drv"
+//   [identification]  the inverse FIR: kmin, kmax, regularizer, f_low_hz, f_up_hz, gamma
+//                     (a number or "auto"), holdout; frf = true adds the FRF baseline
+//   [nonlinear]       psi: enabled, window = "first:last:stride", C, epsilon, points_per_record,
+//                     max_points
+//   [target]          the desired response: file = "desired.rsp" (any rate: resampled to the
+//                     rig's unless resample = false), or [target.road] a synthetic road record
+//                     that the rig answers (the demo's)
+//   [iteration]       strategies, max_iterations, tau, band_low_hz, band_high_hz, weights
+//   [lcm]             url: each iteration's m_i table is published there (empty: not published)
+
+#include "rigdrive/campaign/road_target.hpp"
+#include "rigdrive/control/regressor.hpp"
+#include "rigdrive/signal/excitation.hpp"
+#include "rigdrive/sysid/regularizer.hpp"
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace rigdrive::campaign {
+
+enum class RigKind { offline, daemon };
+
+struct RigSpec {
+  RigKind kind = RigKind::offline;
+  std::filesystem::path sim_config;  // offline: a rigdrive-sim configuration (empty: defaults)
+  std::string plant = "trailer";     // offline without sim_config
+  std::string socket = "/run/rigdrive/control.sock";  // daemon
+};
+
+struct ExcitationStep {
+  std::filesystem::path file;  // an existing noise drive; empty: generate from `spec`
+  signal::ExcitationSpec spec;
+};
+
+struct IdentificationStep {
+  int kmin = -100;
+  int kmax = 200;
+  sysid::Regularizer regularizer;
+  double gamma = 1e-3;
+  bool auto_gamma = false;
+  double holdout = 0.2;
+  bool frf = true;
+  int frf_segment = 2048;
+};
+
+struct NonlinearStep {
+  bool enabled = true;
+  control::RegressorWindow window{.first_lag = -6, .last_lag = 6, .stride = 2};
+  double C = 1.0;
+  double epsilon = 0.05;
+  long long points_per_record = 1000;
+  long long max_points = 6000;
+};
+
+struct TargetStep {
+  std::filesystem::path file;      // a desired response file; empty: the synthetic road
+  bool resample = true;            // a file at another rate than the rig's is resampled
+  std::optional<RoadSpec> road;    // set when the target is the synthetic road
+};
+
+// Strategy keys: "frf-linear", "linear", "predict-correct", "observe-adapt", "observe-adapt-diff".
+struct IterationStep {
+  std::vector<std::string> strategies = {"linear", "observe-adapt"};
+  int max_iterations = 10;
+  double tau = 0.05;
+  double band_low_hz = 0.5;
+  double band_high_hz = 50.0;
+  std::vector<double> weights;  // per drive channel; empty: 1
+};
+
+struct CampaignSpec {
+  std::string name = "campaign";
+  std::filesystem::path directory;  // absolute after loading
+  std::filesystem::path source;     // the file it came from (empty: built in code)
+  std::string source_text;          // its text, kept in the campaign directory
+  RigSpec rig;
+  ExcitationStep excitation;
+  IdentificationStep identification;
+  NonlinearStep nonlinear;
+  TargetStep target;
+  IterationStep iteration;
+  std::string lcm_url;
+};
+
+const std::vector<std::string>& strategy_keys();
+
+// Throws std::runtime_error naming the file, the line and the key of the first problem.
+CampaignSpec load_campaign_spec(const std::filesystem::path& path);
+// `origin` names the text in messages; relative paths in it are resolved against `base_dir`.
+CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string& origin,
+                                 const std::filesystem::path& base_dir);
+
+}  // namespace rigdrive::campaign

@@ -1,0 +1,80 @@
+#include "rigdrive/campaign/daemon_rig.hpp"
+
+#include "rigdrive/control/iteration.hpp"
+#include "rigdrive/daemon/control_client.hpp"
+#include "rigdrive/io/rpc3.hpp"
+
+#include <sstream>
+
+namespace rigdrive::campaign {
+
+namespace {
+
+// The value of `key=` in a status or done line, or "" when absent.
+std::string field(const std::string& line, const std::string& key) {
+  std::istringstream in(line);
+  std::string word;
+  while (in >> word) {
+    if (word.rfind(key + "=", 0) == 0) return word.substr(key.size() + 1);
+  }
+  return {};
+}
+
+}  // namespace
+
+DaemonRig::DaemonRig(std::string socket_path) : socket_(std::move(socket_path)) {
+  daemon::ControlClient client(socket_);
+  status_ = client.request("status");
+  const std::string rate = field(status_, "rate_hz");
+  const std::string actuators = field(status_, "actuators");
+  const std::string responses = field(status_, "responses");
+  if (rate.empty() || actuators.empty() || responses.empty()) {
+    throw std::runtime_error("rigdrived at " + socket_ + " did not say its rate and channels (status: '" + status_ +
+                             "'): is it an older rigdrived?");
+  }
+  sample_rate_ = std::stod(rate);
+  drive_channels_ = std::stol(actuators);
+  response_channels_ = std::stol(responses);
+}
+
+std::string DaemonRig::describe() const {
+  return "rigdrived at " + socket_ + " (" + std::to_string(drive_channels_) + " actuators, " +
+         std::to_string(response_channels_) + " responses, " + field(status_, "rate_hz") + " Hz, " +
+         field(status_, "interface") + ")";
+}
+
+signal::TimeHistory DaemonRig::play(const signal::TimeHistory& drive) {
+  io::Rpc3WriteOptions o;
+  o.floating_point = true;
+  o.time_type = io::Rpc3TimeType::Drive;
+  o.date = "";
+  const std::vector<std::uint8_t> bytes = io::encode_rpc3(drive, o);
+  daemon::ControlClient client(socket_);
+  const auto result = client.play(bytes, [&](long long i, long long n, const std::string&) {
+    if (on_progress) on_progress(i, n);
+  });
+  if (result.refused) throw control::DriveRefused("rigdrived refused the drive: " + result.reply);
+  std::istringstream words(result.reply);
+  std::string done, state;
+  words >> done >> state;
+  if (done != "done" || state != "ok") {
+    throw std::runtime_error("the rig did not complete the drive (" + result.reply + "): the response is not used");
+  }
+  const std::string lost = field(result.reply, "lost");
+  lost_last_ = lost.empty() ? 0 : std::stoll(lost);
+  signal::TimeHistory response = io::read_rpc3_from_memory(result.file, "the recorded response").history;
+  if (response.samples() != drive.samples()) {
+    throw std::runtime_error("rigdrived returned " + std::to_string(response.samples()) + " response samples for a drive of " +
+                             std::to_string(drive.samples()));
+  }
+  if (response.channels() < response_channels_) {
+    throw std::runtime_error("rigdrived returned " + std::to_string(response.channels()) + " channels, expected at least " +
+                             std::to_string(response_channels_) + " responses");
+  }
+  // The play window holds the responses first, then the commands and feedback (daemon/recorder.hpp).
+  std::vector<signal::ChannelInfo> info(response.channel_infos().begin(),
+                                        response.channel_infos().begin() + response_channels_);
+  return signal::TimeHistory(std::move(info), drive.sample_rate(), response.data().leftCols(response_channels_));
+}
+
+}  // namespace rigdrive::campaign

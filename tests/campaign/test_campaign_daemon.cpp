@@ -1,0 +1,85 @@
+// A campaign against the rig through rigdrived: the daemon runs in-process with its embedded
+// simulated trailer (lockstep pacing, so the test is exact whatever the machine load), and the
+// campaign's DaemonRig talks to it over the real control socket, as `rigdrive campaign run` does
+// with [rig] kind = "daemon".
+#include "rigdrive/campaign/campaign.hpp"
+#include "rigdrive/campaign/daemon_rig.hpp"
+#include "rigdrive/control/iteration.hpp"
+#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/daemon/daemon.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+using namespace rigdrive;
+namespace fs = std::filesystem;
+
+namespace {
+
+daemon::DaemonOptions daemon_options(const fs::path& dir) {
+  daemon::DaemonOptions o;
+  o.rig = daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
+  o.rig.pacing = daemon::Pacing::lockstep;
+  o.rig.socket_path = (dir / "control.sock").string();
+  o.rig.recording_dir = (dir / "recordings").string();
+  o.embedded_sim = true;
+  o.use_lcm = false;
+  o.lock_memory = false;
+  o.socket_group_check = false;
+  return o;
+}
+
+}  // namespace
+
+TEST(CampaignOnTheDaemon, PlaysEveryDriveThroughRigdrivedAndConverges) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("rigdrive-campaign-daemon-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  daemon::Daemon d(daemon_options(dir));
+  d.start();
+
+  const std::string text = "[campaign]\nname = \"on-the-rig\"\n[rig]\nkind = \"daemon\"\nsocket = \"" +
+                           (dir / "control.sock").string() +
+                           "\"\n[excitation]\nduration_s = 12.0\nend_level = 0.01\nf_high_hz = 25.0\n[identification]\nkmin = -20\nkmax = 60\n"
+                           "[target.road]\nduration_s = 4.0\n[iteration]\nstrategies = [\"linear\"]\nmax_iterations = 1\nband_high_hz = 25.0\n"
+                           "tau = 0.001\n";
+  std::ofstream(dir / "campaign.toml") << text;
+  const auto spec = campaign::load_campaign_spec(dir / "campaign.toml");
+  campaign::prepare_campaign_directory(spec, false);
+  auto rig = campaign::make_rig(spec.rig);
+  EXPECT_NE(rig->describe().find("rigdrived"), std::string::npos);
+  EXPECT_EQ(rig->drive_channels(), 2);
+  EXPECT_EQ(rig->sample_rate(), 204.8);
+  std::ostringstream log;
+  const auto outcome = campaign::run_campaign(spec, *rig, log);
+  // noise, road target, first drive, one iteration: all played by the daemon over the socket.
+  EXPECT_EQ(outcome.plays_played, 4) << log.str();
+  ASSERT_EQ(outcome.strategies.size(), 1u);
+  const auto& steps = outcome.strategies[0].result.steps;
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_LT(steps[1].max_error_ratio(), steps[0].max_error_ratio()) << log.str();
+  int recordings = 0;
+  for (const auto& e : fs::directory_iterator(dir / "recordings")) recordings += e.path().extension() == ".rsp";
+  EXPECT_EQ(recordings, 4) << "the daemon keeps its own recording of every play";
+}
+
+TEST(CampaignOnTheDaemon, ADriveOverALimitIsRefusedByTheDaemonAndNothingPlays) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("rigdrive-campaign-refused-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  daemon::Daemon d(daemon_options(dir));
+  d.start();
+  campaign::DaemonRig rig((dir / "control.sock").string());
+  signal::TimeHistory drive({{"LEFT_Z", "m"}, {"RIGHT_Z", "m"}}, 204.8, Eigen::MatrixXd::Zero(400, 2));
+  drive(200, 0) = 5.0;  // five metres: far beyond any stroke
+  try {
+    rig.play(drive);
+    FAIL() << "a drive over the stroke must be refused";
+  } catch (const control::DriveRefused& e) {
+    EXPECT_NE(std::string(e.what()).find("LEFT_Z"), std::string::npos) << e.what();
+  }
+}

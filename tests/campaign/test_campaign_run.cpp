@@ -1,0 +1,271 @@
+// Campaign files, the play journal, and resuming a campaign stopped by a crash.
+#include "rigdrive/campaign/campaign.hpp"
+#include "rigdrive/campaign/offline_rig.hpp"
+#include "rigdrive/campaign/play_journal.hpp"
+#include "rigdrive/io/atomic_file.hpp"
+#include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/signal/filter.hpp"
+#include "rigdrive/sim/trailer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+using namespace rigdrive;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("rigdrive-campaign-" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// A campaign small enough for a unit test: 30 s of noise, a 6 s road, two strategies.
+std::string small_campaign(const std::string& extra_target = "[target.road]\nduration_s = 6.0\n",
+                           const std::string& strategies = R"(["linear", "observe-adapt-diff"])") {
+  return R"([campaign]
+name = "small"
+directory = "run"
+[excitation]
+duration_s = 30.0
+[identification]
+kmin = -20
+kmax = 60
+[nonlinear]
+points_per_record = 150
+max_points = 600
+)" + extra_target +
+         "[iteration]\nstrategies = " + strategies + "\nmax_iterations = 2\ntau = 0.001\n";
+}
+
+campaign::CampaignSpec spec_in(const fs::path& dir, const std::string& text) {
+  std::ofstream(dir / "campaign.toml") << text;
+  return campaign::load_campaign_spec(dir / "campaign.toml");
+}
+
+std::string file_text(const fs::path& p) { return io::read_file_bytes(p.string()); }
+
+// The samples of two RPC III files are identical, bit for bit (their DATE records may differ).
+::testing::AssertionResult same_samples(const fs::path& a, const fs::path& b) {
+  const auto x = io::read_rpc3(a.string()).history, y = io::read_rpc3(b.string()).history;
+  if (x.samples() != y.samples() || x.channels() != y.channels()) return ::testing::AssertionFailure() << "shapes differ";
+  if (!(x.data().array() == y.data().array()).all()) {
+    return ::testing::AssertionFailure() << "samples differ by up to " << (x.data() - y.data()).cwiseAbs().maxCoeff();
+  }
+  return ::testing::AssertionSuccess();
+}
+
+int journal_plays(const fs::path& dir) { return static_cast<int>(campaign::read_journal(dir).size()); }
+
+std::string error_of(const std::string& text) {
+  try {
+    campaign::parse_campaign_spec(text, "c.toml", "/tmp");
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(CampaignSpec, BadFilesSayWhichLineAndKey) {
+  EXPECT_EQ(error_of("[iteration]\nmax_iteration = 3\n").rfind("c.toml:2: key 'iteration.max_iteration': unknown key", 0), 0u)
+      << error_of("[iteration]\nmax_iteration = 3\n");
+  EXPECT_NE(error_of("[iteration]\nstrategies = [\"linear\", \"ilc\"]\n").find("unknown strategy \"ilc\""), std::string::npos);
+  EXPECT_NE(error_of("[nonlinear]\nwindow = \"-6:6\"\n").find("c.toml:2: key 'nonlinear.window': must be \"first:last:stride\""),
+            std::string::npos);
+  EXPECT_NE(error_of("[iteration]\ntau = -1\n").find("key 'iteration.tau': must be > 0"), std::string::npos);
+  EXPECT_NE(error_of("[target]\nfile = \"a.rsp\"\n[target.road]\n").find("not both"), std::string::npos);
+  EXPECT_NE(error_of("[identification]\ngamma = \"big\"\n").find("\"auto\""), std::string::npos);
+  EXPECT_NE(error_of("[identification]\nfrf = false\n[iteration]\nstrategies = [\"frf-linear\"]\n").find("frf = true"),
+            std::string::npos);
+  EXPECT_NE(error_of("[excitation\n").find("c.toml:1:"), std::string::npos);
+  EXPECT_EQ(error_of(""), "");  // every key has a default: the demo's campaign
+}
+
+TEST(CampaignSpec, PathsAreRelativeToTheFile) {
+  const auto spec = campaign::parse_campaign_spec("[campaign]\nname = \"x\"\n[target]\nfile = \"t/desired.rsp\"\n", "c.toml", "/data/rig");
+  EXPECT_EQ(spec.directory, fs::path("/data/rig/x"));
+  EXPECT_EQ(spec.target.file, fs::path("/data/rig/t/desired.rsp"));
+  EXPECT_FALSE(spec.target.road.has_value());
+}
+
+TEST(PlayJournal, ATornLastLineIsIgnoredAndABadLineNamed) {
+  const fs::path dir = fresh_dir("journal");
+  std::ofstream(dir / "journal.tsv") << "# header\n1\tnoise\tplays/001-noise.drv\tplays/001-noise.rsp\n2\tlinear-0\tplays/002";
+  const auto entries = campaign::read_journal(dir);
+  ASSERT_EQ(entries.size(), 1u);
+  EXPECT_EQ(entries[0].label, "noise");
+  std::ofstream(dir / "journal.tsv") << "# header\n2\tnoise\ta\tb\n";
+  try {
+    campaign::read_journal(dir);
+    FAIL() << "a journal that skips play 1 must be refused";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("journal.tsv:2:"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Campaign, RunsThenAnsweredEntirelyFromItsJournal) {
+  const fs::path dir = fresh_dir("rerun");
+  const auto spec = spec_in(dir, small_campaign());
+  campaign::prepare_campaign_directory(spec, false);
+  auto rig = campaign::make_rig(spec.rig);
+  std::ostringstream log;
+  const auto first = campaign::run_campaign(spec, *rig, log);
+  // noise, the road target, 3 plays per strategy (first drive + 2 iterations) at most.
+  EXPECT_GE(first.plays_played, 4);
+  EXPECT_EQ(first.plays_replayed, 0);
+  EXPECT_EQ(journal_plays(spec.directory), first.plays_played);
+  for (const char* f : {"noise.drv", "noise.rsp", "hinv.mat", "desired.rsp", "drive_linear.drv", "response_linear.rsp",
+                        "drive_observe-adapt-diff.drv", "iterations.csv", "report.html", "progress.log", "campaign.toml"}) {
+    EXPECT_TRUE(fs::exists(spec.directory / f)) << f;
+  }
+  const std::string csv = file_text(spec.directory / "iterations.csv");
+  fs::copy_file(spec.directory / "drive_observe-adapt-diff.drv", dir / "first.drv");
+
+  EXPECT_NE(campaign::prepare_campaign_directory(spec, false).find("resuming"), std::string::npos);
+  std::ostringstream again;
+  const auto second = campaign::run_campaign(spec, *rig, again);
+  EXPECT_EQ(second.plays_played, 0) << again.str();
+  EXPECT_EQ(second.plays_replayed, first.plays_played);
+  EXPECT_EQ(file_text(spec.directory / "iterations.csv"), csv);
+  EXPECT_TRUE(same_samples(spec.directory / "drive_observe-adapt-diff.drv", dir / "first.drv"));
+  EXPECT_NE(again.str().find("[journal]"), std::string::npos);
+}
+
+TEST(Campaign, KilledMidwayResumesWithNothingPlayedTwiceAndTheSameResult) {
+  // The reference: the same campaign, never interrupted.
+  const fs::path ref_dir = fresh_dir("reference");
+  const auto ref_spec = spec_in(ref_dir, small_campaign());
+  campaign::prepare_campaign_directory(ref_spec, false);
+  std::ostringstream ref_log;
+  auto ref_rig = campaign::make_rig(ref_spec.rig);
+  const auto ref = campaign::run_campaign(ref_spec, *ref_rig, ref_log);
+
+  const fs::path dir = fresh_dir("killed");
+  const auto spec = spec_in(dir, small_campaign());
+  campaign::prepare_campaign_directory(spec, false);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::ostringstream sink;
+    auto rig = campaign::make_rig(spec.rig);
+    campaign::run_campaign(spec, *rig, sink);
+    _exit(0);
+  }
+  // Power loss after the third play: SIGKILL, no chance to clean up.
+  for (int waited = 0; journal_plays(spec.directory) < 3 && waited < 60000; waited += 2) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  const int kept = journal_plays(spec.directory);
+  ASSERT_GE(kept, 3);
+  ASSERT_LT(kept, ref.plays_played) << "the child finished before it was killed: the test proves nothing";
+
+  std::ostringstream log;
+  auto rig = campaign::make_rig(spec.rig);
+  const auto resumed = campaign::run_campaign(spec, *rig, log);
+  EXPECT_EQ(resumed.plays_replayed, kept);
+  EXPECT_EQ(resumed.plays_played, ref.plays_played - kept);
+  EXPECT_EQ(file_text(spec.directory / "iterations.csv"), file_text(ref_spec.directory / "iterations.csv"));
+  for (const char* f : {"drive_linear.drv", "drive_observe-adapt-diff.drv", "response_observe-adapt-diff.rsp"}) {
+    EXPECT_TRUE(same_samples(spec.directory / f, ref_spec.directory / f)) << f;
+  }
+}
+
+TEST(Campaign, AnotherCampaignFileIsRefusedUnlessRestartedAndNothingIsDeleted) {
+  const fs::path dir = fresh_dir("changed");
+  auto spec = spec_in(dir, small_campaign("[target.road]\nduration_s = 4.0\n", R"(["linear"])"));
+  campaign::prepare_campaign_directory(spec, false);
+  auto rig = campaign::make_rig(spec.rig);
+  std::ostringstream log;
+  campaign::run_campaign(spec, *rig, log);
+  const int plays = journal_plays(spec.directory);
+
+  spec = spec_in(dir, small_campaign("[target.road]\nduration_s = 5.0\n", R"(["linear"])"));
+  try {
+    campaign::prepare_campaign_directory(spec, false);
+    FAIL() << "a directory holding another campaign's plays must be refused";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("--restart"), std::string::npos) << e.what();
+  }
+  EXPECT_NE(campaign::prepare_campaign_directory(spec, true).find("superseded-"), std::string::npos);
+  int superseded = 0;
+  for (const auto& entry : fs::directory_iterator(spec.directory)) {
+    if (entry.path().filename().string().rfind("superseded-", 0) == 0) {
+      ++superseded;
+      EXPECT_EQ(static_cast<int>(campaign::read_journal(entry.path()).size()), plays);
+    }
+  }
+  EXPECT_EQ(superseded, 1);
+  EXPECT_EQ(journal_plays(spec.directory), 0);
+}
+
+TEST(Campaign, AJournalThatNoLongerMatchesStopsBeforeAnyPlay) {
+  const fs::path dir = fresh_dir("mismatch");
+  auto spec = spec_in(dir, small_campaign("[target.road]\nduration_s = 4.0\n", R"(["linear"])"));
+  campaign::prepare_campaign_directory(spec, false);
+  auto rig = campaign::make_rig(spec.rig);
+  std::ostringstream log;
+  campaign::run_campaign(spec, *rig, log);
+  const int plays = journal_plays(spec.directory);
+  spec.excitation.spec.seed = 2;  // what a changed program would do: another noise drive
+  try {
+    campaign::run_campaign(spec, *rig, log);
+    FAIL() << "a journal made with another drive must stop the campaign";
+  } catch (const campaign::JournalMismatch& e) {
+    EXPECT_NE(std::string(e.what()).find("play 1"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(journal_plays(spec.directory), plays);
+}
+
+TEST(Campaign, ATargetAtAnotherRateIsResampledOrRefused) {
+  const fs::path dir = fresh_dir("target");
+  // A desired response at 409.6 Hz: the rig's own response to a road, upsampled.
+  campaign::OfflineRig offline(std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}));
+  campaign::RoadSpec road;
+  road.duration_s = 4.0;
+  const signal::TimeHistory target = signal::resample(campaign::road_target(offline, road), 409.6);
+  io::Rpc3WriteOptions o;
+  o.floating_point = true;
+  o.time_type = io::Rpc3TimeType::Response;
+  io::write_rpc3((dir / "desired.rsp").string(), target, o);
+
+  auto spec = spec_in(dir, small_campaign("[target]\nfile = \"desired.rsp\"\n", R"(["linear"])"));
+  campaign::prepare_campaign_directory(spec, false);
+  auto rig = campaign::make_rig(spec.rig);
+  std::ostringstream log;
+  campaign::run_campaign(spec, *rig, log);
+  EXPECT_NE(log.str().find("target resampled from 409.6 Hz to the rig's 204.8 Hz"), std::string::npos) << log.str();
+  EXPECT_EQ(io::read_rpc3((spec.directory / "desired.rsp").string()).history.samples(), 819);
+
+  spec = spec_in(dir, small_campaign("[target]\nfile = \"desired.rsp\"\nresample = false\n", R"(["linear"])"));
+  campaign::prepare_campaign_directory(spec, true);
+  try {
+    campaign::run_campaign(spec, *rig, log);
+    FAIL() << "resample = false must refuse a target at another rate";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("409.6 Hz"), std::string::npos) << e.what();
+  }
+
+  io::write_rpc3((dir / "one.rsp").string(), target.select_channels({0}), o);
+  spec = spec_in(dir, small_campaign("[target]\nfile = \"one.rsp\"\n", R"(["linear"])"));
+  campaign::prepare_campaign_directory(spec, true);
+  try {
+    campaign::run_campaign(spec, *rig, log);
+    FAIL() << "a target with the wrong channel count must be refused";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("1 channels, the rig records 2 responses"), std::string::npos) << e.what();
+  }
+}
