@@ -16,6 +16,7 @@ struct RunArgs {
   std::string file;
   bool restart = false;
   std::string lcm_url;  // overrides [lcm] url
+  std::string limits;   // overrides [limits] policy
 };
 
 rigdrive::cli::Runner setup(CLI::App& app) {
@@ -27,6 +28,9 @@ rigdrive::cli::Runner setup(CLI::App& app) {
                 "start over: the directory's previous journal and plays are moved to superseded-<time>/");
   run->add_option("--lcm", args->lcm_url,
                   "publish each iteration's m_i table on this LCM URL (channel RIGDRIVE_ITERATION; overrides [lcm] url)");
+  run->add_option("--limits", args->limits,
+                  "what to do with a drive over the actuators' limits: refuse (stop), clip, optimize (overrides [limits] policy)")
+      ->check(CLI::IsMember({"refuse", "clip", "optimize"}));
   run->footer(
       "Steps: the noise drive, its play, the inverse FIR (and the FRF baseline), psi_0, the desired "
       "response, the iterations of each strategy, the final drives and report.html. Every play is journaled "
@@ -38,7 +42,13 @@ rigdrive::cli::Runner setup(CLI::App& app) {
       "false refuses it instead).");
   return [args, run]() -> int {
     if (!run->parsed()) return 2;
-    const auto spec = rigdrive::campaign::load_campaign_spec(args->file);
+    auto spec = rigdrive::campaign::load_campaign_spec(args->file);
+    if (!args->limits.empty()) {
+      spec.limits.policy = rigdrive::campaign::parse_limit_policy(args->limits);
+      if (spec.limits.policy != rigdrive::campaign::LimitPolicy::refuse && spec.limits.rig_config.empty()) {
+        throw std::runtime_error("--limits " + args->limits + " needs the actuators' limits: [limits] rig_config = \"rigdrive.toml\" in " + args->file);
+      }
+    }
     std::cout << rigdrive::campaign::prepare_campaign_directory(spec, args->restart) << "\n";
     const auto rig = rigdrive::campaign::make_rig(spec.rig);
     const std::string url = args->lcm_url.empty() ? spec.lcm_url : args->lcm_url;

@@ -5,6 +5,11 @@
 #include "rigdrive/campaign/play_journal.hpp"
 #include "rigdrive/campaign/report.hpp"
 #include "rigdrive/control/strategies.hpp"
+#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/limits/clip.hpp"
+#include "rigdrive/limits/constrain.hpp"
+#include "rigdrive/limits/forward_model.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/filter.hpp"
@@ -170,6 +175,17 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   io::write_rpc3(file("noise.drv"), noise, file_options(io::Rpc3TimeType::Drive));
   p.say(format("step 1/%d excitation: %lld samples x %lld channels, %.0f s", steps, static_cast<long long>(noise.samples()),
                static_cast<long long>(noise.channels()), noise.duration()));
+  // The actuators' limits, when the campaign names them: every drive is checked before it plays.
+  std::optional<daemon::RigConfig> limit_rig;
+  if (!spec.limits.rig_config.empty()) limit_rig = daemon::load_rig_config(spec.limits.rig_config.string());
+  const auto refusal = [&](const signal::TimeHistory& d) -> std::optional<std::string> {
+    if (limit_rig) {
+      if (auto r = daemon::check_drive(d, *limit_rig)) return r->message();
+    }
+    if (hooks.check_drive) return hooks.check_drive(d);
+    return std::nullopt;
+  };
+  if (auto why = refusal(noise)) throw control::DriveRefused("the noise drive: " + *why + " (lower excitation.end_level or f_high_hz)");
   rig.label_next("noise");
   const bool noise_replayed = rig.replaying();
   const signal::TimeHistory noise_response = rig.play(noise);
@@ -240,7 +256,47 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   it.max_iterations = spec.iteration.max_iterations;
   it.tau = spec.iteration.tau;
   it.correction_band = {.f_low_hz = spec.iteration.band_low_hz, .f_high_hz = spec.iteration.band_high_hz, .transition_hz = 0.5};
-  it.check_drive = hooks.check_drive;
+  it.check_drive = refusal;
+  std::vector<limits::ActuatorLimits> actuator_limits;
+  std::optional<limits::ForwardModel> forward;
+  if (limit_rig) actuator_limits = limits::limits_for_drive(noise.channel_infos(), *limit_rig);
+  // Drives play as float32 (RPC III to the daemon, and the journal): clip a hair inside the limits
+  // so that the rounding cannot put a sample that sits at a limit over it.
+  std::vector<limits::ActuatorLimits> clip_limits = actuator_limits;
+  for (auto& a : clip_limits) {
+    const double shrink = 1.0 - 1e-6;
+    a.stroke_min_m = a.hold_position_m + (a.stroke_min_m - a.hold_position_m) * shrink;
+    a.stroke_max_m = a.hold_position_m + (a.stroke_max_m - a.hold_position_m) * shrink;
+    a.max_velocity_m_s *= shrink;
+    a.max_acceleration_m_s2 *= shrink;
+  }
+  if (spec.limits.policy == LimitPolicy::clip) {
+    it.limit_drive = [&](const signal::TimeHistory& d) {
+      if (limits::within_limits(rounded_to_float(d), actuator_limits)) return d;
+      signal::TimeHistory clipped = rounded_to_float(limits::clip_drive(d, clip_limits));
+      p.say("        the drive exceeds the actuators' limits: clipped (limits.policy = \"clip\")");
+      return clipped;
+    };
+  } else if (spec.limits.policy == LimitPolicy::optimize) {
+    limits::ForwardOptions fo;
+    fo.max_lag = std::max(20, spec.identification.kmax);
+    fo.regularizer = spec.identification.regularizer;
+    fo.gamma = spec.identification.gamma;
+    forward = limits::identify_forward_fir(noise, noise_response, fo).model;
+    p.say(format("        forward model H (k = 0..%d) for limits.policy = \"optimize\"", fo.max_lag));
+    it.limit_drive = [&](const signal::TimeHistory& d) {
+      if (limits::within_limits(rounded_to_float(d), actuator_limits)) return d;
+      try {
+        // The drive within the limits whose predicted response is nearest the computed drive's.
+        const limits::ConstrainedDrive c = limits::constrain_drive(*forward, forward->apply(d), actuator_limits);
+        p.say("        the drive exceeds the actuators' limits: replaced by the nearest drive within them (Ipopt, " +
+              std::to_string(c.iterations) + " iterations); " + limits::describe(c.use));
+        return rounded_to_float(c.drive);
+      } catch (const limits::LimitsError& e) {
+        throw control::DriveRefused(std::string("no drive within the actuators' limits was found: ") + e.what());
+      }
+    };
+  }
   Eigen::VectorXd weights;
   if (!spec.iteration.weights.empty()) {
     if (static_cast<Eigen::Index>(spec.iteration.weights.size()) != rig.drive_channels()) {

@@ -16,6 +16,13 @@ const std::vector<std::string>& strategy_keys() {
   return keys;
 }
 
+LimitPolicy parse_limit_policy(const std::string& name) {
+  if (name == "refuse") return LimitPolicy::refuse;
+  if (name == "clip") return LimitPolicy::clip;
+  if (name == "optimize") return LimitPolicy::optimize;
+  throw std::invalid_argument("limit policy must be \"refuse\", \"clip\" or \"optimize\", not \"" + name + "\"");
+}
+
 namespace {
 
 fs::path resolve(const fs::path& base, const std::string& p) {
@@ -71,7 +78,7 @@ void read_road(const config::TomlReader& r, const toml::table& t, RoadSpec& road
 CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string& origin, const fs::path& base_dir) {
   const toml::table root = config::parse_toml(toml_text, origin);
   const config::TomlReader r(origin);
-  r.only(root, "", {"campaign", "rig", "excitation", "identification", "nonlinear", "target", "iteration", "lcm"});
+  r.only(root, "", {"campaign", "rig", "excitation", "identification", "nonlinear", "target", "iteration", "limits", "lcm"});
   CampaignSpec c;
   c.source_text = toml_text;
   std::string directory;
@@ -231,6 +238,19 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
   for (const auto& s : c.iteration.strategies) {
     if (!c.nonlinear.enabled && (s == "predict-correct" || s.rfind("observe-adapt", 0) == 0)) {
       r.fail(root.get("nonlinear"), "nonlinear.enabled", "strategy \"" + s + "\" needs the nonlinear part (enabled = true)");
+    }
+  }
+
+  if (const toml::table* t = r.table(root, "", "limits")) {
+    r.only(*t, "limits.", {"policy", "rig_config"});
+    std::string policy = "refuse";
+    r.choice(*t, "limits.", "policy", {"refuse", "clip", "optimize"}, policy);
+    c.limits.policy = parse_limit_policy(policy);
+    std::string rig_config;
+    r.text(*t, "limits.", "rig_config", rig_config);
+    c.limits.rig_config = resolve(base_dir, rig_config);
+    if (c.limits.policy != LimitPolicy::refuse && rig_config.empty()) {
+      r.fail(t->get("policy"), "limits.policy", "clip and optimize need the actuators' limits: rig_config = \"rigdrive.toml\"");
     }
   }
 

@@ -65,6 +65,10 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
 
   auto play = [&](signal::TimeHistory drive, int iteration, double step) {
     check_shape(drive, rig.drive_channels(), desired.samples(), fs, "the drive");
+    if (opt.limit_drive) {
+      drive = opt.limit_drive(drive);
+      check_shape(drive, rig.drive_channels(), desired.samples(), fs, "the limited drive");
+    }
     if (opt.check_drive) {
       if (auto why = opt.check_drive(drive)) throw DriveRefused("iteration " + std::to_string(iteration) + ": " + *why);
     }

@@ -2,6 +2,9 @@
 #include "rigdrive/campaign/campaign.hpp"
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
+#include "rigdrive/control/iteration.hpp"
+#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/daemon/drive_check.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/filter.hpp"
@@ -268,4 +271,67 @@ TEST(Campaign, ATargetAtAnotherRateIsResampledOrRefused) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("1 channels, the rig records 2 responses"), std::string::npos) << e.what();
   }
+}
+
+namespace {
+
+// The daemon's example configuration with every stroke cut to +-`stroke` m.
+fs::path tight_rig_config(const fs::path& dir, double stroke) {
+  std::string text = file_text(fs::path(RIGDRIVE_SOURCE_DIR) / "config/rigdrive.toml");
+  for (const std::string key : {"stroke_min_m", "stroke_max_m"}) {
+    for (std::size_t at = text.find(key + " ="); at != std::string::npos; at = text.find(key + " =", at + 1)) {
+      const std::size_t end = text.find('\n', at);
+      const std::size_t comment = text.find('#', at);
+      const std::size_t stop = comment < end ? comment : end;
+      text.replace(at, stop - at, key + " = " + std::to_string(key == "stroke_min_m" ? -stroke : stroke) + " ");
+    }
+  }
+  const fs::path p = dir / "tight.toml";
+  std::ofstream(p) << text;
+  return p;
+}
+
+}  // namespace
+
+TEST(CampaignLimits, RefuseStopsBeforeAnOverLimitDrivePlaysAndClipKeepsEveryPlayInside) {
+  const fs::path dir = fresh_dir("limits");
+  const fs::path tight = tight_rig_config(dir, 0.012);
+  const std::string limits_refuse = "[limits]\npolicy = \"refuse\"\nrig_config = \"tight.toml\"\n";
+  // The noise drive stays well inside 12 mm; the road target needs more.
+  const std::string target = "[target.road]\nduration_s = 6.0\nroughness_m = 0.03\n";
+  campaign::CampaignSpec spec;
+  const std::string base = small_campaign(target, R"(["linear"])");
+  // small_campaign's excitation: 30 s at the default levels (+-25 mm at the end): too much for
+  // 12 mm, so the noise itself is refused first, by name.
+  spec = spec_in(dir, base + limits_refuse);
+  campaign::prepare_campaign_directory(spec, false);
+  auto rig = campaign::make_rig(spec.rig);
+  std::ostringstream log;
+  try {
+    campaign::run_campaign(spec, *rig, log);
+    FAIL() << "the noise drive exceeds the 12 mm stroke and must be refused";
+  } catch (const control::DriveRefused& e) {
+    EXPECT_NE(std::string(e.what()).find("the noise drive: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("stroke"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(journal_plays(spec.directory), 0) << "nothing may play";
+
+  // Clip: every drive that plays is inside the limits, and the campaign completes.
+  std::string clip = base + "[limits]\npolicy = \"clip\"\nrig_config = \"tight.toml\"\n";
+  clip.replace(clip.find("[excitation]\nduration_s = 30.0\n"), 31, "[excitation]\nduration_s = 30.0\nend_level = 0.008\nstart_level = 0.004\nf_high_hz = 25.0\n");
+  spec = spec_in(dir, clip);
+  campaign::prepare_campaign_directory(spec, true);
+  const auto out = campaign::run_campaign(spec, *rig, log);
+  EXPECT_NE(log.str().find("clipped"), std::string::npos) << "the road target should need more than 12 mm";
+  const auto rig_config = daemon::load_rig_config(tight.string());
+  int checked = 0;
+  for (const auto& e : campaign::read_journal(spec.directory)) {
+    if (e.label == "target-road") continue;  // the road itself is the hidden truth, not a campaign drive
+    const auto drive = io::read_rpc3((spec.directory / e.drive_file).string()).history;
+    const auto refusal = daemon::check_drive(drive, rig_config);
+    EXPECT_FALSE(refusal.has_value()) << e.label << ": " << (refusal ? refusal->message() : "");
+    ++checked;
+  }
+  EXPECT_GE(checked, 3);
+  EXPECT_EQ(out.strategies.size(), 1u);
 }

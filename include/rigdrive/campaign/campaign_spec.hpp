@@ -16,6 +16,12 @@
 //                     rig's unless resample = false), or [target.road] a synthetic road record
 //                     that the rig answers (the demo's)
 //   [iteration]       strategies, max_iterations, tau, band_low_hz, band_high_hz, weights
+//   [limits]          policy = "refuse" (default: a drive over an actuator's limits stops the
+//                     campaign, nothing plays that the engineer did not choose), "clip" (the
+//                     industry's way) or "optimize" (the limit-respecting drive whose predicted
+//                     response is nearest the computed drive's, limits/constrain.hpp);
+//                     rig_config = "rigdrive.toml" gives the actuators' limits (a daemon rig
+//                     checks its own in any case)
 //   [lcm]             url: each iteration's m_i table is published there (empty: not published)
 
 #include "rigdrive/campaign/road_target.hpp"
@@ -80,6 +86,15 @@ struct IterationStep {
   std::vector<double> weights;  // per drive channel; empty: 1
 };
 
+enum class LimitPolicy { refuse, clip, optimize };
+
+struct LimitsStep {
+  LimitPolicy policy = LimitPolicy::refuse;
+  std::filesystem::path rig_config;  // the daemon's configuration file, for its [[actuator]] limits
+};
+
+LimitPolicy parse_limit_policy(const std::string& name);  // throws std::invalid_argument
+
 struct CampaignSpec {
   std::string name = "campaign";
   std::filesystem::path directory;  // absolute after loading
@@ -91,6 +106,7 @@ struct CampaignSpec {
   NonlinearStep nonlinear;
   TargetStep target;
   IterationStep iteration;
+  LimitsStep limits;
   std::string lcm_url;
 };
 

@@ -67,6 +67,10 @@ struct IterationOptions {
   // acceleration, NaN/Inf, ramps, bus load), so iteration and daemon refuse the same drives.
   // Empty: not checked (offline what-if studies).
   std::function<std::optional<std::string>(const signal::TimeHistory&)> check_drive;
+  // What the campaign's limit policy makes of a drive before the check (clip it, or replace it
+  // by the best drive within the actuators' limits); the step records the drive that played.
+  // Empty: the drive plays as computed.
+  std::function<signal::TimeHistory(const signal::TimeHistory&)> limit_drive;
 };
 
 // Thrown when a drive fails the rig's check; nothing was played.
