@@ -1,6 +1,6 @@
 #include "rigdrive/daemon/config_file.hpp"
 
-#include <toml++/toml.h>
+#include "../config/toml_reader.hpp"
 
 #include <fstream>
 #include <set>
@@ -10,95 +10,17 @@ namespace rigdrive::daemon {
 
 namespace {
 
-class Reader {
- public:
-  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
-
-  [[noreturn]] void fail(const toml::node* at, const std::string& key, const std::string& what) const {
-    std::ostringstream out;
-    out << origin_;
-    if (at != nullptr && at->source().begin.line > 0) out << ":" << at->source().begin.line;
-    out << ": key '" << key << "': " << what;
-    throw ConfigError(out.str());
-  }
-
-  // Rejects keys of `t` not in `known`.
-  void only(const toml::table& t, const std::string& prefix, const std::set<std::string>& known) const {
-    for (const auto& [k, v] : t) {
-      const std::string key(k.str());
-      if (!known.count(key)) fail(&v, prefix + key, "unknown key (known: " + join(known) + ")");
-    }
-  }
-
-  void number(const toml::table& t, const std::string& prefix, const std::string& key, double& out) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return;
-    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) {
-      out = *v;
-      return;
-    }
-    fail(n, prefix + key, "must be a number");
-  }
-  void integer(const toml::table& t, const std::string& prefix, const std::string& key, long long lo, long long hi,
-               long long& out) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return;
-    if (!n->is_integer()) fail(n, prefix + key, "must be an integer");
-    const long long v = *n->value<long long>();
-    if (v < lo || v > hi) fail(n, prefix + key, "must be " + std::to_string(lo) + ".." + std::to_string(hi));
-    out = v;
-  }
-  void text(const toml::table& t, const std::string& prefix, const std::string& key, std::string& out) const {
-    const toml::node* n = t.get(key);
-    if (n == nullptr) return;
-    if (!n->is_string()) fail(n, prefix + key, "must be a string");
-    out = *n->value<std::string>();
-  }
-  void positive(const toml::table& t, const std::string& prefix, const std::string& key, double& out,
-                bool allow_zero = false) const {
-    const double before = out;
-    number(t, prefix, key, out);
-    if (!(allow_zero ? out >= 0.0 : out > 0.0)) {
-      out = before;
-      fail(t.get(key), prefix + key, allow_zero ? "must be >= 0" : "must be > 0");
-    }
-  }
-  const toml::table* table(const toml::table& root, const std::string& key) const {
-    const toml::node* n = root.get(key);
-    if (n == nullptr) return nullptr;
-    if (!n->is_table()) fail(n, key, "must be a table ([" + key + "])");
-    return n->as_table();
-  }
-
- private:
-  static std::string join(const std::set<std::string>& s) {
-    std::string out;
-    for (const auto& k : s) out += (out.empty() ? "" : ", ") + k;
-    return out;
-  }
-  std::string origin_;
-};
-
-}  // namespace
-
-RigConfig parse_rig_config(const std::string& toml_text, const std::string& origin) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, origin);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream out;
-    out << origin << ":" << e.source().begin.line << ": " << e.description();
-    throw ConfigError(out.str());
-  }
-  const Reader r(origin);
+RigConfig parse(const std::string& toml_text, const std::string& origin) {
+  const toml::table root = config::parse_toml(toml_text, origin);
+  const config::TomlReader r(origin);
   r.only(root, "", {"can", "playback", "rt", "lcm", "control", "recording", "actuator", "response"});
   RigConfig c;
-  if (const toml::table* t = r.table(root, "can")) {
+  if (const toml::table* t = r.table(root, "", "can")) {
     r.only(*t, "can.", {"interface", "bit_rate"});
     r.text(*t, "can.", "interface", c.can_interface);
     r.positive(*t, "can.", "bit_rate", c.bit_rate);
   }
-  if (const toml::table* t = r.table(root, "playback")) {
+  if (const toml::table* t = r.table(root, "", "playback")) {
     r.only(*t, "playback.", {"sample_rate_hz", "ramp_in_s", "ramp_out_s", "max_consecutive_lost",
                              "heartbeat_timeout_s", "pacing", "lockstep_timeout_s"});
     r.positive(*t, "playback.", "sample_rate_hz", c.sample_rate_hz);
@@ -119,7 +41,7 @@ RigConfig parse_rig_config(const std::string& toml_text, const std::string& orig
       r.fail(t->get("pacing"), "playback.pacing", "must be \"realtime\" or \"lockstep\"");
     }
   }
-  if (const toml::table* t = r.table(root, "rt")) {
+  if (const toml::table* t = r.table(root, "", "rt")) {
     r.only(*t, "rt.", {"priority", "cpu", "watchdog_stall_s"});
     long long v = c.rt_priority;
     r.integer(*t, "rt.", "priority", 1, 99, v);
@@ -129,16 +51,16 @@ RigConfig parse_rig_config(const std::string& toml_text, const std::string& orig
     c.rt_cpu = static_cast<int>(v);
     r.positive(*t, "rt.", "watchdog_stall_s", c.watchdog_stall_s);
   }
-  if (const toml::table* t = r.table(root, "lcm")) {
+  if (const toml::table* t = r.table(root, "", "lcm")) {
     r.only(*t, "lcm.", {"url"});
     r.text(*t, "lcm.", "url", c.lcm_url);
   }
-  if (const toml::table* t = r.table(root, "control")) {
+  if (const toml::table* t = r.table(root, "", "control")) {
     r.only(*t, "control.", {"socket", "group"});
     r.text(*t, "control.", "socket", c.socket_path);
     r.text(*t, "control.", "group", c.socket_group);
   }
-  if (const toml::table* t = r.table(root, "recording")) {
+  if (const toml::table* t = r.table(root, "", "recording")) {
     r.only(*t, "recording.", {"directory", "flush_interval_s"});
     r.text(*t, "recording.", "directory", c.recording_dir);
     r.positive(*t, "recording.", "flush_interval_s", c.recording_flush_s);
@@ -194,6 +116,16 @@ RigConfig parse_rig_config(const std::string& toml_text, const std::string& orig
     throw ConfigError(origin + ": " + e.what());
   }
   return c;
+}
+
+}  // namespace
+
+RigConfig parse_rig_config(const std::string& toml_text, const std::string& origin) {
+  try {
+    return parse(toml_text, origin);
+  } catch (const config::ConfigFileError& e) {
+    throw ConfigError(e.what());
+  }
 }
 
 RigConfig load_rig_config(const std::string& path) {

@@ -485,12 +485,17 @@ int Daemon::run() {
   Impl& d = *impl_;
   const auto watchdog = systemd::watchdog_interval();
   const auto stall_ns = static_cast<std::int64_t>(d.opt.rig.watchdog_stall_s * 1e9);
+  // WATCHDOG=1 only while the RT loop really ticks: a stalled loop lets systemd restart us. It
+  // keeps running while we stop: without it during the ramp-out systemd would abort us mid-ramp
+  // (found by the release test with ramp_out_s = 1 s and WatchdogSec=2).
+  const auto feed_watchdog = [&] {
+    if (watchdog.count() > 0 && rt::monotonic_now_ns() - d.loop->last_wake_ns() < stall_ns) systemd::notify_watchdog();
+  };
   auto next_status = std::chrono::steady_clock::now();
   PlaybackState last_state = PlaybackState::idle;
   while (!d.shutdown.load()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    // WATCHDOG=1 only while the RT loop really ticks: a stalled loop lets systemd restart us.
-    if (watchdog.count() > 0 && rt::monotonic_now_ns() - d.loop->last_wake_ns() < stall_ns) systemd::notify_watchdog();
+    feed_watchdog();
     const PlaybackState s = d.engine->status().state.load();
     if (s != last_state || std::chrono::steady_clock::now() >= next_status) {
       last_state = s;
@@ -501,15 +506,23 @@ int Daemon::run() {
   }
   systemd::notify_stopping("ramping out");
   log_line("rigdrived: stopping");
+  // Waits in 20 ms slices until `done` or `timeout`, feeding the watchdog.
+  const auto wait_feeding = [&](auto done, std::chrono::milliseconds timeout) {
+    const auto give_up = std::chrono::steady_clock::now() + timeout;
+    while (!done() && std::chrono::steady_clock::now() < give_up) {
+      feed_watchdog();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  };
   // Ramp out first; a playing job then finishes its recording and sends it.
   if (rules(d.engine->status().state.load()).moving) d.engine->request({RequestKind::stop, nullptr});
-  d.wait_for([&] { return !rules(d.engine->status().state.load()).moving; }, std::chrono::milliseconds(
-      static_cast<long long>((d.opt.rig.ramp_out_s + 2.0) * 1000)));
+  wait_feeding([&] { return !rules(d.engine->status().state.load()).moving; },
+               std::chrono::milliseconds(static_cast<long long>((d.opt.rig.ramp_out_s + 2.0) * 1000)));
   if (d.engine->status().state.load() == PlaybackState::armed) d.engine->request({RequestKind::disarm, nullptr});
-  {
-    std::unique_lock<std::mutex> lock(d.job_mutex);
-    d.job_cv.wait_for(lock, std::chrono::seconds(10), [&] { return !d.job_active; });
-  }
+  wait_feeding([&] {
+    std::lock_guard<std::mutex> lock(d.job_mutex);
+    return !d.job_active;
+  }, std::chrono::seconds(10));
   log_line("rigdrived: stopped in state " + std::string(to_string(d.engine->status().state.load())));
   return 0;
 }
