@@ -69,6 +69,21 @@ std::string file_text(const fs::path& p) { return io::read_file_bytes(p.string()
 
 int journal_plays(const fs::path& dir) { return static_cast<int>(campaign::read_journal(dir).size()); }
 
+// Runs a small campaign once in a fresh directory and returns its spec and how many plays it made.
+struct PlayedOnce {
+  campaign::CampaignSpec spec;
+  int plays = 0;
+};
+PlayedOnce played_once(const fs::path& dir, const std::string& target, const std::string& strategies) {
+  PlayedOnce out{spec_in(dir, small_campaign(target, strategies)), 0};
+  campaign::prepare_campaign_directory(out.spec, false);
+  auto rig = campaign::make_rig(out.spec.rig);
+  std::ostringstream log;
+  campaign::run_campaign(out.spec, *rig, log);
+  out.plays = journal_plays(out.spec.directory);
+  return out;
+}
+
 std::string error_of(const std::string& text) {
   try {
     campaign::parse_campaign_spec(text, "c.toml", "/tmp");
@@ -189,12 +204,7 @@ TEST(Campaign, KilledMidwayResumesWithNothingPlayedTwiceAndTheSameResult) {
 
 TEST(Campaign, AnotherCampaignFileIsRefusedUnlessRestartedAndNothingIsDeleted) {
   const fs::path dir = fresh_dir("changed");
-  auto spec = spec_in(dir, small_campaign("[target.road]\nduration_s = 4.0\n", R"(["linear"])"));
-  campaign::prepare_campaign_directory(spec, false);
-  auto rig = campaign::make_rig(spec.rig);
-  std::ostringstream log;
-  campaign::run_campaign(spec, *rig, log);
-  const int plays = journal_plays(spec.directory);
+  auto [spec, plays] = played_once(dir, "[target.road]\nduration_s = 4.0\n", R"(["linear"])");
 
   spec = spec_in(dir, small_campaign("[target.road]\nduration_s = 5.0\n", R"(["linear"])"));
   try {
@@ -217,12 +227,9 @@ TEST(Campaign, AnotherCampaignFileIsRefusedUnlessRestartedAndNothingIsDeleted) {
 
 TEST(Campaign, AJournalThatNoLongerMatchesStopsBeforeAnyPlay) {
   const fs::path dir = fresh_dir("mismatch");
-  auto spec = spec_in(dir, small_campaign("[target.road]\nduration_s = 4.0\n", R"(["linear"])"));
-  campaign::prepare_campaign_directory(spec, false);
+  auto [spec, plays] = played_once(dir, "[target.road]\nduration_s = 4.0\n", R"(["linear"])");
   auto rig = campaign::make_rig(spec.rig);
   std::ostringstream log;
-  campaign::run_campaign(spec, *rig, log);
-  const int plays = journal_plays(spec.directory);
   spec.excitation.spec.seed = 2;  // what a changed program would do: another noise drive
   try {
     campaign::run_campaign(spec, *rig, log);

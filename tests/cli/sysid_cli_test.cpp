@@ -9,6 +9,8 @@
 #include "rigdrive/signal/time_history.hpp"
 #include "rigdrive/sysid/model_file.hpp"
 
+#include "run_program.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -22,21 +24,9 @@
 
 namespace {
 
-struct SysidCliRun {
-  int status;
-  std::string output;  // stdout and stderr
-};
+using SysidCliRun = rigdrive::test::ProgramRun;
 
-SysidCliRun run(const std::string& program, const std::string& args) {
-  const std::string cmd = program + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+SysidCliRun run(const std::string& program, const std::string& args) { return rigdrive::test::run_program(program + " " + args); }
 
 SysidCliRun rigdrive_cli(const std::string& args) { return run(std::string(RIGDRIVE_BINARY_DIR) + "/bin/rigdrive", args); }
 

@@ -2,6 +2,8 @@
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/metrics.hpp"
 
+#include "run_program.hpp"
+
 #include <gtest/gtest.h>
 
 #include <array>
@@ -13,20 +15,10 @@
 
 namespace {
 
-struct CliRun {
-  int status;
-  std::string output;  // stdout and stderr
-};
+using CliRun = rigdrive::test::ProgramRun;
 
 CliRun run_rigdrive(const std::string& args) {
-  const std::string cmd = std::string(RIGDRIVE_BINARY_DIR) + "/bin/rigdrive " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return rigdrive::test::run_program(std::string(RIGDRIVE_BINARY_DIR) + "/bin/rigdrive " + args);
 }
 
 std::string slurp(const std::string& path) {
