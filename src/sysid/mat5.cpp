@@ -19,9 +19,11 @@ class Writer {
   std::vector<std::uint8_t> bytes;
   template <class T>
   void put(T v) {
-    std::uint8_t b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));  // the host is little-endian (x86-64, arm64): checked in encode
-    bytes.insert(bytes.end(), b, b + sizeof(T));
+    // resize + memcpy rather than insert of a local array: GCC 12 at -O3 reports a false
+    // -Wstringop-overflow on the vector::insert path, which -Werror turns into a failed build.
+    const std::size_t at = bytes.size();
+    bytes.resize(at + sizeof(T));
+    std::memcpy(bytes.data() + at, &v, sizeof(T));  // the host is little-endian (x86-64, arm64): checked in encode
   }
   void pad8() {
     while (bytes.size() % 8 != 0) bytes.push_back(0);
