@@ -1,10 +1,13 @@
 // rigdrive model show MODEL [--csv]: what an inverse model file holds. Without --csv a summary
-// and one line per response-to-drive path (peak tap, its lag, acausal share of the energy); with
-// --csv every tap, one row per lag, for a spreadsheet or a plot.
+// and one line per response-to-drive path (peak tap, its lag, acausal share of the energy), and
+// for a composite model (control/composite_file.hpp) its nonlinear part psi: window, kernel,
+// support vectors and the fit it was trained to; with --csv every tap of Hinv, one row per lag,
+// for a spreadsheet or a plot.
 
 #include "command.hpp"
 
-#include "rigdrive/sysid/model_file.hpp"
+#include "rigdrive/control/composite_file.hpp"
+#include "rigdrive/svr/norm.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -68,18 +71,54 @@ void print_summary(const std::string& path, const rigdrive::sysid::ModelFile& f)
   }
 }
 
+void print_psi(const rigdrive::control::CompositeModelFile& f) {
+  const auto& m = f.linear.model;
+  if (!f.psi) {
+    std::printf("\npsi: none (a linear inverse model; `rigdrive train` adds the nonlinear part)\n");
+    return;
+  }
+  const auto& psi = *f.psi;
+  const auto& svr = psi.model;
+  std::printf("\npsi: rigdrive.composite_psi version %d, window %s (%ld inputs)\n", f.psi_format_version,
+              psi.window.describe().c_str(), static_cast<long>(svr.n_inputs()));
+  std::printf("kernel %s, gamma = %g", std::string(rigdrive::svr::to_string(svr.kernel.type)).c_str(), svr.kernel.gamma);
+  if (svr.kernel.type == rigdrive::svr::KernelType::polynomial) std::printf(", coef0 = %g, degree %d", svr.kernel.coef0, svr.kernel.degree);
+  std::printf("; p = %s, C = %g, eps = %g; %ld support vectors\n", std::string(rigdrive::svr::to_string(svr.loss_norm)).c_str(),
+              svr.C, svr.epsilon, static_cast<long>(svr.n_support_vectors()));
+  const auto& fit = f.psi_fit;
+  if (!fit.record.empty()) std::printf("trained on %s: %ld points from samples 0..%ld, held out %ld\n", fit.record.c_str(),
+                                       static_cast<long>(fit.points), static_cast<long>(fit.train_samples - 1),
+                                       static_cast<long>(fit.holdout_samples));
+  if (fit.iterations > 0) std::printf("dual objective %.10g, %lld iterations, gap %.3g%s, %.2f s\n", fit.dual_objective,
+                                      static_cast<long long>(fit.iterations), fit.gap, fit.converged ? "" : " (not converged)", fit.seconds);
+  const bool train = fit.linear_train_rms.size() == m.drives() && fit.composite_train_rms.size() == m.drives();
+  const bool held = fit.linear_holdout_rms.size() == m.drives() && fit.composite_holdout_rms.size() == m.drives();
+  std::printf("\n%-16s %14s", "drive", "target scale");
+  if (train) std::printf(" %14s %14s", "train linear", "train compos.");
+  if (held) std::printf(" %14s %14s", "held linear", "held compos.");
+  std::printf("\n");
+  for (Eigen::Index c = 0; c < m.drives(); ++c) {
+    std::printf("%-16s %14.6g", m.drive_channels()[static_cast<std::size_t>(c)].name.c_str(), psi.target_scale[c]);
+    if (train) std::printf(" %14.6g %14.6g", fit.linear_train_rms[c], fit.composite_train_rms[c]);
+    if (held) std::printf(" %14.6g %14.6g", fit.linear_holdout_rms[c], fit.composite_holdout_rms[c]);
+    std::printf("\n");
+  }
+  if (train || held) std::printf("(RMS of the drive residual left by the linear part alone and by the composite model)\n");
+}
+
 rigdrive::cli::Runner setup_model(CLI::App& app) {
   auto args = std::make_shared<ModelArgs>();
   app.require_subcommand(1);
-  CLI::App* show = app.add_subcommand("show", "Print a model file's summary, or all its taps with --csv");
-  show->add_option("MODEL", args->path, "model file written by rigdrive sysid")->required();
+  CLI::App* show = app.add_subcommand("show", "Print a model file's summary (Hinv, and psi for a composite model), or all of Hinv's taps with --csv");
+  show->add_option("MODEL", args->path, "model file written by rigdrive sysid or rigdrive train")->required();
   show->add_flag("--csv", args->csv, "print every tap as CSV (lag, time, one column per drive<-response path)");
   return [args] {
-    const auto f = rigdrive::sysid::read_model_file(args->path);
+    const auto f = rigdrive::control::read_composite_file(args->path);
     if (args->csv) {
-      print_csv(f);
+      print_csv(f.linear);
     } else {
-      print_summary(args->path, f);
+      print_summary(args->path, f.linear);
+      print_psi(f);
     }
     return 0;
   };
