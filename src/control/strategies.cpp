@@ -1,11 +1,13 @@
 #include "rigdrive/control/strategies.hpp"
 
 #include <stdexcept>
+#include <string>
 
 namespace rigdrive::control {
 
-PredictCorrect::PredictCorrect(const CompositeInverse& model, Eigen::VectorXd weights)
-    : model_(model), weights_(std::move(weights)) {}
+PredictCorrect::PredictCorrect(const CompositeInverse& model, Eigen::VectorXd weights, InverseFn linear_correction,
+                               std::string label)
+    : model_(model), weights_(std::move(weights)), linear_correction_(std::move(linear_correction)), label_(std::move(label)) {}
 
 signal::TimeHistory PredictCorrect::first_drive(const signal::TimeHistory& desired) { return model_.drive_for(desired); }
 
@@ -14,7 +16,18 @@ signal::TimeHistory PredictCorrect::propose(const signal::TimeHistory& desired, 
   signal::TimeHistory error = desired;
   error.data() -= best_response.data();
   // Linearized at the desired response: where the drive is headed, not where it is now.
-  const signal::TimeHistory correction = model_.linearized_correction(desired, error);
+  signal::TimeHistory correction;
+  if (linear_correction_) {
+    correction = linear_correction_(error);
+    if (correction.channels() != best_drive.channels() || correction.samples() != best_drive.samples()) {
+      throw std::runtime_error(label_ + ": the linear correction has " + std::to_string(correction.channels()) + " x " +
+                               std::to_string(correction.samples()) + " samples, the drive " +
+                               std::to_string(best_drive.channels()) + " x " + std::to_string(best_drive.samples()));
+    }
+    if (model_.nonlinear()) correction.data() += model_.nonlinear()->linearized(desired.data(), error.data());
+  } else {
+    correction = model_.linearized_correction(desired, error);
+  }
   signal::TimeHistory next = best_drive;
   if (weights_.size() == 0) {
     next.data() += correction.data();

@@ -61,18 +61,19 @@ void validate_limits(const std::vector<ActuatorLimits>& limits, Eigen::Index dri
     const ActuatorLimits& a = limits[i];
     const std::string who = label(a, i);
     if (!std::isfinite(a.stroke_min_m) || !std::isfinite(a.stroke_max_m) || !(a.stroke_min_m < a.stroke_max_m)) {
-      bad(who + ": stroke_min_m (" + num(a.stroke_min_m) + ") must be below stroke_max_m (" + num(a.stroke_max_m) +
-          "), both finite");
+      bad(who + ": infeasible limits: stroke_min_m (" + num(a.stroke_min_m) + ") must be below stroke_max_m (" +
+          num(a.stroke_max_m) + "), both finite; an empty stroke leaves the actuator no room to move");
     }
     if (!(a.hold_position_m >= a.stroke_min_m && a.hold_position_m <= a.stroke_max_m)) {
       bad(who + ": infeasible limits: the hold position " + num(a.hold_position_m) + " lies outside the stroke [" +
           num(a.stroke_min_m) + ", " + num(a.stroke_max_m) + "]; the rig starts every run there, so no drive can meet them");
     }
     if (!(a.max_velocity_m_s > 0.0) || !std::isfinite(a.max_velocity_m_s)) {
-      bad(who + ": max_velocity_m_s must be positive and finite, got " + num(a.max_velocity_m_s));
+      bad(who + ": infeasible limits: max_velocity_m_s must be positive and finite, got " + num(a.max_velocity_m_s));
     }
     if (!(a.max_acceleration_m_s2 > 0.0) || !std::isfinite(a.max_acceleration_m_s2)) {
-      bad(who + ": max_acceleration_m_s2 must be positive and finite, got " + num(a.max_acceleration_m_s2));
+      bad(who + ": infeasible limits: max_acceleration_m_s2 must be positive and finite, got " +
+          num(a.max_acceleration_m_s2));
     }
   }
 }

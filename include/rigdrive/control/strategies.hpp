@@ -3,6 +3,11 @@
 //
 // Predict-correct: the correction goes through the Jacobian of the composite inverse at the
 //   desired response, c_{i+1} = c_i + w o (Hinv * e_i + d psi/d phi (phi_a) phi_e_i).
+//   Its linear part may be given instead (`linear_correction`): for non-square and
+//   ill-conditioned rigs, where Hinv * e is a poor drive change, the forward-model solve
+//   dc = argmin ||W (H * dc - e)||^2 + lambda s ||D dc||^2 (limits/forward_correction.hpp) takes
+//   its place, and the nonlinear term is added when psi is trained. The first drive is the
+//   composite model's either way (Hinv * a + psi(phi_a)), so the two differ only in the step.
 // Observe-adapt (the paper's 8-step algorithm): Hinv stays fixed; after every play the
 //   deviation from the linear model, d_i = c_i - Hinv * a~_i, is observed at phi_{a~_i} and added
 //   to the training set (D_{i+1} = D_i + new observations, bounded as TrainingSet says), psi is
@@ -26,8 +31,11 @@ using Log = std::function<void(const std::string&)>;
 
 class PredictCorrect : public Strategy {
  public:
-  PredictCorrect(const CompositeInverse& model, Eigen::VectorXd weights = {});
-  std::string name() const override { return "predict-correct"; }
+  // `linear_correction` empty: Hinv * e, the composite inverse's own linear part. `label` is the
+  // strategy's name in tables and logs.
+  PredictCorrect(const CompositeInverse& model, Eigen::VectorXd weights = {}, InverseFn linear_correction = {},
+                 std::string label = "predict-correct");
+  std::string name() const override { return label_; }
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override;
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override;
@@ -35,6 +43,8 @@ class PredictCorrect : public Strategy {
  private:
   const CompositeInverse& model_;
   Eigen::VectorXd weights_;
+  InverseFn linear_correction_;
+  std::string label_;
 };
 
 enum class AdaptUpdate {
