@@ -17,6 +17,7 @@
 #include <libsvm/svm.h>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -57,6 +58,14 @@ Data make(Eigen::Index l, Eigen::Index d, double noise, unsigned seed) {
   return out;
 }
 
+// CPU time of this (single-threaded) process: on a shared, loaded machine the fairer clock for
+// a ratio, since the two solvers run seconds apart under whatever load there is then.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -66,7 +75,7 @@ void capture(const char* s) { libsvm_log += s; }
 
 // One LIBSVM epsilon-SVR per output on the standardized inputs; returns test predictions.
 Eigen::MatrixXd run_libsvm(const Eigen::MatrixXd& zx, const Eigen::MatrixXd& y, const Eigen::MatrixXd& zt,
-                           double& seconds, double& obj0, long& nsv0) {
+                           double& seconds, double& cpu, double& obj0, long& nsv0, long& iterations) {
   const int l = static_cast<int>(zx.rows());
   std::vector<std::vector<svm_node>> nodes(static_cast<std::size_t>(l));
   std::vector<svm_node*> rows(static_cast<std::size_t>(l));
@@ -87,14 +96,20 @@ Eigen::MatrixXd run_libsvm(const Eigen::MatrixXd& zx, const Eigen::MatrixXd& y, 
   svm_set_print_string_function(capture);
   Eigen::MatrixXd pred(zt.rows(), y.cols());
   seconds = 0;
+  cpu = 0;
+  iterations = 0;
   std::vector<svm_node> q(kInputs + 1);
   for (Eigen::Index k = 0; k < y.cols(); ++k) {
     std::vector<double> yy(y.col(k).data(), y.col(k).data() + l);
     svm_problem prob{l, yy.data(), rows.data()};
     libsvm_log.clear();
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_seconds();
     svm_model* m = svm_train(&prob, &param);
+    cpu += cpu_seconds() - c0;
     seconds += seconds_since(t0);
+    const auto it = libsvm_log.find("#iter = ");
+    if (it != std::string::npos) iterations += std::strtol(libsvm_log.c_str() + it + 8, nullptr, 10);
     if (k == 0) {
       const auto pos = libsvm_log.find("obj = ");
       obj0 = pos == std::string::npos ? NAN : std::strtod(libsvm_log.c_str() + pos + 6, nullptr);
@@ -133,8 +148,9 @@ int main(int argc, char** argv) {
   std::printf("# l = %ld, %d inputs, RBF gamma 0.025, C 1, eps 0.1, tol 1e-3, cache 100 MB, shrinking on\n",
               static_cast<long>(l), kInputs);
   std::printf("# test MSE on 2000 noiseless samples, per output averaged\n");
-  std::printf("%3s %12s %12s %8s %12s %12s %10s %10s\n", "d", "ours_s", "libsvm_s", "ratio", "ours_mse", "libsvm_mse",
-              "ours_iter", "ours_sv");
+  std::printf("# ratio = libsvm / ours (> 1: ours faster), wall clock and CPU time of this process\n");
+  std::printf("%3s %9s %9s %7s %9s %9s %7s %10s %10s %10s %8s\n", "d", "ours_s", "libsvm_s", "ratio", "ours_cpu",
+              "lib_cpu", "cpu_rat", "ours_mse", "libsvm_mse", "ours_iter", "ours_sv");
   for (const Eigen::Index d : outputs) {
     const Data train_set = make(l, d, 0.2, 1);
     const Data test_set = make(2000, d, 0.0, 2);
@@ -145,21 +161,26 @@ int main(int argc, char** argv) {
     o.smo.tolerance = 1e-3;
     o.smo.cache_mb = 100;
     TrainReport rep;
+    const double c0 = cpu_seconds();
     const Model m = train(train_set.x, train_set.y, o, &rep);
+    const double ours_cpu = cpu_seconds() - c0;
     const double ours_mse = (m.predict_rows(test_set.x) - test_set.y).array().square().mean();
     const Eigen::MatrixXd zx = m.standardization.apply(train_set.x), zt = m.standardization.apply(test_set.x);
-    double lib_s = 0, obj0 = 0;
-    long nsv0 = 0;
-    const Eigen::MatrixXd lp = run_libsvm(zx, train_set.y, zt, lib_s, obj0, nsv0);
+    double lib_s = 0, lib_cpu = 0, obj0 = 0;
+    long nsv0 = 0, lib_iter = 0;
+    const Eigen::MatrixXd lp = run_libsvm(zx, train_set.y, zt, lib_s, lib_cpu, obj0, nsv0, lib_iter);
     const double lib_mse = (lp - test_set.y).array().square().mean();
-    std::printf("%3ld %12.2f %12.2f %8.2f %12.5f %12.5f %10ld %10ld\n", static_cast<long>(d), rep.seconds, lib_s,
-                lib_s / rep.seconds, ours_mse, lib_mse, static_cast<long>(rep.iterations),
+    std::printf("%3ld %9.2f %9.2f %7.2f %9.2f %9.2f %7.2f %10.5f %10.5f %10ld %8ld\n", static_cast<long>(d), rep.seconds,
+                lib_s, lib_s / rep.seconds, ours_cpu, lib_cpu, lib_cpu / ours_cpu, ours_mse, lib_mse,
+                static_cast<long>(rep.iterations),
                 static_cast<long>(rep.support_vectors));
     if (d == 1)
       std::printf("#   d = 1 dual objective: ours %.6f libsvm %.6f (SV %ld vs %ld), converged %d\n", rep.dual_objective,
                   obj0, static_cast<long>(rep.support_vectors), nsv0, rep.converged ? 1 : 0);
     else
-      std::printf("#   converged %d, final gap %.3g\n", rep.converged ? 1 : 0, rep.gap);
+      std::printf("#   converged %d, final gap %.3g, final-phase iterations %lld; libsvm iterations (all %ld models) %ld\n",
+                  rep.converged ? 1 : 0, rep.gap, static_cast<long long>(rep.final_phase_iterations),
+                  static_cast<long>(d), lib_iter);
     if (warm_rows) {
       // Standardization fixed (raw inputs are unit variance already) so both runs see one kernel.
       TrainOptions w = o;

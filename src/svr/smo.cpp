@@ -62,6 +62,12 @@ class Smo {
 
   void warm_start();
   double select_by_bias();
+  double select_by_bias_two();
+  double free_point_mean(std::vector<double>& b) const;
+  double optimality_set_two(Index i, double* base, double* ray) const;
+  void scan_row(Index i);
+  void begin_scan();
+  void end_scan();
   bool tangent_to_ball(Index i);
   void axis_rates(Index i, double* up, double* dn) const;
   void direction_rates(Index i, const double* dir, double& up, double& dn) const;
@@ -87,6 +93,17 @@ class Smo {
   std::vector<Index> argmaxup_;
   bool bias_phase_ = false;  // d > 1: final phase steered by the bias estimate (bias_set.hpp)
   std::vector<double> direction_;
+  // Bias phase, p = 2: the distances of the current state from b, measured while the step
+  // updates the gradient (one pass instead of three), and the free points' mean for the next b.
+  struct {
+    std::vector<double> b, next;
+    double next_count = 0;
+    double worst2 = 0;
+    Index row = -1;
+    bool valid = false;
+  } scan_;
+  std::vector<double> certified_bias_;  // the b of the last bias-phase gap
+  std::array<std::vector<double>, 2> set_scratch_;
   std::vector<Index> active_;
   std::vector<bool> is_active_;
   std::optional<detail::KernelRowCache> cache_;
@@ -101,6 +118,7 @@ class Smo {
   double best_bias_gap_ = kInf;
   std::int64_t best_bias_gap_at_ = 0;
   std::int64_t iterations_ = 0;
+  std::int64_t bias_phase_from_ = 0;
 };
 
 // up_k: how fast F falls per unit of G_i += t e_k (negated rate), -inf if that move leaves the
@@ -247,6 +265,11 @@ bool Smo::tangent_to_ball(Index i) {
 // S_i); its partner is chosen by the same second-order rule along that direction. The gap is
 // 2 max_i dist(b, S_i): zero exactly at an optimum, and LIBSVM's gap for d = 1.
 double Smo::select_by_bias() {
+  if (pr_.loss_norm == LossNorm::two) {
+    const double gap = select_by_bias_two();
+    if (i_ >= 0 || gap < opt_.tolerance) return gap;
+    // The worst row found no partner: the general search below tries the others in turn.
+  }
   const Eigen::VectorXd b = bias();
   std::vector<double> pi(static_cast<std::size_t>(d_));
   std::vector<std::pair<double, Index>> violators;
@@ -297,6 +320,155 @@ double Smo::select_by_bias() {
     if (j_ >= 0) i_ = wi;
   }
   return gap;
+}
+
+// b for p = 2: the mean of the free rows' points w_i = -g_i - eps G_i / ||G_i|| (bias() for
+// p = 2 in one pass: a free row fixes every b_k at w_ik). Returns the number of free rows.
+double Smo::free_point_mean(std::vector<double>& b) const {
+  b.assign(static_cast<std::size_t>(d_), 0.0);
+  double count = 0;
+  for (const Index i : active_) {
+    const double nrm = norm_[static_cast<std::size_t>(i)];
+    if (nrm == 0 || at_bound(i)) continue;
+    const double* Gi = G(i);
+    const double* gi = g(i);
+    const double f = eps_ / nrm;
+    for (Index k = 0; k < d_; ++k) b[k] += -gi[k] - f * Gi[k];
+    count += 1;
+  }
+  if (count > 0)
+    for (Index k = 0; k < d_; ++k) b[k] /= count;
+  return count;
+}
+
+// Row i's optimality set for p = 2 (bias_set.hpp) as base point, radius and ray: the ball of
+// radius eps around -g_i (G_i = 0), the point w_i = -g_i - eps n_i (free), the ray w_i - s n_i,
+// s >= 0 (on the ball; the ray's direction -n_i is written to `ray`). Returns the radius.
+double Smo::optimality_set_two(Index i, double* base, double* ray) const {
+  const double nrm = norm_[static_cast<std::size_t>(i)];
+  const double* Gi = G(i);
+  const double* gi = g(i);
+  if (nrm == 0) {
+    for (Index k = 0; k < d_; ++k) base[k] = -gi[k];
+    return eps_;
+  }
+  for (Index k = 0; k < d_; ++k) {
+    base[k] = -gi[k] - eps_ * Gi[k] / nrm;
+    ray[k] = -Gi[k] / nrm;
+  }
+  return 0.0;
+}
+
+// The bias phase for p = 2, where every optimality set has a closed form (bias_set.hpp): a ball
+// of radius eps around -g_i (G_i = 0), the point w_i (free), the ray w_i - s n_i, s >= 0 (on the
+// ball, n_i = G_i / ||G_i||). The same rule as select_by_bias, in three passes of a few flops per
+// row instead of a projection and two directional derivatives per row: it is the inner loop of
+// the final phase, which takes most of the iterations for d > 1. Only the worst row is tried;
+// when it has no partner, select_by_bias falls back to trying the others.
+double Smo::select_by_bias_two() {
+  if (!scan_.valid) {
+    // A full pass; afterwards every step measures the next state as it updates the gradient.
+    if (free_point_mean(scan_.b) == 0) {
+      const Eigen::VectorXd e = bias();
+      scan_.b.assign(e.data(), e.data() + d_);
+    }
+    scan_.worst2 = 0;
+    scan_.row = -1;
+    scan_.next.assign(static_cast<std::size_t>(d_), 0.0);
+    scan_.next_count = 0;
+    for (const Index i : active_) scan_row(i);
+    scan_.valid = true;
+  }
+  certified_bias_ = scan_.b;
+  const double worst = std::sqrt(scan_.worst2);
+  const Index wi = scan_.row;
+  i_ = j_ = -1;
+  const double gap = 2.0 * worst;
+  if (wi < 0 || worst <= 0.5 * opt_.tolerance) return gap;
+  // Pass 2: the partner, by the second-order gain v^2 / eta of the pair's own violation v, the
+  // distance between S_i and S_j (for d = 1 that is LIBSVM's up_i - dn_j; the direction from b is
+  // only the worst row's steepest, its partner's best direction may differ). The step is never
+  // restricted to a direction, so the pair that is farthest apart for its curvature is the one
+  // whose exact step gains most.
+  const float* Ki = cache_->row(wi, active_, all_active());
+  const double Kii = cache_->diagonal(wi);
+  std::vector<double>& base_i = set_scratch_[0];
+  std::vector<double>& ray_i = set_scratch_[1];
+  for (auto& v : set_scratch_) v.assign(static_cast<std::size_t>(d_), 0.0);
+  const double radius_i = optimality_set_two(wi, base_i.data(), ray_i.data());
+  const bool ray_at_i = at_bound(wi);
+  const double threshold = kPartnerFraction * opt_.tolerance;
+  double best_gain = -kInf;
+  for (const Index j : active_) {
+    if (j == wi) continue;
+    const double nrm = norm_[static_cast<std::size_t>(j)];
+    const double* Gj = G(j);
+    const double* gj = g(j);
+    const double radius = radius_i + (nrm == 0 ? eps_ : 0.0);
+    const double f = nrm == 0 ? 0.0 : eps_ / nrm;
+    const bool ray_at_j = at_bound(j);
+    // delta = base_i - base_j; p = delta . ray_i, r = delta . ray_j, c = ray_i . ray_j with
+    // ray_j = -G_j / ||G_j||; r and c are accumulated with the sign of G_j and fixed after.
+    double dd = 0, pu = 0, rv = 0, c = 0;
+    for (Index k = 0; k < d_; ++k) {
+      const double delta = base_i[k] + gj[k] + f * Gj[k];
+      dd += delta * delta;
+      pu += delta * ray_i[k];
+      rv += delta * Gj[k];
+      c += ray_i[k] * Gj[k];
+    }
+    if (dd <= (radius + threshold) * (radius + threshold)) continue;  // q <= dd: no violation
+    const double inv = nrm == 0 ? 0.0 : -1.0 / nrm;
+    const double v = std::sqrt(detail::min_ray_gap2(dd, pu, rv * inv, c * inv, ray_at_i, ray_at_j)) - radius;
+    if (!(v > threshold)) continue;
+    if (!refused_.empty() && std::find(refused_.begin(), refused_.end(), std::pair{wi, j}) != refused_.end()) continue;
+    double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
+    if (a <= 0) a = kTau;
+    if (v * v / a > best_gain) {
+      best_gain = v * v / a;
+      violation_ = v;
+      j_ = j;
+    }
+  }
+  if (j_ >= 0) i_ = wi;
+  return gap;
+}
+
+// Row i's distance from scan_.b, squared, into the scan's worst; its point into the next mean.
+void Smo::scan_row(Index i) {
+  const double nrm = norm_[static_cast<std::size_t>(i)];
+  const double* Gi = G(i);
+  const double* gi = g(i);
+  const double* b = scan_.b.data();
+  double dist2 = 0;
+  if (nrm == 0) {
+    double v2 = 0;
+    for (Index k = 0; k < d_; ++k) v2 += (b[k] + gi[k]) * (b[k] + gi[k]);
+    if (v2 > eps_ * eps_) {
+      const double v = std::sqrt(v2);
+      dist2 = (v - eps_) * (v - eps_);
+    }
+  } else {
+    const double f = eps_ / nrm;
+    const bool bound = at_bound(i);
+    double along = 0;  // (b - w_i) . n_i
+    for (Index k = 0; k < d_; ++k) along += (b[k] + gi[k] + f * Gi[k]) * Gi[k];
+    along /= nrm;
+    const double s = bound ? std::max(0.0, -along) : 0.0;
+    const double f2 = (eps_ + s) / nrm;
+    for (Index k = 0; k < d_; ++k) {
+      const double r = b[k] + gi[k] + f2 * Gi[k];
+      dist2 += r * r;
+    }
+    if (!bound) {
+      for (Index k = 0; k < d_; ++k) scan_.next[k] += -gi[k] - f * Gi[k];
+      scan_.next_count += 1;
+    }
+  }
+  if (dist2 > scan_.worst2) {
+    scan_.worst2 = dist2;
+    scan_.row = i;
+  }
 }
 
 // The iterative pair solver (d > 1) reaches G = 0 only up to rounding, and s - u leaves residues
@@ -350,12 +522,31 @@ void Smo::step() {
   if (bias_phase_ && decrease <= 1e-9 * std::min(violation_ * violation_ / eta, violation_ * C_))
     last_step_moved_ = false;
   if (!moved) return;
+  const bool scan = bias_phase_ && pr_.loss_norm == LossNorm::two && scan_.valid;
+  if (scan) begin_scan();
   for (const Index t : active_) {
     const double w = static_cast<double>(Ki[t]) - static_cast<double>(Kj[t]);
     double* gt = &g_[at(t, 0, d_)];
     for (Index k = 0; k < d_; ++k) gt[k] += w * delta[k];
+    if (scan) scan_row(t);
   }
+  if (scan) end_scan();
 }
+
+// The fused scan of the bias phase (p = 2): the state after a step is measured from the mean of
+// the free points before it. Any b certifies (the gap 2 max_i dist(b, S_i) is zero exactly at an
+// optimum for the right b), so the one-step lag costs nothing but a slightly staler steering.
+void Smo::begin_scan() {
+  if (scan_.next_count > 0) {
+    for (Index k = 0; k < d_; ++k) scan_.b[k] = scan_.next[k] / scan_.next_count;
+  }  // else: no free row, keep the last b
+  scan_.next.assign(static_cast<std::size_t>(d_), 0.0);
+  scan_.next_count = 0;
+  scan_.worst2 = 0;
+  scan_.row = -1;
+}
+
+void Smo::end_scan() {}
 
 // LIBSVM's rule: a row at a bound (G_i = 0 or on the ball) that cannot take part in any violating
 // pair against the current extremes is set aside until the final re-check.
@@ -383,6 +574,7 @@ void Smo::shrink() {
 }
 
 void Smo::reconstruct_and_unshrink() {
+  scan_.valid = false;
   if (!all_active()) {
     std::vector<Index> svs;
     for (Index j = 0; j < l_; ++j)
@@ -481,6 +673,12 @@ double Smo::objective() const {
 
 SmoResult Smo::run() {
   warm_start();
+  // p = 2, d > 1: steered by the bias from the first step. The coordinate directions see a row on
+  // its ball as a half-line on every axis, while its optimality set is a ray: where many rows are
+  // bounded the axis phase "converged" with a true gap of 1.3 at tol 1e-3 and left twice its own
+  // work to the bias phase (l = 2000, 40 inputs: 3584 + 7204 iterations, against 7522 in all
+  // when the bias steers from the start).
+  if (d_ > 1 && pr_.loss_norm == LossNorm::two) bias_phase_ = true;
   const std::int64_t shrink_every = std::min<std::int64_t>(l_, 1000);
   std::int64_t counter = shrink_every;
   bool unshrunk_near_end = false;
@@ -506,6 +704,7 @@ SmoResult Smo::run() {
       }
       if (d_ > 1 && !bias_phase_) {
         bias_phase_ = true;
+        bias_phase_from_ = iterations_;
         continue;
       }
       converged = gap < opt_.tolerance;
@@ -530,6 +729,7 @@ SmoResult Smo::run() {
       if (d_ > 1 && !bias_phase_) {
         if (!all_active()) reconstruct_and_unshrink();
         bias_phase_ = true;
+        bias_phase_from_ = iterations_;
         continue;
       }
       if (refused_.size() < kMaxRefusedPairs) {
@@ -549,10 +749,12 @@ SmoResult Smo::run() {
   r.gamma.resize(l_, d_);
   for (Index i = 0; i < l_; ++i)
     for (Index k = 0; k < d_; ++k) r.gamma(i, k) = G(i)[k];
-  r.bias = bias();
+  // The bias phase certified its gap with a b of its own: that b is the model's.
+  r.bias = certified_bias_.empty() ? bias() : Eigen::Map<const Eigen::VectorXd>(certified_bias_.data(), d_);
   r.dual_objective = objective();
   r.gap = gap;
   r.iterations = iterations_;
+  r.final_phase_iterations = bias_phase_ ? iterations_ - bias_phase_from_ : 0;
   r.converged = converged;
   r.support_vectors = support_vectors();
   for (Index i = 0; i < l_; ++i) r.bounded_support_vectors += at_bound(i) ? 1 : 0;

@@ -41,6 +41,7 @@ Model train(const Eigen::Ref<const Eigen::MatrixXd>& inputs, const Eigen::Ref<co
     r.dual_objective = s.dual_objective;
     r.gap = s.gap;
     r.iterations = s.iterations;
+    r.final_phase_iterations = s.final_phase_iterations;
     r.converged = s.converged;
   }
   model.kernel = problem.kernel;

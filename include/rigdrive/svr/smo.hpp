@@ -63,6 +63,7 @@ struct SmoResult {
   double dual_objective = 0;   // F(G), the minimized form (LIBSVM's obj)
   double gap = 0;              // final optimality gap
   std::int64_t iterations = 0;
+  std::int64_t final_phase_iterations = 0;  // d > 1: of `iterations`, those steered by the bias
   bool converged = false;
   Eigen::Index support_vectors = 0;
   Eigen::Index bounded_support_vectors = 0;  // ||G_i||_q = C

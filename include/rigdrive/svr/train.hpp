@@ -27,6 +27,7 @@ struct TrainReport {
   double dual_objective = 0;   // minimized form F (LIBSVM's obj for d = 1)
   double gap = 0;
   std::int64_t iterations = 0;
+  std::int64_t final_phase_iterations = 0;  // SMO, d > 1: the bias-steered final phase's share
   bool converged = false;
   Eigen::Index support_vectors = 0;
   Eigen::Index bounded_support_vectors = 0;
