@@ -9,7 +9,12 @@ KernelRowCache::KernelRowCache(const double* x, Eigen::Index l, Eigen::Index n, 
                                double cache_mb)
     : x_(x), l_(l), n_(n), kernel_(kernel) {
   diagonal_.resize(static_cast<std::size_t>(l));
-  for (Eigen::Index i = 0; i < l; ++i) diagonal_[static_cast<std::size_t>(i)] = evaluate(i, i);
+  square_.resize(static_cast<std::size_t>(l));
+  for (Eigen::Index i = 0; i < l; ++i) {
+    diagonal_[static_cast<std::size_t>(i)] = evaluate(i, i);
+    const Eigen::Map<const Eigen::VectorXd> xi(x + i * n, n);
+    square_[static_cast<std::size_t>(i)] = xi.squaredNorm();
+  }
   const double row_bytes = static_cast<double>(l) * sizeof(float);
   // Two rows at least: a pair step needs rows i and j at the same time.
   const double fit = std::floor(std::max(cache_mb, 0.0) * 1024.0 * 1024.0 / row_bytes);
@@ -41,11 +46,19 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
   ++misses_;
   const auto s = static_cast<std::size_t>(slot);
   float* out = storage_[s].data();
-  const double* xi = x_ + i * n_;
+  // One matrix-vector product for the dot products, then the kernel of each: ~4x faster than a
+  // kernel call per entry (bench_svr_smo), and the kernel rows are most of a large training.
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Eigen::Map<const RowMajor> X(x_, l_, n_);
+  const Eigen::Map<const Eigen::VectorXd> xi(x_ + i * n_, n_);
+  const double aa = square_[static_cast<std::size_t>(i)];
   if (all_active) {
-    for (Eigen::Index j = 0; j < l_; ++j) out[j] = static_cast<float>(kernel_(xi, x_ + j * n_, n_));
+    dots_.noalias() = X * xi;
+    for (Eigen::Index j = 0; j < l_; ++j)
+      out[j] = static_cast<float>(kernel_.from_dot(dots_(j), aa, square_[static_cast<std::size_t>(j)]));
   } else {
-    for (const Eigen::Index j : active) out[j] = static_cast<float>(kernel_(xi, x_ + j * n_, n_));
+    for (const Eigen::Index j : active)
+      out[j] = static_cast<float>(kernel_.from_dot(X.row(j).dot(xi), aa, square_[static_cast<std::size_t>(j)]));
   }
   slot_complete_[s] = all_active;
   slot_generation_[s] = generation_;

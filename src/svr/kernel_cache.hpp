@@ -35,6 +35,8 @@ class KernelRowCache {
   Eigen::Index l_, n_;
   Kernel kernel_;
   std::vector<double> diagonal_;
+  std::vector<double> square_;  // |x_i|^2
+  Eigen::VectorXd dots_;        // scratch: X x_i
   std::vector<std::vector<float>> storage_;  // per slot, allocated on first use
   std::vector<Eigen::Index> slot_row_;       // row held by a slot, -1 if none
   std::vector<bool> slot_complete_;

@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
+
 #include <string>
 #include <string_view>
 
@@ -25,6 +27,20 @@ struct Kernel {
   Kernel resolved(Eigen::Index n_inputs) const;
 
   double operator()(const double* a, const double* b, Eigen::Index n) const;
+  // k(a, b) from a.b, |a|^2 and |b|^2, which is all that any of the three needs: a whole kernel
+  // row is then one matrix-vector product (as LIBSVM's x_square trick; the row is stored in
+  // single precision, far coarser than the rounding of |a|^2 + |b|^2 - 2 a.b).
+  double from_dot(double ab, double aa, double bb) const {
+    switch (type) {
+      case KernelType::rbf: {
+        const double d2 = aa + bb - 2.0 * ab;
+        return std::exp(-gamma * (d2 > 0 ? d2 : 0.0));
+      }
+      case KernelType::polynomial: return std::pow(gamma * ab + coef0, degree);
+      case KernelType::linear: return ab;
+    }
+    return 0.0;
+  }
   double operator()(const Eigen::Ref<const Eigen::VectorXd>& a,
                     const Eigen::Ref<const Eigen::VectorXd>& b) const {
     return (*this)(a.data(), b.data(), a.size());
