@@ -9,7 +9,9 @@
 #include "rigdrive/daemon/drive_check.hpp"
 #include "rigdrive/limits/clip.hpp"
 #include "rigdrive/limits/constrain.hpp"
+#include "rigdrive/limits/forward_correction.hpp"
 #include "rigdrive/limits/forward_model.hpp"
+#include "rigdrive/limits/forward_model_file.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/filter.hpp"
@@ -19,6 +21,7 @@
 #include "rigdrive/sysid/identify.hpp"
 #include "rigdrive/sysid/model_file.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -216,9 +219,36 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     p.say(format("        FRF baseline: H1 by Welch (%d-sample segments), SVD-truncated inverse", spec.identification.frf_segment));
   }
 
+  // The forward model H, from the same noise play, when a strategy or the limit policy solves
+  // drives through it.
+  const auto& strategies = spec.iteration.strategies;
+  const bool pc_forward = std::find(strategies.begin(), strategies.end(), "predict-correct-forward") != strategies.end();
+  std::optional<limits::ForwardModel> forward;
+  limits::DriveSolveOptions forward_solve;
+  forward_solve.lambda = spec.forward.lambda;
+  forward_solve.difference_order = spec.forward.difference_order;
+  if (pc_forward || spec.limits.policy == LimitPolicy::optimize) {
+    limits::ForwardOptions fo;
+    fo.max_lag = spec.forward.taps.value_or(std::max(20, spec.identification.kmax));
+    fo.regularizer = spec.identification.regularizer;
+    fo.gamma = spec.forward.gamma.value_or(spec.identification.gamma);
+    fo.auto_gamma = spec.forward.auto_gamma || (!spec.forward.gamma && spec.identification.auto_gamma);
+    fo.holdout_fraction = spec.identification.holdout;
+    const limits::ForwardIdentification fid = limits::identify_forward_fir(noise, noise_response, fo);
+    forward = fid.model;
+    limits::write_forward_model_file(file("forward.mat"), fid.model, &fid.fit);
+    const Eigen::VectorXd& fit_ratio = fid.fit.holdout_error_ratio.size() ? fid.fit.holdout_error_ratio : fid.fit.train_error_ratio;
+    p.say(format("        forward model H identified: k = 0..%d, gamma %g%s; response error ratio %s %s", fo.max_lag,
+                 fid.fit.gamma, fid.fit.gamma_from_gcv ? " (GCV)" : "", fid.fit.holdout_error_ratio.size() ? "held-out" : "train",
+                 m_text(fit_ratio).c_str()));
+  }
+
   // 4. psi_0.
   bool needs_psi = false;
-  for (const auto& s : spec.iteration.strategies) needs_psi = needs_psi || s == "predict-correct" || s.rfind("observe-adapt", 0) == 0;
+  for (const auto& s : strategies) {
+    needs_psi = needs_psi || s == "predict-correct" || s.rfind("observe-adapt", 0) == 0 ||
+                (s == "predict-correct-forward" && spec.nonlinear.enabled);
+  }
   control::NonlinearOptions nl;
   nl.window = spec.nonlinear.window;
   nl.svr.C = spec.nonlinear.C;
@@ -258,7 +288,6 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   it.correction_band = {.f_low_hz = spec.iteration.band_low_hz, .f_high_hz = spec.iteration.band_high_hz, .transition_hz = 0.5};
   it.check_drive = refusal;
   std::vector<limits::ActuatorLimits> actuator_limits;
-  std::optional<limits::ForwardModel> forward;
   if (limit_rig) actuator_limits = limits::limits_for_drive(noise.channel_infos(), *limit_rig);
   // Drives play as float32 (RPC III to the daemon, and the journal): clip a hair inside the limits
   // so that the rounding cannot put a sample that sits at a limit over it.
@@ -278,17 +307,13 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
       return clipped;
     };
   } else if (spec.limits.policy == LimitPolicy::optimize) {
-    limits::ForwardOptions fo;
-    fo.max_lag = std::max(20, spec.identification.kmax);
-    fo.regularizer = spec.identification.regularizer;
-    fo.gamma = spec.identification.gamma;
-    forward = limits::identify_forward_fir(noise, noise_response, fo).model;
-    p.say(format("        forward model H (k = 0..%d) for limits.policy = \"optimize\"", fo.max_lag));
     it.limit_drive = [&](const signal::TimeHistory& d) {
       if (limits::within_limits(rounded_to_float(d), actuator_limits)) return d;
       try {
         // The drive within the limits whose predicted response is nearest the computed drive's.
-        const limits::ConstrainedDrive c = limits::constrain_drive(*forward, forward->apply(d), actuator_limits);
+        limits::ConstrainOptions co;
+        co.solve = forward_solve;
+        const limits::ConstrainedDrive c = limits::constrain_drive(*forward, forward->apply(d), actuator_limits, co);
         p.say("        the drive exceeds the actuators' limits: replaced by the nearest drive within them (Ipopt, " +
               std::to_string(c.iterations) + " iterations); " + limits::describe(c.use));
         return rounded_to_float(c.drive);
@@ -310,6 +335,9 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   csv << "strategy,iteration,accepted,step";
   for (Eigen::Index c = 0; c < desired.channels(); ++c) csv << ",m_" << desired.info(c).name;
   csv << "\n";
+  // Columns of the progress lines and the table wide enough for the longest strategy name.
+  int width = 18;
+  for (const auto& key : strategies) width = std::max(width, static_cast<int>(key.size()));
   for (const std::string& key : spec.iteration.strategies) {
     std::unique_ptr<control::Strategy> strategy;
     const auto log = [&](const std::string& s) { p.say("        " + key + ": " + s); };
@@ -321,6 +349,9 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
                                                             weights, "linear");
     } else if (key == "predict-correct") {
       strategy = std::make_unique<control::PredictCorrect>(composite, weights);
+    } else if (key == "predict-correct-forward") {
+      strategy = std::make_unique<control::PredictCorrect>(composite, weights, limits::forward_correction(*forward, desired, forward_solve),
+                                                           "predict-correct-forward");
     } else if (key == "observe-adapt") {
       strategy = std::make_unique<control::ObserveAdapt>(composite, d0, log);
     } else {
@@ -333,7 +364,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     StrategyOutcome so;
     so.key = key;
     so.result = control::iterate(rig, *strategy, desired, it, [&](const control::IterationStep& s) {
-      p.say(format("        %-18s iteration %2d: m_i = %s%s%s", strategy->name().c_str(), s.iteration, m_text(s.error_ratio).c_str(),
+      p.say(format("        %-*s iteration %2d: m_i = %s%s%s", width, strategy->name().c_str(), s.iteration, m_text(s.error_ratio).c_str(),
                    s.accepted ? "" : ("  (" + s.note + ")").c_str(), replayed ? "  [journal]" : ""));
       csv << key << "," << s.iteration << "," << (s.accepted ? 1 : 0) << "," << s.step;
       for (Eigen::Index c = 0; c < s.error_ratio.size(); ++c) csv << "," << s.error_ratio[c];
@@ -354,8 +385,9 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   }
 
   // 7. The table and the report.
+  for (const auto& s : outcome.strategies) width = std::max(width, static_cast<int>(s.result.strategy.size()));
   std::string table = format("\nmax m_i per iteration (tau = %g; '*': the drive was rejected, its error grew)\n%5s", it.tau, "iter");
-  for (const auto& s : outcome.strategies) table += format(" %18s", s.result.strategy.c_str());
+  for (const auto& s : outcome.strategies) table += format(" %*s", width, s.result.strategy.c_str());
   table += "\n";
   for (int i = 0; i <= it.max_iterations; ++i) {
     bool any = false;
@@ -363,17 +395,17 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     for (const auto& s : outcome.strategies) {
       if (static_cast<std::size_t>(i) < s.result.steps.size()) {
         const auto& st = s.result.steps[static_cast<std::size_t>(i)];
-        row += format(" %17.4f%s", st.max_error_ratio(), st.accepted ? " " : "*");
+        row += format(" %*.4f%s", width - 1, st.max_error_ratio(), st.accepted ? " " : "*");
         any = true;
       } else {
-        row += format(" %18s", "");
+        row += format(" %*s", width, "");
       }
     }
     if (any) table += row + "\n";
   }
   table += "\n";
   for (const auto& s : outcome.strategies) {
-    table += format("%-18s best max m_i %.4f at iteration %d; %s\n", s.result.strategy.c_str(), s.result.best_step().max_error_ratio(),
+    table += format("%-*s best max m_i %.4f at iteration %d; %s\n", width, s.result.strategy.c_str(), s.result.best_step().max_error_ratio(),
                     s.result.best_step().iteration, s.result.stop_reason.c_str());
   }
   p.table(table);

@@ -11,8 +11,8 @@ namespace rigdrive::campaign {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& strategy_keys() {
-  static const std::vector<std::string> keys = {"frf-linear", "linear", "predict-correct", "observe-adapt",
-                                                "observe-adapt-diff"};
+  static const std::vector<std::string> keys = {"frf-linear", "linear", "predict-correct", "predict-correct-forward",
+                                                "observe-adapt", "observe-adapt-diff"};
   return keys;
 }
 
@@ -78,7 +78,8 @@ void read_road(const config::TomlReader& r, const toml::table& t, RoadSpec& road
 CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string& origin, const fs::path& base_dir) {
   const toml::table root = config::parse_toml(toml_text, origin);
   const config::TomlReader r(origin);
-  r.only(root, "", {"campaign", "rig", "excitation", "identification", "nonlinear", "target", "iteration", "limits", "lcm"});
+  r.only(root, "", {"campaign", "rig", "excitation", "identification", "nonlinear", "target", "iteration", "forward",
+                   "limits", "lcm"});
   CampaignSpec c;
   c.source_text = toml_text;
   std::string directory;
@@ -239,6 +240,27 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     if (!c.nonlinear.enabled && (s == "predict-correct" || s.rfind("observe-adapt", 0) == 0)) {
       r.fail(root.get("nonlinear"), "nonlinear.enabled", "strategy \"" + s + "\" needs the nonlinear part (enabled = true)");
     }
+  }
+
+  if (const toml::table* t = r.table(root, "", "forward")) {
+    const std::string p = "forward.";
+    r.only(*t, p, {"taps", "gamma", "lambda", "difference_order"});
+    ForwardStep& f = c.forward;
+    if (t->contains("taps")) {
+      int taps = 0;
+      r.integer(*t, p, "taps", 0, 100000, taps);
+      f.taps = taps;
+    }
+    if (const toml::node* g = t->get("gamma"); g != nullptr && g->is_string()) {
+      if (*g->value<std::string>() != "auto") r.fail(g, p + "gamma", "must be a number >= 0 or \"auto\"");
+      f.auto_gamma = true;
+    } else if (g != nullptr) {
+      double gamma = 0.0;
+      r.positive(*t, p, "gamma", gamma, true);
+      f.gamma = gamma;
+    }
+    r.positive(*t, p, "lambda", f.lambda, true);
+    r.integer(*t, p, "difference_order", 0, 2, f.difference_order);
   }
 
   if (const toml::table* t = r.table(root, "", "limits")) {

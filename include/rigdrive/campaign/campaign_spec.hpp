@@ -16,6 +16,10 @@
 //                     rig's unless resample = false), or [target.road] a synthetic road record
 //                     that the rig answers (the demo's)
 //   [iteration]       strategies, max_iterations, tau, band_low_hz, band_high_hz, weights
+//   [forward]         the causal forward FIR H (drive -> response, limits/forward_model.hpp) and
+//                     its drive solve, for "predict-correct-forward" and limits.policy =
+//                     "optimize": taps (its last lag K), gamma (a number or "auto"), lambda,
+//                     difference_order; identified from the same noise play as Hinv
 //   [limits]          policy = "refuse" (default: a drive over an actuator's limits stops the
 //                     campaign, nothing plays that the engineer did not choose), "clip" (the
 //                     industry's way) or "optimize" (the limit-respecting drive whose predicted
@@ -76,7 +80,9 @@ struct TargetStep {
   std::optional<RoadSpec> road;    // set when the target is the synthetic road
 };
 
-// Strategy keys: "frf-linear", "linear", "predict-correct", "observe-adapt", "observe-adapt-diff".
+// Strategy keys: "frf-linear", "linear", "predict-correct", "predict-correct-forward" (its
+// correction's linear part through the forward model, limits/forward_correction.hpp),
+// "observe-adapt", "observe-adapt-diff".
 struct IterationStep {
   std::vector<std::string> strategies = {"linear", "observe-adapt"};
   int max_iterations = 10;
@@ -84,6 +90,16 @@ struct IterationStep {
   double band_low_hz = 0.5;
   double band_high_hz = 50.0;
   std::vector<double> weights;  // per drive channel; empty: 1
+};
+
+// The forward model and its drive solve. Unset taps and gamma follow [identification]: K =
+// max(20, kmax), the same regularizer, gamma and GCV choice.
+struct ForwardStep {
+  std::optional<int> taps;       // K: lags 0..K
+  std::optional<double> gamma;   // on the normalized problem, with [identification]'s regularizer
+  bool auto_gamma = false;       // gamma = "auto": by GCV
+  double lambda = 1e-4;          // relative weight of ||D dc||^2 (limits/drive_solve.hpp)
+  int difference_order = 1;      // D: 0 (ridge), 1 (velocity), 2 (acceleration)
 };
 
 enum class LimitPolicy { refuse, clip, optimize };
@@ -106,6 +122,7 @@ struct CampaignSpec {
   NonlinearStep nonlinear;
   TargetStep target;
   IterationStep iteration;
+  ForwardStep forward;
   LimitsStep limits;
   std::string lcm_url;
 };
