@@ -1,5 +1,6 @@
 // The strategies measured on the default nonlinear trailer, from the same identification data:
-// for the FRF baseline, time-domain linear iteration, predict-correct, observe-adapt as the paper
+// for the FRF baseline, time-domain linear iteration, predict-correct (its correction through Hinv,
+// and through the forward-model drive solve: pcf), observe-adapt as the paper
 // states it and observe-adapt with the difference update, the iterations each needs to reach
 // max m_i <= tau, or its best max m_i after N iterations. Also the paper's regularization
 // comparison on the sim: average drive MSE unregularized, time-regularized, frequency-regularized.
@@ -7,10 +8,13 @@
 //   bench_campaign_strategies [key=value ...]
 //     noise_s=180 target_s=60 iterations=10 tau=0.05 kmin=-100 kmax=200 gamma=1e-3
 //     roughness=0.02 bumps=6 bump_height=0.04 (the road target, campaign/road_target.hpp)
-//     C=1 eps=0.05 points=1000 strategies=frf,linear,pc,oa,oad
+//     C=1 eps=0.05 points=1000 strategies=frf,linear,pc,pcf,oa,oad
+//     forward_taps=kmax forward_lambda=1e-4 (pcf's forward model H and its drive solve)
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/strategies.hpp"
+#include "rigdrive/limits/forward_correction.hpp"
+#include "rigdrive/limits/forward_model.hpp"
 #include "rigdrive/signal/excitation.hpp"
 #include "rigdrive/signal/metrics.hpp"
 #include "rigdrive/sim/trailer.hpp"
@@ -62,7 +66,7 @@ int main(int argc, char** argv) {
   }
   const int iterations = static_cast<int>(args.num("iterations", 10));
   const double tau = args.num("tau", 0.05);
-  const std::string which = "," + args.text("strategies", "frf,linear,pc,oa,oad") + ",";
+  const std::string which = "," + args.text("strategies", "frf,linear,pc,pcf,oa,oad") + ",";
   campaign::OfflineRig rig(std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}));
   const auto t0 = std::chrono::steady_clock::now();
   auto secs = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -146,7 +150,7 @@ int main(int argc, char** argv) {
   control::TrainingSet d0(nl);
   d0.add_record(ident.model, n, r, true);
   control::CompositeInverse composite(ident.model);
-  const bool composite_needed = which.find(",pc,") != std::string::npos || which.find(",oa") != std::string::npos;
+  const bool composite_needed = which.find(",pc") != std::string::npos || which.find(",oa") != std::string::npos;
   if (composite_needed) {
     composite.set_nonlinear(d0.train());
     std::printf("psi_0 trained on %lld points  [%.1f s]\n", static_cast<long long>(d0.size()), secs());
@@ -157,7 +161,7 @@ int main(int argc, char** argv) {
     if (which.find("," + key + ",") == std::string::npos) return;
     const double start = secs();
     const auto result = control::iterate(rig, strategy, a, it, [&](const control::IterationStep& s) {
-      std::printf("  %-18s iter %2d  max m_i %.4f %s  [%.1f s]\n", strategy.name().c_str(), s.iteration, s.max_error_ratio(),
+      std::printf("  %-23s iter %2d  max m_i %.4f %s  [%.1f s]\n", strategy.name().c_str(), s.iteration, s.max_error_ratio(),
                   s.accepted ? "" : "(rejected)", secs());
       std::fflush(stdout);
     });
@@ -176,12 +180,25 @@ int main(int argc, char** argv) {
   run("linear", linear);
   control::PredictCorrect pc(composite);
   run("pc", pc);
+  if (which.find(",pcf,") != std::string::npos) {
+    // H from the same noise play, as a campaign identifies it for "predict-correct-forward".
+    limits::ForwardOptions fo;
+    fo.max_lag = static_cast<int>(args.num("forward_taps", id.kmax));
+    fo.regularizer = id.regularizer;
+    fo.gamma = id.gamma;
+    const limits::ForwardModel forward = limits::identify_forward_fir(n, r, fo).model;
+    std::printf("forward model H: k = 0..%d  [%.1f s]\n", fo.max_lag, secs());
+    limits::DriveSolveOptions solve;
+    solve.lambda = args.num("forward_lambda", 1e-4);
+    control::PredictCorrect pcf(composite, {}, limits::forward_correction(forward, a, solve), "predict-correct-forward");
+    run("pcf", pcf);
+  }
   control::ObserveAdapt oa(composite, d0);
   run("oa", oa);
   control::ObserveAdapt oad(composite, d0, {}, control::AdaptUpdate::model_difference);
   run("oad", oad);
 
-  std::printf("\n%-20s %18s %22s %10s\n", "strategy", "iterations to tau", "best max m_i (iter)", "time [s]");
+  std::printf("\n%-24s %18s %22s %10s\n", "strategy", "iterations to tau", "best max m_i (iter)", "time [s]");
   for (const auto& o : outcomes) {
     char to_tau[32];
     if (o.iterations_to_tau >= 0) {
@@ -189,7 +206,7 @@ int main(int argc, char** argv) {
     } else {
       std::snprintf(to_tau, sizeof to_tau, "not in %d", iterations);
     }
-    std::printf("%-20s %18s %15.4f (%2d) %10.1f\n", o.name.c_str(), to_tau, o.best, o.best_at, o.seconds);
+    std::printf("%-24s %18s %15.4f (%2d) %10.1f\n", o.name.c_str(), to_tau, o.best, o.best_at, o.seconds);
   }
   return 0;
 }
