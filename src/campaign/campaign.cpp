@@ -227,6 +227,9 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   limits::DriveSolveOptions forward_solve;
   forward_solve.lambda = spec.forward.lambda;
   forward_solve.difference_order = spec.forward.difference_order;
+  // Long records in 30 s windows (5 s look-ahead, seamless: limits/drive_solve.hpp): the banded
+  // factor's memory stays that of 35 s whatever the target's length.
+  forward_solve.window_s = 30.0;
   if (pc_forward || spec.limits.policy == LimitPolicy::optimize) {
     limits::ForwardOptions fo;
     fo.max_lag = spec.forward.taps.value_or(std::max(20, spec.identification.kmax));
