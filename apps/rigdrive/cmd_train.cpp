@@ -216,18 +216,31 @@ int run_train(const TrainArgs& a) {
               o.window.describe().c_str(), static_cast<long>(inputs), a.points, a.kernel.c_str(), a.p.c_str(), a.C, a.eps);
   std::fflush(stdout);
   if (!a.quiet) {
+    // A line every few seconds, whatever the speed of the machine: long trainings show they move.
     const auto started = std::chrono::steady_clock::now();
-    o.svr.smo.progress_every = 20000;
-    o.svr.smo.progress = [started](const svr::SmoProgress& p) {
+    auto last = std::make_shared<double>(0.0);
+    o.svr.smo.progress_every = 1000;
+    o.svr.smo.progress = [started, last](const svr::SmoProgress& p) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      if (s - *last < 3.0) return true;
+      *last = s;
       std::fprintf(stderr, "  %6.1f s  iteration %lld  gap %.3g  active %ld  support vectors %ld\n", s,
                    static_cast<long long>(p.iterations), p.gap, static_cast<long>(p.active), static_cast<long>(p.support_vectors));
       return true;
     };
   }
 
+  // D_0 from the training part. Cut from the record, its residual near the cut would be wrong:
+  // Hinv * r there needs up to -kmin samples of response beyond it, which the cut removes, and
+  // mid-record at full amplitude that error is as large as the drive. So the targets are the
+  // residual of the whole record, n - Hinv * r, handed over as the drive Hinv_seg * r_seg + that
+  // residual (TrainingSet subtracts Hinv_seg * r_seg again; the rounding is 1e-16 relative).
+  const Eigen::MatrixXd linear_residual = drive.data() - linear.apply(response.data());
+  const TimeHistory response_part = response.segment(0, train);
+  TimeHistory drive_part = drive.segment(0, train);
+  drive_part.data() = linear.apply(response_part.data()) + linear_residual.topRows(train);
   control::TrainingSet set(o);
-  set.add_record(linear, drive.segment(0, train), response.segment(0, train), true);
+  set.add_record(linear, drive_part, response_part, true);
   const control::NonlinearPart psi = set.train();
   const svr::TrainReport& rep = set.last_report();
   std::printf("training points %ld x %ld inputs\n", static_cast<long>(set.size()), static_cast<long>(inputs));
@@ -238,7 +251,6 @@ int run_train(const TrainArgs& a) {
   std::printf("time %.3f s\n", rep.seconds);
 
   // The fit on the whole record: psi saw only `points` samples of the training part.
-  const Eigen::MatrixXd linear_residual = drive.data() - linear.apply(response.data());
   const Eigen::MatrixXd composite_residual = linear_residual - psi.predict(response.data());
   control::PsiFit fit;
   fit.record = a.drive + " + " + a.response;
@@ -277,7 +289,7 @@ rigdrive::cli::Runner setup_train(CLI::App& app) {
   app.add_option("--drive", args->drive, "drive played (RPC III .drv, or .csv), e.g. the noise drive")->required();
   app.add_option("--response", args->response, "response recorded for it (RPC III .rsp, or .csv)")->required();
   app.add_option("-o,--output", args->out, "composite model file to write (MAT v5; may be --model itself)")->required();
-  app.add_option("--window", args->window, "psi's regressor window FIRST:LAST:STRIDE in samples (use --window=-8:8:2)")
+  app.add_option("--window", args->window, "psi's regressor window FIRST:LAST:STRIDE in samples, e.g. -6:6:2")
       ->capture_default_str();
   app.add_option("--points", args->points, "training points sampled from the record (time grows ~ quadratically)")
       ->capture_default_str();
