@@ -50,6 +50,15 @@ Eigen::VectorXd rms_rows(const Eigen::MatrixXd& x, Eigen::Index first, Eigen::In
   return (x.middleRows(first, count).colwise().squaredNorm() / static_cast<double>(count)).cwiseSqrt().transpose();
 }
 
+void write_rows(const std::string& file, const Eigen::MatrixXd& m) {
+  std::ofstream out(file);
+  out.precision(17);
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    for (Eigen::Index c = 0; c < m.cols(); ++c) out << (c ? " " : "") << m(r, c);
+    out << "\n";
+  }
+}
+
 constexpr const char* kTrain = "--points 1500 --window -6:6:2 -q";
 
 class TrainCli : public ::testing::Test {
@@ -132,6 +141,18 @@ TEST_F(TrainCli, CompositeLeavesLessHeldOutResidualThanTheLinearPart) {
     EXPECT_NEAR(file.psi_fit.composite_holdout_rms[c], composite_rms[c], 1e-9 * linear_rms[c]);
     EXPECT_NEAR(file.psi_fit.linear_holdout_rms[c], linear_rms[c], 1e-9 * linear_rms[c]);
   }
+  // scipy alone evaluates the trained file as its header documents it, on the held-out end.
+  const Eigen::Index n = 400, first = L - n;
+  const TimeHistory a = recorded.segment(first, n);
+  write_rows(path("scipy_response.txt"), a.data());
+  write_rows(path("scipy_psi.txt"), file.psi->predict(a.data()));
+  write_rows(path("scipy_drive.txt"), file.inverse().drive_for(a).data());
+  const ProgramRun py = rigdrive::test::run_program(std::string(RIGDRIVE_SYSTEM_PYTHON) + " " + RIGDRIVE_SOURCE_DIR +
+                                                    "/tests/control/composite_file_check.py " + path("composite.mat") + " " +
+                                                    path("scipy_response.txt") + " " + path("scipy_psi.txt") + " " +
+                                                    path("scipy_drive.txt"));
+  EXPECT_EQ(py.status, 0) << py.output;
+  EXPECT_NE(py.output.find("scipy ok"), std::string::npos) << py.output;
   std::printf("held-out drive residual RMS, linear part alone / composite: %.4g / %.4g and %.4g / %.4g\n", linear_rms[0],
               composite_rms[0], linear_rms[1], composite_rms[1]);
 }
