@@ -88,9 +88,12 @@ double solve_pair(const PairProblem& p, double* u) {
     if (change <= scale && split <= scale) break;
   }
   // x satisfies ||x||_q <= C exactly; pull it toward the feasible start until ||s - x||_q <= C too.
+  // Up to rounding: G_j itself may sit 1e-16 outside its ball, and an exact test then failed at
+  // the start too, so the bisection shrank every such step to ~1e-9 of the way (l = 10000, d = 2:
+  // thousands of steps that moved nothing). 1e-12 relative is the solver's rounding, not a gain.
   auto second_ok = [&](const std::vector<double>& cand) {
     for (Eigen::Index k = 0; k < d; ++k) t[k] = p.s[k] - cand[k];
-    return dual_norm(t.data(), d, p.loss_norm) <= p.C;
+    return dual_norm(t.data(), d, p.loss_norm) <= p.C * (1 + 1e-12);
   };
   if (!second_ok(x)) {
     double lo = 0, hi = 1;  // fraction of the way from start to x

@@ -424,8 +424,20 @@ double Smo::select_by_bias_two() {
     if (!refused_.empty() && std::find(refused_.begin(), refused_.end(), std::pair{wi, j}) != refused_.end()) continue;
     double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
     if (a <= 0) a = kTau;
-    if (v * v / a > best_gain) {
-      best_gain = v * v / a;
+    double gain = v * v / a;  // twice the decrease of the unblocked step t = v / a
+    if (ray_at_i && ray_at_j) {
+      // Both on their balls: G_i + G_j = s fixes the pair to the lens |u| <= C, |s - u| <= C,
+      // of width 2 sqrt(C^2 - |s|^2 / 4). Nearly parallel rows leave it ~0: a first-order
+      // violation the pair cannot take (l = 10000, d = 2: 48000 of 113000 steps were such, each
+      // moving 1e-9 of the way). The gain is that of the step the lens allows.
+      double s2 = 0;
+      const double* Gi = G(wi);
+      for (Index k = 0; k < d_; ++k) s2 += (Gi[k] + Gj[k]) * (Gi[k] + Gj[k]);
+      const double t_max = 2.0 * std::sqrt(std::max(0.0, C_ * C_ - 0.25 * s2));
+      if (v / a > t_max) gain = 2.0 * v * t_max - a * t_max * t_max;
+    }
+    if (gain > best_gain) {
+      best_gain = gain;
       violation_ = v;
       j_ = j;
     }
