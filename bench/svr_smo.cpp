@@ -8,10 +8,13 @@
 //   --quick  l = 2000 (about half a minute on an idle core; the full l = 10000 takes many minutes)
 //   --warm   also a warm-start row per d: train on 0.9 l, then on l cold and warm from that dual
 //            (what observe-adapt does when a record is added)
-// Measured 2026-12-14 (l = 2000, loaded machine): d = 1 ours 1.57 s vs LIBSVM 1.17 s, same objective
-// and SVs; d = 2: 9.6 s vs 2.8 s (ratio 0.29), test MSE 0.671 vs 0.688; d = 4: 13.5 s vs 6.1 s (0.45),
-// MSE 0.692 vs 0.729. d > 1 now converges but the 1.5x goal is NOT met: the bias phase projects
-// every row on its optimality set at every step.
+// Measured 2026-12-14, l = 10000, one run, CPU time (the machine shared, load 5 to 6):
+//   d = 1: ours 5.31 s vs LIBSVM 11.01 s (2.07x), dual objective -4191.211528 vs -4191.211527,
+//          9175 SVs each;
+//   d = 2: 34.16 s vs 26.76 s for two models (0.78x; other runs 0.70x, 0.87x), test MSE 0.655 vs
+//          0.667; 46407 iterations vs 35481 for the two models: the 1.5x goal is NOT met;
+//   d = 4: 25.90 s vs 35.28 s for four models (1.36x; other runs 1.10x, 1.63x), MSE 0.678 vs 0.708.
+// Wall-clock ratios in the same runs: 2.02, 0.57, 1.35.
 #include "rigdrive/svr/train.hpp"
 
 #include <libsvm/svm.h>

@@ -5,29 +5,39 @@
 // sum G_i = 0, and solves that d-dimensional subproblem (a quadratic plus two eps-norm terms under
 // two norm balls) to tolerance. What LIBSVM does for d = 1 is here for every d: the gradient
 // g = K G - y kept up to date, second-order working-set selection (Fan, Chen and Lin 2005),
-// shrinking with a final un-shrink and re-check, an LRU cache of kernel rows sized in MB, and a
+// shrinking with a final un-shrink and re-check (d = 1, and the coordinate phase of p = 1 and
+// infinity: for p = 2 a row on its ball is never settled, see below), an LRU cache of kernel rows sized in MB, and a
 // stopping rule stated as an optimality gap. For d = 1 the gap is exactly LIBSVM's
 // m(alpha) - M(alpha), so the same tolerance means the same thing.
 //
-// For d > 1 the working set is first chosen along the coordinate directions (cheap, and LIBSVM's
-// rule on each output); once that gap closes, a final phase measures the true optimality gap
-// 2 max_i dist(b, S_i) of the bias estimate b from each row's optimality set S_i (the sets can
-// meet pairwise without a common point, which no per-direction test sees) and steers the pairs
-// by it. The step itself is never restricted to a direction.
+// For d > 1 the working set is steered by the bias. With b an estimate (the mean of the free
+// rows' points), the row farthest from b in the sense of its optimality set S_i is the first of
+// the pair; the true optimality gap is 2 max_i dist(b, S_i) (the sets can meet pairwise without a
+// common point, which no per-direction test sees). For p = 2 the sets have closed forms (a ball,
+// a point, a ray), the partner is the row whose set is farthest from S_i for its curvature,
+// dist(S_i, S_j)^2 / eta (LIBSVM's rule for d = 1), and the distances are measured inside the
+// gradient update, one pass per step. For p = 1 and infinity a coordinate phase (LIBSVM's rule on
+// each output) comes first and the final phase projects every row on its set. The step itself is
+// never restricted to a direction.
 //
 // The bias phase keeps rows exact: rows within 1e-12 C of zero are zero and rows within 1e-9 C of
 // the ball are on it (rounding residues there made spurious optimality sets and stalled it), a
-// row on its ball moves only tangentially or inward, and a pair whose step cannot move is set
-// aside for the next one. With b the mean of the free rows' points (p = 2), the worst row always
-// has a partner violating by at least its distance, so for p = 2 the gap does reach the
-// tolerance (tested against Ipopt for d = 2, 3, 4; the 40-input benchmark converges for d = 2, 4).
+// pair of rows on their balls gets the gain of the step their lens allows, and a pair whose step
+// cannot move is set aside for the next one. For p = 2 the worst row always has a partner
+// violating by at least its distance, so the gap does reach the tolerance (tested against Ipopt
+// for d = 2, 3, 4 with the RBF and polynomial kernels).
+//
+// Speed (bench_svr_smo, l = 10000, 40 inputs, CPU time in one run): d = 1 2.1x LIBSVM; d = 4 one
+// VV-SVR 1.1 .. 1.6x four LIBSVM models; d = 2 0.7 .. 0.9x two LIBSVM models (the goal is 1.5x):
+// for d = 2 a VV-SVR with p = 2 needs 1.3 times the iterations of the two models together (d = 4:
+// 0.6 times), because a row on its ball is settled only once its Gamma is parallel to its
+// residual, where for d = 1 it is simply set aside (shrunk).
 //
 // KNOWN LIMITATIONS (d > 1): for p = 1 and p = infinity the optimality sets are faces, no such
 // partner bound holds, and the final gap often stops at 1.1 .. 1.6 x the tolerance (converged =
 // false; the solution still agrees with Ipopt to 1e-7 and its residual is below the tolerance).
-// With the polynomial and linear kernels (rank-deficient K, eta ~ 0 pairs) d > 1 can crawl; a
-// stall guard then stops it (no 0.1% gain in 20 l + 1000 steps), converged = false.
-// The bias phase costs ~5x a LIBSVM iteration per step (every row's set is projected on).
+// The linear kernel with nearly every row on its ball can crawl; a stall guard then stops it (no
+// 0.1% gain in 20 l + 1000 steps), converged = false.
 
 #include "rigdrive/svr/dual.hpp"
 
