@@ -57,16 +57,23 @@ TEST(SimConfig, LinearSwitchAndOverrides) {
   EXPECT_THROW(make_plant(c, "boat"), std::invalid_argument);
 }
 
-TEST(SimConfig, ErrorsNameTheKeyAndTheFile) {
-  EXPECT_NE(error_of("[body]\nmas = 600\n").find("test.toml: 'body.mas' is not a known key"), std::string::npos);
-  EXPECT_NE(error_of("[bdy]\nmass = 600\n").find("'bdy' is not a known table"), std::string::npos);
-  EXPECT_NE(error_of("[body]\nmass = \"heavy\"\n").find("'body.mass' must be a number"), std::string::npos);
-  EXPECT_NE(error_of("plant = \"boat\"\n").find("'plant' must be"), std::string::npos);
-  EXPECT_NE(error_of("substeps = 2.5\n").find("'substeps' must be an integer"), std::string::npos);
+TEST(SimConfig, ErrorsNameTheFileTheLineAndTheKey) {
+  EXPECT_NE(error_of("[body]\nmas = 600\n").find("test.toml:2: key 'body.mas': unknown key"), std::string::npos);
+  EXPECT_NE(error_of("[bdy]\nmass = 600\n").find("test.toml:1: key 'bdy': unknown key"), std::string::npos);
+  EXPECT_NE(error_of("[body]\nmass = \"heavy\"\n").find("test.toml:2: key 'body.mass': must be a number"),
+            std::string::npos);
+  EXPECT_NE(error_of("[body]\nmass = nan\n").find("key 'body.mass': must be finite"), std::string::npos);
+  EXPECT_NE(error_of("plant = \"boat\"\n").find("test.toml:1: key 'plant': must be one of"), std::string::npos);
+  EXPECT_NE(error_of("substeps = 2.5\n").find("key 'substeps': must be an integer"), std::string::npos);
   EXPECT_NE(error_of("[axle]\nmass = -3\n").find("axle.mass must be positive"), std::string::npos);
-  EXPECT_NE(error_of("[[corner]]\nname = \"A\"\n").find("belongs to plant"), std::string::npos);
+  EXPECT_NE(error_of("[[corner]]\nname = \"A\"\n").find("key 'corner': belongs to plant = \"corners\""),
+            std::string::npos);
   EXPECT_NE(error_of("[body\nmass = 1\n").find("test.toml:1:"), std::string::npos);
-  EXPECT_NE(error_of("plant = \"corners\"\n[[corner]]\nname = \"A\"\nz = 1\n").find("corner[0].z"), std::string::npos);
-  EXPECT_NE(error_of("plant = \"corners\"\n[axle]\nmass = 1\n").find("'axle' is not a known table"), std::string::npos);
+  EXPECT_NE(error_of("plant = \"corners\"\n[[corner]]\nname = \"A\"\nz = 1\n").find("test.toml:4: key 'corner[0].z'"),
+            std::string::npos);
+  EXPECT_NE(error_of("plant = \"corners\"\n[axle]\nmass = 1\n").find("key 'axle': belongs to plant = \"trailer\""),
+            std::string::npos);
+  EXPECT_NE(error_of("[nodes]\nheartbeat_period_ms = -1\n").find("test.toml:2: key 'nodes.heartbeat_period_ms'"),
+            std::string::npos);
   EXPECT_THROW(load_sim_config("/nonexistent/sim.toml"), std::runtime_error);
 }
