@@ -8,6 +8,8 @@
 //   journal.tsv, plays/    every play, drive and response (play_journal.hpp: resume by replay)
 //   noise.drv, noise.rsp   the identification record
 //   hinv.mat, hinv_frf.mat the linear models (sysid/model_file.hpp; scipy.io.loadmat opens them)
+//   forward.mat            the forward FIR H, when predict-correct-forward or limits.policy =
+//                          "optimize" uses it (limits/forward_model_file.hpp)
 //   desired.rsp            the target at the rig's rate
 //   drive_<strategy>.drv, response_<strategy>.rsp   each strategy's best drive and its response
 //   iterations.csv         m_i per channel, iteration and strategy
