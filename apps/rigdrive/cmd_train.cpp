@@ -41,6 +41,12 @@ struct TrainArgs {
 
 [[noreturn]] void bad(const std::string& what) { throw std::invalid_argument(what); }
 
+std::string num(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", x);
+  return text;
+}
+
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
@@ -80,13 +86,13 @@ rigdrive::control::RegressorWindow parse_window(const std::string& text) {
 // Every option checked before any file is read, so a typo costs nothing.
 rigdrive::control::NonlinearOptions training_options(const TrainArgs& a) {
   using namespace rigdrive::svr;
-  if (!(std::isfinite(a.C) && a.C > 0.0)) bad("--C must be a finite number > 0, got " + std::to_string(a.C));
-  if (!(std::isfinite(a.eps) && a.eps >= 0.0)) bad("--eps must be a finite number >= 0, got " + std::to_string(a.eps));
-  if (!(std::isfinite(a.tol) && a.tol > 0.0)) bad("--tol must be > 0, got " + std::to_string(a.tol));
-  if (!(std::isfinite(a.cache_mb) && a.cache_mb > 0.0)) bad("--cache must be > 0 MB, got " + std::to_string(a.cache_mb));
-  if (!(a.holdout >= 0.0 && a.holdout < 0.9)) bad("--holdout must lie in [0, 0.9), got " + std::to_string(a.holdout));
+  if (!(std::isfinite(a.C) && a.C > 0.0)) bad("--C must be a finite number > 0, got " + num(a.C));
+  if (!(std::isfinite(a.eps) && a.eps >= 0.0)) bad("--eps must be a finite number >= 0, got " + num(a.eps));
+  if (!(std::isfinite(a.tol) && a.tol > 0.0)) bad("--tol must be > 0, got " + num(a.tol));
+  if (!(std::isfinite(a.cache_mb) && a.cache_mb > 0.0)) bad("--cache must be > 0 MB, got " + num(a.cache_mb));
+  if (!(a.holdout >= 0.0 && a.holdout < 0.9)) bad("--holdout must lie in [0, 0.9), got " + num(a.holdout));
   if (a.points < 10 || a.points > 10'000'000) bad("--points must be 10 .. 10000000, got " + std::to_string(a.points));
-  if (!std::isfinite(a.gamma) || a.gamma < 0.0) bad("--gamma must be >= 0 (0: 1 / inputs), got " + std::to_string(a.gamma));
+  if (!std::isfinite(a.gamma) || a.gamma < 0.0) bad("--gamma must be >= 0 (0: 1 / inputs), got " + num(a.gamma));
   rigdrive::control::NonlinearOptions o;
   o.window = parse_window(a.window);
   try {
@@ -150,12 +156,12 @@ void check_against_model(const rigdrive::sysid::InverseFir& m, const TrainArgs& 
         " has " + std::to_string(m.responses()) + " response channels");
   }
   if (rate_differs(drive.sample_rate(), m.sample_rate())) {
-    bad("--drive " + a.drive + ": sampled at " + std::to_string(drive.sample_rate()) + " Hz, the model " + model_path +
-        " at " + std::to_string(m.sample_rate()) + " Hz (nothing is resampled silently)");
+    bad("--drive " + a.drive + ": sampled at " + num(drive.sample_rate()) + " Hz, the model " + model_path +
+        " at " + num(m.sample_rate()) + " Hz (nothing is resampled silently)");
   }
   if (rate_differs(response.sample_rate(), m.sample_rate())) {
-    bad("--response " + a.response + ": sampled at " + std::to_string(response.sample_rate()) + " Hz, the model " +
-        model_path + " at " + std::to_string(m.sample_rate()) + " Hz (nothing is resampled silently)");
+    bad("--response " + a.response + ": sampled at " + num(response.sample_rate()) + " Hz, the model " +
+        model_path + " at " + num(m.sample_rate()) + " Hz (nothing is resampled silently)");
   }
   if (drive.samples() != response.samples()) {
     bad("--drive " + a.drive + " has " + std::to_string(drive.samples()) + " samples, --response " + a.response + " " +
