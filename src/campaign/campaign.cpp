@@ -4,6 +4,7 @@
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
 #include "rigdrive/campaign/report.hpp"
+#include "rigdrive/control/composite_file.hpp"
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/daemon/config_file.hpp"
 #include "rigdrive/daemon/drive_check.hpp"
@@ -263,8 +264,11 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   if (needs_psi) {
     d0.add_record(ident.model, noise, noise_response, true);
     composite.set_nonlinear(d0.train([&](const std::string& s) { p.say("        psi_0: " + s); }));
-    p.say(format("step 4/%d psi_0 trained on %lld points (window %s)", steps, static_cast<long long>(d0.size()),
-                 nl.window.describe().c_str()));
+    // Hinv and psi_0 in one file (control/composite_file.hpp): what `rigdrive train` writes, so
+    // the campaign's composite model can be shown, retrained or evaluated outside it.
+    control::write_composite_file(file("composite.mat"), ident.model, &ident.fit, &*composite.nonlinear());
+    p.say(format("step 4/%d psi_0 trained on %lld points (window %s), written with Hinv to composite.mat", steps,
+                 static_cast<long long>(d0.size()), nl.window.describe().c_str()));
   } else {
     p.say(format("step 4/%d psi_0 not needed by the strategies", steps));
   }

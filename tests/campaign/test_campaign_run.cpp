@@ -2,6 +2,7 @@
 #include "rigdrive/campaign/campaign.hpp"
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
+#include "rigdrive/control/composite_file.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/daemon/config_file.hpp"
 #include "rigdrive/daemon/drive_check.hpp"
@@ -9,6 +10,7 @@
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/filter.hpp"
 #include "rigdrive/sim/trailer.hpp"
+#include "rigdrive/sysid/model_file.hpp"
 
 #include <gtest/gtest.h>
 
@@ -147,6 +149,13 @@ TEST(Campaign, RunsThenAnsweredEntirelyFromItsJournal) {
                         "drive_observe-adapt-diff.drv", "iterations.csv", "report.html", "progress.log", "campaign.toml"}) {
     EXPECT_TRUE(fs::exists(spec.directory / f)) << f;
   }
+  // psi_0 with Hinv, as `rigdrive train` would have written it.
+  const control::CompositeModelFile composite = control::read_composite_file((spec.directory / "composite.mat").string());
+  ASSERT_TRUE(composite.psi.has_value());
+  EXPECT_GT(composite.psi->model.support_vectors.rows(), 0);
+  const sysid::ModelFile hinv = sysid::read_model_file((spec.directory / "hinv.mat").string());
+  EXPECT_EQ(composite.linear.model.taps(), hinv.model.taps());
+  EXPECT_EQ(composite.linear.model.kmin(), hinv.model.kmin());
   const std::string csv = file_text(spec.directory / "iterations.csv");
   fs::copy_file(spec.directory / "drive_observe-adapt-diff.drv", dir / "first.drv");
 

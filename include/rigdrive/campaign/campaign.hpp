@@ -8,6 +8,7 @@
 //   journal.tsv, plays/    every play, drive and response (play_journal.hpp: resume by replay)
 //   noise.drv, noise.rsp   the identification record
 //   hinv.mat, hinv_frf.mat the linear models (sysid/model_file.hpp; scipy.io.loadmat opens them)
+//   composite.mat          Hinv with psi_0, when a strategy uses psi (control/composite_file.hpp)
 //   forward.mat            the forward FIR H, when predict-correct-forward or limits.policy =
 //                          "optimize" uses it (limits/forward_model_file.hpp)
 //   desired.rsp            the target at the rig's rate
