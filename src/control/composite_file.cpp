@@ -2,10 +2,10 @@
 
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/sysid/mat5.hpp"
+#include "rigdrive/sysid/mat5_lookup.hpp"
 
 #include <cmath>
 #include <limits>
-#include <map>
 #include <stdexcept>
 
 namespace rigdrive::control {
@@ -13,6 +13,7 @@ namespace rigdrive::control {
 namespace {
 
 using sysid::mat5::Variable;
+using Lookup = sysid::mat5::VariableLookup;
 
 Variable column(const std::string& name, const Eigen::VectorXd& v) {
   return Variable::array(name, {static_cast<std::int32_t>(v.size()), 1}, std::vector<double>(v.data(), v.data() + v.size()));
@@ -103,83 +104,10 @@ std::vector<Variable> psi_variables(const NonlinearPart& psi, const PsiFit& fit,
   return v;
 }
 
-// Typed access to the decoded variables; every failure names the file and the variable.
-class Lookup {
- public:
-  Lookup(std::vector<Variable> vars, std::string name) : name_(std::move(name)) {
-    for (auto& v : vars) vars_[v.name] = std::move(v);
-  }
-  [[noreturn]] void fail(const std::string& var, const std::string& what) const {
-    throw std::runtime_error(name_ + ": model variable '" + var + "' " + what);
-  }
-  bool has(const std::string& var) const { return vars_.count(var) != 0; }
-  const Variable& get(const std::string& var, Variable::Kind kind) const {
-    auto it = vars_.find(var);
-    if (it == vars_.end()) fail(var, "is missing");
-    if (it->second.kind != kind) fail(var, kind == Variable::Kind::Char ? "is not text" : "is not numeric");
-    return it->second;
-  }
-  std::string text(const std::string& var) const {
-    const Variable& v = get(var, Variable::Kind::Char);
-    if (v.dims.size() != 2 || v.dims[0] > 1) fail(var, "is not one line of text");
-    return v.as_text();
-  }
-  double scalar(const std::string& var) const {
-    const Variable& v = get(var, Variable::Kind::Double);
-    if (v.real.size() != 1) fail(var, "is not a scalar");
-    if (std::isnan(v.real[0])) fail(var, "is NaN");
-    return v.real[0];
-  }
-  double finite(const std::string& var) const {
-    const double x = scalar(var);
-    if (!std::isfinite(x)) fail(var, "is not finite");
-    return x;
-  }
-  long long integer(const std::string& var) const {
-    const double x = finite(var);
-    if (x != std::floor(x) || std::abs(x) > 1e15) fail(var, "is not an integer");
-    return static_cast<long long>(x);
-  }
-  // `expected` < 0: any length.
-  Eigen::VectorXd vector(const std::string& var, Eigen::Index expected) const {
-    const Variable& v = get(var, Variable::Kind::Double);
-    if (expected >= 0 && static_cast<Eigen::Index>(v.real.size()) != expected) {
-      fail(var, "has " + std::to_string(v.real.size()) + " values, expected " + std::to_string(expected));
-    }
-    Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(v.real.data(), static_cast<Eigen::Index>(v.real.size()));
-    if (!out.allFinite()) fail(var, "holds a non-finite number");
-    return out;
-  }
-  // A rows x cols matrix; rows < 0 takes any row count.
-  Eigen::MatrixXd matrix(const std::string& var, Eigen::Index rows, Eigen::Index cols) const {
-    const Variable& v = get(var, Variable::Kind::Double);
-    const auto d = v.dims;
-    const bool shape_ok = d.size() == 2 && (rows < 0 || d[0] == rows) && (d[1] == cols || (d[0] == 0 && d[1] == 0));
-    if (!shape_ok) {
-      std::string got;
-      for (std::size_t i = 0; i < d.size(); ++i) got += (i ? " x " : "") + std::to_string(d[i]);
-      fail(var, "is " + got + ", expected " + (rows < 0 ? std::string("S") : std::to_string(rows)) + " x " + std::to_string(cols));
-    }
-    Eigen::MatrixXd out = Eigen::Map<const Eigen::MatrixXd>(v.real.data(), d[0], d[0] == 0 ? cols : d[1]);
-    if (!out.allFinite()) fail(var, "holds a non-finite number");
-    return out;
-  }
-  // A vector of per-drive values that may be empty (unknown).
-  Eigen::VectorXd optional_vector(const std::string& var, Eigen::Index expected) const {
-    if (!has(var)) return {};
-    const Variable& v = get(var, Variable::Kind::Double);
-    return v.real.empty() ? Eigen::VectorXd() : vector(var, expected);
-  }
-  const std::string& name() const { return name_; }
-
- private:
-  std::map<std::string, Variable> vars_;
-  std::string name_;
-};
 
 NonlinearPart read_psi(const Lookup& l, Eigen::Index drives, Eigen::Index responses) {
   NonlinearPart psi;
-  const Eigen::VectorXd w = l.vector("psi_window", 3);
+  const Eigen::VectorXd w = l.finite_vector("psi_window", 3);
   for (int i = 0; i < 3; ++i) {
     if (w[i] != std::floor(w[i]) || std::abs(w[i]) > 1e6) l.fail("psi_window", "holds a lag or stride that is not an integer");
   }
@@ -190,7 +118,7 @@ NonlinearPart read_psi(const Lookup& l, Eigen::Index drives, Eigen::Index respon
     l.fail("psi_window", std::string("is not a window: ") + e.what());
   }
   const std::vector<int> lags = psi.window.lags();
-  const Eigen::VectorXd stored_lags = l.vector("psi_lags", static_cast<Eigen::Index>(lags.size()));
+  const Eigen::VectorXd stored_lags = l.finite_vector("psi_lags", static_cast<Eigen::Index>(lags.size()));
   for (std::size_t t = 0; t < lags.size(); ++t) {
     if (stored_lags[static_cast<Eigen::Index>(t)] != lags[t]) l.fail("psi_lags", "does not match psi_window " + psi.window.describe());
   }
@@ -217,13 +145,13 @@ NonlinearPart read_psi(const Lookup& l, Eigen::Index drives, Eigen::Index respon
   m.epsilon = l.finite("psi_epsilon");
   if (!(m.C > 0.0)) l.fail("psi_C", "must be > 0");
   if (!(m.epsilon >= 0.0)) l.fail("psi_epsilon", "must be >= 0");
-  m.standardization.mean = l.vector("psi_input_mean", inputs);
-  m.standardization.scale = l.vector("psi_input_scale", inputs);
+  m.standardization.mean = l.finite_vector("psi_input_mean", inputs);
+  m.standardization.scale = l.finite_vector("psi_input_scale", inputs);
   if (!(m.standardization.scale.array() > 0.0).all()) l.fail("psi_input_scale", "holds a value <= 0");
   m.support_vectors = l.matrix("psi_support_vectors", -1, inputs);
   m.coefficients = l.matrix("psi_coefficients", m.support_vectors.rows(), drives);
-  m.bias = l.vector("psi_bias", drives);
-  psi.target_scale = l.vector("psi_target_scale", drives);
+  m.bias = l.finite_vector("psi_bias", drives);
+  psi.target_scale = l.finite_vector("psi_target_scale", drives);
   if (!(psi.target_scale.array() > 0.0).all()) l.fail("psi_target_scale", "holds a value <= 0");
   return psi;
 }

@@ -2,10 +2,10 @@
 
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/sysid/mat5.hpp"
+#include "rigdrive/sysid/mat5_lookup.hpp"
 #include "rigdrive/sysid/model_file.hpp"
 
 #include <cmath>
-#include <map>
 #include <stdexcept>
 
 namespace rigdrive::limits {
@@ -33,58 +33,6 @@ std::vector<std::string> field(const std::vector<signal::ChannelInfo>& ch, Eigen
   return out;
 }
 
-class Lookup {
- public:
-  Lookup(std::vector<Variable> vars, std::string name) : name_(std::move(name)) {
-    for (auto& v : vars) vars_[v.name] = std::move(v);
-  }
-  [[noreturn]] void fail(const std::string& var, const std::string& what) const {
-    throw std::runtime_error(name_ + ": forward model variable '" + var + "' " + what);
-  }
-  const Variable* find(const std::string& var) const {
-    auto it = vars_.find(var);
-    return it == vars_.end() ? nullptr : &it->second;
-  }
-  const Variable& get(const std::string& var, Variable::Kind kind) const {
-    const Variable* v = find(var);
-    if (v == nullptr) fail(var, "is missing");
-    if (v->kind != kind) fail(var, kind == Variable::Kind::Char ? "is not text" : "is not numeric");
-    return *v;
-  }
-  double scalar(const std::string& var) const {
-    const Variable& v = get(var, Variable::Kind::Double);
-    if (v.real.size() != 1) fail(var, "is not a scalar");
-    if (!std::isfinite(v.real[0])) fail(var, "is not finite");
-    return v.real[0];
-  }
-  long long integer(const std::string& var) const {
-    const double x = scalar(var);
-    if (x != std::floor(x) || std::abs(x) > 1e15) fail(var, "is not an integer");
-    return static_cast<long long>(x);
-  }
-  // `expected` values, or none at all (a field that was unknown when the file was written).
-  Eigen::VectorXd optional_vector(const std::string& var, Eigen::Index expected) const {
-    const Variable& v = get(var, Variable::Kind::Double);
-    const auto size = static_cast<Eigen::Index>(v.real.size());
-    if (size != 0 && size != expected) {
-      fail(var, "has " + std::to_string(size) + " values, expected " + std::to_string(expected) + " or none");
-    }
-    return Eigen::Map<const Eigen::VectorXd>(v.real.data(), size);
-  }
-  std::vector<std::string> rows(const std::string& var, Eigen::Index expected) const {
-    auto r = get(var, Variable::Kind::Char).as_rows();
-    // All rows empty (no units) is stored as a char matrix of no columns, which reads as no rows.
-    if (static_cast<Eigen::Index>(r.size()) != expected && !r.empty()) {
-      fail(var, "has " + std::to_string(r.size()) + " rows, expected " + std::to_string(expected));
-    }
-    r.resize(static_cast<std::size_t>(expected));
-    return r;
-  }
-
- private:
-  std::map<std::string, Variable> vars_;
-  std::string name_;
-};
 
 }  // namespace
 
@@ -137,7 +85,7 @@ ForwardModelFile read_forward_model_file(const std::string& path) {
 }
 
 ForwardModelFile decode_forward_model_file(std::span<const std::uint8_t> bytes, const std::string& name) {
-  const Lookup l(sysid::mat5::decode(bytes, name), name);
+  const sysid::mat5::VariableLookup l(sysid::mat5::decode(bytes, name), name, "forward model variable");
   const Variable* marker = l.find("rigdrive_format");
   if (marker == nullptr || marker->kind != Variable::Kind::Char) {
     throw std::runtime_error(name + ": not a rigdrive model file (it has no rigdrive_format text); a forward model is "
@@ -178,7 +126,7 @@ ForwardModelFile decode_forward_model_file(std::span<const std::uint8_t> bytes, 
       }
     }
   }
-  const double fs = l.scalar("sample_rate_hz");
+  const double fs = l.finite("sample_rate_hz");
   if (!(fs > 0.0)) l.fail("sample_rate_hz", "must be positive");
   out.model = ForwardModel(std::move(taps), fs);
   const auto dn = l.rows("drive_names", n), du = l.rows("drive_units", n);
@@ -188,8 +136,8 @@ ForwardModelFile decode_forward_model_file(std::span<const std::uint8_t> bytes, 
   for (Eigen::Index j = 0; j < m; ++j) responses.push_back({rn[static_cast<std::size_t>(j)], ru[static_cast<std::size_t>(j)]});
   out.model.set_channels(std::move(drives), std::move(responses));
   out.fit.regularizer = l.get("regularizer", Variable::Kind::Char).as_text();
-  out.fit.gamma = l.scalar("gamma");
-  out.fit.gamma_from_gcv = l.scalar("gamma_from_gcv") != 0.0;
+  out.fit.gamma = l.finite("gamma");
+  out.fit.gamma_from_gcv = l.finite("gamma_from_gcv") != 0.0;
   out.fit.train_samples = static_cast<Eigen::Index>(l.integer("train_samples"));
   out.fit.holdout_samples = static_cast<Eigen::Index>(l.integer("holdout_samples"));
   out.fit.train_error_ratio = l.optional_vector("train_error_ratio", m);

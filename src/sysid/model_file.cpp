@@ -2,9 +2,9 @@
 
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/sysid/mat5.hpp"
+#include "rigdrive/sysid/mat5_lookup.hpp"
 
 #include <cmath>
-#include <map>
 #include <stdexcept>
 
 namespace rigdrive::sysid {
@@ -29,52 +29,6 @@ std::vector<std::string> field(const std::vector<signal::ChannelInfo>& ch, Eigen
   return out;
 }
 
-class Lookup {
- public:
-  Lookup(std::vector<Variable> vars, std::string name) : name_(std::move(name)) {
-    for (auto& v : vars) vars_[v.name] = std::move(v);
-  }
-  [[noreturn]] void fail(const std::string& var, const std::string& what) const {
-    throw std::runtime_error(name_ + ": model variable '" + var + "' " + what);
-  }
-  const Variable& get(const std::string& var, Variable::Kind kind) const {
-    auto it = vars_.find(var);
-    if (it == vars_.end()) fail(var, "is missing");
-    if (it->second.kind != kind) fail(var, kind == Variable::Kind::Char ? "is not text" : "is not numeric");
-    return it->second;
-  }
-  bool has(const std::string& var) const { return vars_.count(var) != 0; }
-  double scalar(const std::string& var) const {
-    const Variable& v = get(var, Variable::Kind::Double);
-    if (v.real.size() != 1) fail(var, "is not a scalar");
-    if (!std::isfinite(v.real[0])) fail(var, "is not finite");
-    return v.real[0];
-  }
-  long long integer(const std::string& var) const {
-    const double x = scalar(var);
-    if (x != std::floor(x) || std::abs(x) > 1e15) fail(var, "is not an integer");
-    return static_cast<long long>(x);
-  }
-  Eigen::VectorXd vector(const std::string& var, Eigen::Index expected) const {
-    const Variable& v = get(var, Variable::Kind::Double);
-    if (expected >= 0 && static_cast<Eigen::Index>(v.real.size()) != expected) {
-      fail(var, "has " + std::to_string(v.real.size()) + " values, expected " + std::to_string(expected));
-    }
-    return Eigen::Map<const Eigen::VectorXd>(v.real.data(), static_cast<Eigen::Index>(v.real.size()));
-  }
-  std::vector<std::string> rows(const std::string& var, Eigen::Index expected) const {
-    auto r = get(var, Variable::Kind::Char).as_rows();
-    if (static_cast<Eigen::Index>(r.size()) != expected && !(expected > 0 && r.empty())) {
-      fail(var, "has " + std::to_string(r.size()) + " rows, expected " + std::to_string(expected));
-    }
-    r.resize(static_cast<std::size_t>(expected));
-    return r;
-  }
-
- private:
-  std::map<std::string, Variable> vars_;
-  std::string name_;
-};
 
 }  // namespace
 
@@ -131,7 +85,7 @@ ModelFile read_model_file(const std::string& path) {
 }
 
 ModelFile decode_model_file(std::span<const std::uint8_t> bytes, const std::string& name) {
-  const Lookup l(mat5::decode(bytes, name), name);
+  const mat5::VariableLookup l(mat5::decode(bytes, name), name);
   if (l.get("rigdrive_format", Variable::Kind::Char).as_text() != kModelFormat) {
     l.fail("rigdrive_format", "is not '" + std::string(kModelFormat) + "'");
   }
@@ -159,7 +113,7 @@ ModelFile decode_model_file(std::span<const std::uint8_t> bytes, const std::stri
       }
     }
   }
-  out.model = InverseFir(static_cast<int>(kmin), std::move(taps), l.scalar("sample_rate_hz"));
+  out.model = InverseFir(static_cast<int>(kmin), std::move(taps), l.finite("sample_rate_hz"));
   const auto dn = l.rows("drive_names", n), du = l.rows("drive_units", n);
   const auto rn = l.rows("response_names", m), ru = l.rows("response_units", m);
   for (Eigen::Index c = 0; c < n; ++c) out.model.drive_channels().push_back({dn[static_cast<std::size_t>(c)], du[static_cast<std::size_t>(c)]});
@@ -167,8 +121,8 @@ ModelFile decode_model_file(std::span<const std::uint8_t> bytes, const std::stri
   out.model.drive_scale() = l.vector("drive_scale", n);
   out.model.response_scale() = l.vector("response_scale", m);
   out.regularizer = l.get("regularizer", Variable::Kind::Char).as_text();
-  out.gamma = l.scalar("gamma");
-  out.gamma_from_gcv = l.scalar("gamma_from_gcv") != 0.0;
+  out.gamma = l.finite("gamma");
+  out.gamma_from_gcv = l.finite("gamma_from_gcv") != 0.0;
   out.train_samples = static_cast<Eigen::Index>(l.integer("train_samples"));
   out.holdout_samples = static_cast<Eigen::Index>(l.integer("holdout_samples"));
   out.train_mse = l.vector("train_mse", -1);
