@@ -36,6 +36,7 @@ class Smo {
       : pr_(problem), opt_(options), l_(problem.size()), n_(problem.inputs.cols()), d_(problem.outputs()),
         C_(problem.C), eps_(problem.epsilon), x_(static_cast<std::size_t>(l_ * n_)),
         y_(static_cast<std::size_t>(l_ * d_)), G_(y_.size(), 0.0), g_(y_.size()), norm_(static_cast<std::size_t>(l_), 0.0),
+        inv_norm_(norm_.size(), 0.0),
         up_(y_.size()), dn_(y_.size()), is_active_(static_cast<std::size_t>(l_), true) {
     for (Index i = 0; i < l_; ++i) {
       for (Index k = 0; k < n_; ++k) x_[at(i, k, n_)] = problem.inputs(i, k);
@@ -59,6 +60,11 @@ class Smo {
     return norm_[static_cast<std::size_t>(i)] >= C_ * (1 - (d_ == 1 ? 1e-12 : 1e-9));
   }
   bool all_active() const { return static_cast<Index>(active_.size()) == l_; }
+  void set_norm(Index i) {
+    const double nrm = dual_norm(G(i), d_, pr_.loss_norm);
+    norm_[static_cast<std::size_t>(i)] = nrm;
+    inv_norm_[static_cast<std::size_t>(i)] = nrm > 0 ? 1.0 / nrm : 0.0;
+  }
 
   void warm_start();
   double select_by_bias();
@@ -87,7 +93,7 @@ class Smo {
   const SmoOptions& opt_;
   Index l_, n_, d_;
   double C_, eps_;
-  std::vector<double> x_, y_, G_, g_, norm_;
+  std::vector<double> x_, y_, G_, g_, norm_, inv_norm_;
   std::vector<double> up_, dn_;  // axis rates of the last selection pass, row-major l x d
   std::vector<double> maxup_, mindn_;
   std::vector<Index> argmaxup_;
@@ -97,6 +103,7 @@ class Smo {
   // updates the gradient (one pass instead of three), and the free points' mean for the next b.
   struct {
     std::vector<double> b, next;
+    std::vector<double> dist;  // per row, dist(b, S_i) of the last scan
     double next_count = 0;
     double worst2 = 0;
     Index row = -1;
@@ -376,6 +383,7 @@ double Smo::select_by_bias_two() {
     scan_.row = -1;
     scan_.next.assign(static_cast<std::size_t>(d_), 0.0);
     scan_.next_count = 0;
+    scan_.dist.resize(static_cast<std::size_t>(l_));
     for (const Index i : active_) scan_row(i);
     scan_.valid = true;
   }
@@ -401,6 +409,14 @@ double Smo::select_by_bias_two() {
   double best_gain = -kInf;
   for (const Index j : active_) {
     if (j == wi) continue;
+    double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
+    if (a <= 0) a = kTau;
+    // The pair's violation is at most dist(S_i, b) + dist(b, S_j), and its gain at most that
+    // squared over a: a row that cannot beat the best so far is passed over before its sets are
+    // measured. Half the solver's time went to measuring them (perf, l = 4000, d = 2), most of it
+    // for rows already near b.
+    const double reach = worst + scan_.dist[static_cast<std::size_t>(j)];
+    if (reach <= threshold || reach * reach <= best_gain * a) continue;
     const double nrm = norm_[static_cast<std::size_t>(j)];
     const double* Gj = G(j);
     const double* gj = g(j);
@@ -422,8 +438,6 @@ double Smo::select_by_bias_two() {
     const double v = std::sqrt(detail::min_ray_gap2(dd, pu, rv * inv, c * inv, ray_at_i, ray_at_j)) - radius;
     if (!(v > threshold)) continue;
     if (!refused_.empty() && std::find(refused_.begin(), refused_.end(), std::pair{wi, j}) != refused_.end()) continue;
-    double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
-    if (a <= 0) a = kTau;
     double gain = v * v / a;  // twice the decrease of the unblocked step t = v / a
     if (ray_at_i && ray_at_j) {
       // Both on their balls: G_i + G_j = s fixes the pair to the lens |u| <= C, |s - u| <= C,
@@ -446,9 +460,12 @@ double Smo::select_by_bias_two() {
   return gap;
 }
 
-// Row i's distance from scan_.b, squared, into the scan's worst; its point into the next mean.
-void Smo::scan_row(Index i) {
-  const double nrm = norm_[static_cast<std::size_t>(i)];
+// Row i's distance from scan_.b into the scan's worst; its point into the next mean. Inline and
+// without divisions (1 / ||G_i|| is kept beside the norm): it runs for every row after every step,
+// and was the solver's largest cost once the partner search was pruned (perf, l = 4000, d = 2).
+inline void Smo::scan_row(Index i) {
+  const auto ui = static_cast<std::size_t>(i);
+  const double nrm = norm_[ui];
   const double* Gi = G(i);
   const double* gi = g(i);
   const double* b = scan_.b.data();
@@ -461,22 +478,27 @@ void Smo::scan_row(Index i) {
       dist2 = (v - eps_) * (v - eps_);
     }
   } else {
-    const double f = eps_ / nrm;
-    const bool bound = at_bound(i);
-    double along = 0;  // (b - w_i) . n_i
+    const double inv = inv_norm_[ui];
+    const double f = eps_ * inv;
+    double along = 0;  // (b - w_i) . G_i, w_i = -g_i - eps G_i / ||G_i||
     for (Index k = 0; k < d_; ++k) along += (b[k] + gi[k] + f * Gi[k]) * Gi[k];
-    along /= nrm;
-    const double s = bound ? std::max(0.0, -along) : 0.0;
-    const double f2 = (eps_ + s) / nrm;
-    for (Index k = 0; k < d_; ++k) {
-      const double r = b[k] + gi[k] + f2 * Gi[k];
-      dist2 += r * r;
-    }
-    if (!bound) {
-      for (Index k = 0; k < d_; ++k) scan_.next[k] += -gi[k] - f * Gi[k];
+    if (at_bound(i)) {
+      // On the ball the set is the ray w_i - s n_i, s >= 0: b's foot on it is at s = -along / ||G_i||.
+      const double f2 = f + std::max(0.0, -along) * inv * inv;
+      for (Index k = 0; k < d_; ++k) {
+        const double r = b[k] + gi[k] + f2 * Gi[k];
+        dist2 += r * r;
+      }
+    } else {
+      for (Index k = 0; k < d_; ++k) {
+        const double r = b[k] + gi[k] + f * Gi[k];
+        dist2 += r * r;
+        scan_.next[k] -= gi[k] + f * Gi[k];
+      }
       scan_.next_count += 1;
     }
   }
+  scan_.dist[ui] = std::sqrt(dist2);
   if (dist2 > scan_.worst2) {
     scan_.worst2 = dist2;
     scan_.row = i;
@@ -525,8 +547,8 @@ void Smo::step() {
     G_[at(i, k, d_)] = u[k];
     G_[at(j, k, d_)] = s[k] - u[k];
   }
-  norm_[static_cast<std::size_t>(i)] = dual_norm(G(i), d_, pr_.loss_norm);
-  norm_[static_cast<std::size_t>(j)] = dual_norm(G(j), d_, pr_.loss_norm);
+  set_norm(i);
+  set_norm(j);
   // A decrease at rounding level is no progress: the selection would pick the same pair forever.
   last_step_moved_ = moved && decrease > 1e-16 * (1.0 + std::abs(eps_) + C_);
   // Bias phase: the pair was chosen for a first-order violation v, worth ~v^2 / eta unblocked. A
@@ -631,6 +653,7 @@ void Smo::warm_start() {
       nrm = C_;
     }
     norm_[static_cast<std::size_t>(i)] = nrm;
+    inv_norm_[static_cast<std::size_t>(i)] = nrm > 0 ? 1.0 / nrm : 0.0;
   }
   for (Index j = 0; j < G0.rows(); ++j) {
     if (norm_[static_cast<std::size_t>(j)] == 0) continue;
