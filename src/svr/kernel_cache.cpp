@@ -52,7 +52,14 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
   const Eigen::Map<const RowMajor> X(x_, l_, n_);
   const Eigen::Map<const Eigen::VectorXd> xi(x_ + i * n_, n_);
   const double aa = square_[static_cast<std::size_t>(i)];
-  if (all_active) {
+  if (all_active && kernel_.type == KernelType::rbf) {
+    // Eigen's vectorized exp, a packet of doubles at a time: glibc's scalar exp was a third of a
+    // row's cost (perf, l = 10000), and the rows are most of a large training.
+    const Eigen::Map<const Eigen::ArrayXd> sq(square_.data(), l_);
+    dots_.noalias() = X * xi;
+    exponent_ = (sq + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
+    Eigen::Map<Eigen::ArrayXf>(out, l_) = exponent_.exp().cast<float>();
+  } else if (all_active) {
     dots_.noalias() = X * xi;
     for (Eigen::Index j = 0; j < l_; ++j)
       out[j] = static_cast<float>(kernel_.from_dot(dots_(j), aa, square_[static_cast<std::size_t>(j)]));

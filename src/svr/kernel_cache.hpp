@@ -37,6 +37,7 @@ class KernelRowCache {
   std::vector<double> diagonal_;
   std::vector<double> square_;  // |x_i|^2
   Eigen::VectorXd dots_;        // scratch: X x_i
+  Eigen::ArrayXd exponent_;     // scratch: -gamma |x_i - x_j|^2
   std::vector<std::vector<float>> storage_;  // per slot, allocated on first use
   std::vector<Eigen::Index> slot_row_;       // row held by a slot, -1 if none
   std::vector<bool> slot_complete_;
