@@ -1,5 +1,7 @@
 #include "rigdrive/control/composite_file.hpp"
 
+#include "../sysid/mat5_fields.hpp"
+
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/sysid/mat5.hpp"
 #include "rigdrive/sysid/mat5_lookup.hpp"
@@ -14,10 +16,7 @@ namespace {
 
 using sysid::mat5::Variable;
 using Lookup = sysid::mat5::VariableLookup;
-
-Variable column(const std::string& name, const Eigen::VectorXd& v) {
-  return Variable::array(name, {static_cast<std::int32_t>(v.size()), 1}, std::vector<double>(v.data(), v.data() + v.size()));
-}
+using sysid::mat5::column;
 
 // Eigen's default storage is column-major, as MATLAB's: the data go over as they are.
 Variable matrix(const std::string& name, const Eigen::MatrixXd& m) {

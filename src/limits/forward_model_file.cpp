@@ -1,5 +1,7 @@
 #include "rigdrive/limits/forward_model_file.hpp"
 
+#include "../sysid/mat5_fields.hpp"
+
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/sysid/mat5.hpp"
 #include "rigdrive/sysid/mat5_lookup.hpp"
@@ -10,31 +12,8 @@
 
 namespace rigdrive::limits {
 
-namespace {
-
 using sysid::mat5::Variable;
-
-Variable column(const std::string& name, const Eigen::VectorXd& v) {
-  return Variable::array(name, {static_cast<std::int32_t>(v.size()), 1}, std::vector<double>(v.data(), v.data() + v.size()));
-}
-
-// Names or units of `count` channels; numbered names when the model carries none.
-std::vector<std::string> field(const std::vector<signal::ChannelInfo>& ch, Eigen::Index count, bool unit,
-                               const char* prefix) {
-  std::vector<std::string> out;
-  for (Eigen::Index i = 0; i < count; ++i) {
-    if (static_cast<Eigen::Index>(ch.size()) == count) {
-      const signal::ChannelInfo& c = ch[static_cast<std::size_t>(i)];
-      out.push_back(unit ? c.unit : c.name);
-    } else {
-      out.push_back(unit ? "" : prefix + std::to_string(i + 1));
-    }
-  }
-  return out;
-}
-
-
-}  // namespace
+using sysid::mat5::column;
 
 std::vector<std::uint8_t> encode_forward_model_file(const ForwardModel& model, const sysid::FitReport* fit) {
   const Eigen::Index n = model.drives(), m = model.responses();
@@ -58,10 +37,8 @@ std::vector<std::uint8_t> encode_forward_model_file(const ForwardModel& model, c
   v.push_back(Variable::array("lags", {1, r}, std::move(lags)));
   v.push_back(Variable::scalar("max_lag", model.max_lag()));
   v.push_back(Variable::scalar("sample_rate_hz", model.sample_rate()));
-  v.push_back(Variable::text_rows("drive_names", field(model.drive_channels(), n, false, "DRIVE")));
-  v.push_back(Variable::text_rows("drive_units", field(model.drive_channels(), n, true, "")));
-  v.push_back(Variable::text_rows("response_names", field(model.response_channels(), m, false, "RESPONSE")));
-  v.push_back(Variable::text_rows("response_units", field(model.response_channels(), m, true, "")));
+  sysid::mat5::append_channels(v, "drive", model.drive_channels(), n, "DRIVE");
+  sysid::mat5::append_channels(v, "response", model.response_channels(), m, "RESPONSE");
   const sysid::FitReport empty;
   const sysid::FitReport& f = fit ? *fit : empty;
   v.push_back(Variable::text("regularizer", f.regularizer));

@@ -1,5 +1,7 @@
 #include "rigdrive/sysid/model_file.hpp"
 
+#include "mat5_fields.hpp"
+
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/sysid/mat5.hpp"
 #include "rigdrive/sysid/mat5_lookup.hpp"
@@ -9,28 +11,8 @@
 
 namespace rigdrive::sysid {
 
-namespace {
-
 using mat5::Variable;
-
-Variable column(const std::string& name, const Eigen::VectorXd& v) {
-  return Variable::array(name, {static_cast<std::int32_t>(v.size()), 1}, std::vector<double>(v.data(), v.data() + v.size()));
-}
-
-std::vector<std::string> field(const std::vector<signal::ChannelInfo>& ch, Eigen::Index count, bool unit) {
-  std::vector<std::string> out;
-  for (Eigen::Index i = 0; i < count; ++i) {
-    if (static_cast<Eigen::Index>(ch.size()) == count) {
-      out.push_back(unit ? ch[static_cast<std::size_t>(i)].unit : ch[static_cast<std::size_t>(i)].name);
-    } else {
-      out.push_back(unit ? "" : "CH" + std::to_string(i + 1));
-    }
-  }
-  return out;
-}
-
-
-}  // namespace
+using mat5::column;
 
 std::vector<std::uint8_t> encode_model_file(const InverseFir& model, const FitReport* fit) {
   const Eigen::Index n = model.drives(), m = model.responses();
@@ -56,10 +38,9 @@ std::vector<std::uint8_t> encode_model_file(const InverseFir& model, const FitRe
   v.push_back(Variable::scalar("kmin", model.kmin()));
   v.push_back(Variable::scalar("kmax", model.kmax()));
   v.push_back(Variable::scalar("sample_rate_hz", model.sample_rate()));
-  v.push_back(Variable::text_rows("drive_names", field(model.drive_channels(), n, false)));
-  v.push_back(Variable::text_rows("drive_units", field(model.drive_channels(), n, true)));
-  v.push_back(Variable::text_rows("response_names", field(model.response_channels(), m, false)));
-  v.push_back(Variable::text_rows("response_units", field(model.response_channels(), m, true)));
+  // Unnamed channels are CH1.., as InverseFir::apply names its drive channels.
+  mat5::append_channels(v, "drive", model.drive_channels(), n, "CH");
+  mat5::append_channels(v, "response", model.response_channels(), m, "CH");
   v.push_back(column("drive_scale", model.drive_scale()));
   v.push_back(column("response_scale", model.response_scale()));
   const FitReport empty;
