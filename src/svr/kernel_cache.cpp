@@ -48,21 +48,38 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
   float* out = storage_[s].data();
   // One matrix-vector product for the dot products, then the kernel of each: ~4x faster than a
   // kernel call per entry (bench_svr_smo), and the kernel rows are most of a large training.
-  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const Eigen::Map<const RowMajor> X(x_, l_, n_);
   const Eigen::Map<const Eigen::VectorXd> xi(x_ + i * n_, n_);
   const double aa = square_[static_cast<std::size_t>(i)];
-  if (all_active && kernel_.type == KernelType::rbf) {
-    // Eigen's vectorized exp, a packet of doubles at a time: glibc's scalar exp was a third of a
-    // row's cost (perf, l = 10000), and the rows are most of a large training.
-    const Eigen::Map<const Eigen::ArrayXd> sq(square_.data(), l_);
-    dots_.noalias() = X * xi;
-    exponent_ = (sq + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
-    Eigen::Map<Eigen::ArrayXf>(out, l_) = exponent_.exp().cast<float>();
-  } else if (all_active) {
-    dots_.noalias() = X * xi;
-    for (Eigen::Index j = 0; j < l_; ++j)
-      out[j] = static_cast<float>(kernel_.from_dot(dots_(j), aa, square_[static_cast<std::size_t>(j)]));
+  const bool packed = !all_active && packed_.rows() == static_cast<Eigen::Index>(active.size());
+  if (all_active || packed) {
+    const Eigen::Index count = all_active ? l_ : packed_.rows();
+    const Eigen::Map<const Eigen::ArrayXd> all_square(square_.data(), l_);
+    if (all_active) {
+      dots_.noalias() = X * xi;
+    } else {
+      dots_.noalias() = packed_ * xi;
+    }
+    if (kernel_.type == KernelType::rbf) {
+      // Eigen's vectorized exp, a packet of doubles at a time: glibc's scalar exp was a third of
+      // a row's cost (perf, l = 10000), and the rows are most of a large training.
+      if (all_active) {
+        exponent_ = (all_square + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
+      } else {
+        exponent_ = (packed_square_ + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
+      }
+      exponent_ = exponent_.exp();
+    } else {
+      exponent_.resize(count);
+      for (Eigen::Index t = 0; t < count; ++t)
+        exponent_(t) = kernel_.from_dot(dots_(t), aa, all_active ? all_square(t) : packed_square_(t));
+    }
+    if (all_active) {
+      Eigen::Map<Eigen::ArrayXf>(out, l_) = exponent_.cast<float>();
+    } else {
+      for (Eigen::Index t = 0; t < count; ++t)
+        out[packed_index_[static_cast<std::size_t>(t)]] = static_cast<float>(exponent_(t));
+    }
   } else {
     for (const Eigen::Index j : active)
       out[j] = static_cast<float>(kernel_.from_dot(X.row(j).dot(xi), aa, square_[static_cast<std::size_t>(j)]));
@@ -70,6 +87,61 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
   slot_complete_[s] = all_active;
   slot_generation_[s] = generation_;
   return out;
+}
+
+void KernelRowCache::shrink_active_set(const std::vector<Eigen::Index>& active) {
+  const auto count = static_cast<Eigen::Index>(active.size());
+  packed_.resize(count, n_);
+  packed_square_.resize(count);
+  packed_index_ = active;
+  for (Eigen::Index t = 0; t < count; ++t) {
+    const Eigen::Index j = active[static_cast<std::size_t>(t)];
+    packed_.row(t) = Eigen::Map<const Eigen::RowVectorXd>(x_ + j * n_, n_);
+    packed_square_(t) = square_[static_cast<std::size_t>(j)];
+  }
+}
+
+void KernelRowCache::kernel_of_dots(Eigen::MatrixXd& dots, const Eigen::ArrayXd& row_square,
+                                    const Eigen::ArrayXd& col_square) const {
+  if (kernel_.type == KernelType::rbf) {
+    for (Eigen::Index c = 0; c < dots.cols(); ++c)
+      dots.col(c).array() = ((row_square + col_square(c) - 2.0 * dots.col(c).array()).max(0.0) * -kernel_.gamma).exp();
+    return;
+  }
+  for (Eigen::Index c = 0; c < dots.cols(); ++c)
+    for (Eigen::Index r = 0; r < dots.rows(); ++r) dots(r, c) = kernel_.from_dot(dots(r, c), row_square(r), col_square(c));
+}
+
+void KernelRowCache::add_products(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols,
+                                  const double* weights, Eigen::Index d, double* out) const {
+  if (rows.empty() || cols.empty()) return;
+  const auto nc = static_cast<Eigen::Index>(cols.size());
+  RowMajor xc(nc, n_);
+  Eigen::ArrayXd sc(nc);
+  for (Eigen::Index c = 0; c < nc; ++c) {
+    const Eigen::Index j = cols[static_cast<std::size_t>(c)];
+    xc.row(c) = Eigen::Map<const Eigen::RowVectorXd>(x_ + j * n_, n_);
+    sc(c) = square_[static_cast<std::size_t>(j)];
+  }
+  const Eigen::Map<const RowMajor> W(weights, nc, d);
+  // Blocks of rows keep the kernel block (block x |cols| doubles) a few MB.
+  constexpr Eigen::Index kBlock = 64;
+  const auto nr = static_cast<Eigen::Index>(rows.size());
+  RowMajor xr(kBlock, n_);
+  Eigen::ArrayXd sr(kBlock);
+  for (Eigen::Index r0 = 0; r0 < nr; r0 += kBlock) {
+    const Eigen::Index m = std::min(kBlock, nr - r0);
+    for (Eigen::Index t = 0; t < m; ++t) {
+      const Eigen::Index i = rows[static_cast<std::size_t>(r0 + t)];
+      xr.row(t) = Eigen::Map<const Eigen::RowVectorXd>(x_ + i * n_, n_);
+      sr(t) = square_[static_cast<std::size_t>(i)];
+    }
+    Eigen::MatrixXd k = xr.topRows(m) * xc.transpose();  // column-major m x |cols|: columns per col
+    const Eigen::ArrayXd head = sr.head(m);
+    kernel_of_dots(k, head, sc);
+    Eigen::Map<RowMajor> o(out + r0 * d, m, d);
+    o.noalias() += k * W;
+  }
 }
 
 }  // namespace rigdrive::svr::detail

@@ -25,7 +25,19 @@ class KernelRowCache {
   const float* row(Eigen::Index i, const std::vector<Eigen::Index>& active, bool all_active);
   double diagonal(Eigen::Index i) const { return diagonal_[static_cast<std::size_t>(i)]; }
   double evaluate(Eigen::Index i, Eigen::Index j) const { return kernel_(x_ + i * n_, x_ + j * n_, n_); }
-  void grow_active_set() { ++generation_; }
+  // The solver set rows aside: partial rows are computed on `active` alone, from a packed copy of
+  // its inputs (one matrix-vector product, as for a whole row).
+  void shrink_active_set(const std::vector<Eigen::Index>& active);
+  // Every row is active again: partial rows are invalid from now on.
+  void grow_active_set() {
+    ++generation_;
+    packed_.resize(0, 0);
+  }
+  // out(r, :) += sum_c K(rows[r], cols[c]) weights(c, :), weights row-major |cols| x d, out
+  // row-major |rows| x d: the gradients of the rows set aside, rebuilt in blocks of matrix
+  // products instead of |rows| |cols| kernel calls.
+  void add_products(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols,
+                    const double* weights, Eigen::Index d, double* out) const;
 
   Eigen::Index slots() const { return static_cast<Eigen::Index>(slot_row_.size()); }
   std::int64_t misses() const { return misses_; }
@@ -38,6 +50,13 @@ class KernelRowCache {
   std::vector<double> square_;  // |x_i|^2
   Eigen::VectorXd dots_;        // scratch: X x_i
   Eigen::ArrayXd exponent_;     // scratch: -gamma |x_i - x_j|^2
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajor packed_;                      // inputs of the active rows, when some are set aside
+  Eigen::ArrayXd packed_square_;
+  std::vector<Eigen::Index> packed_index_;
+  // k of a block: dots (rows x cols) and the squares of both sides -> kernel values in place.
+  void kernel_of_dots(Eigen::MatrixXd& dots, const Eigen::ArrayXd& row_square,
+                      const Eigen::ArrayXd& col_square) const;
   std::vector<std::vector<float>> storage_;  // per slot, allocated on first use
   std::vector<Eigen::Index> slot_row_;       // row held by a slot, -1 if none
   std::vector<bool> slot_complete_;

@@ -602,6 +602,7 @@ void Smo::shrink() {
   }
   if (keep.size() >= 2) {
     active_.swap(keep);
+    cache_->shrink_active_set(active_);
   } else {
     for (const Index i : active_) is_active_[static_cast<std::size_t>(i)] = true;
   }
@@ -609,19 +610,24 @@ void Smo::shrink() {
 
 void Smo::reconstruct_and_unshrink() {
   scan_.valid = false;
+  // The rows brought back may violate more than the best gap seen: the stall guard counts anew.
+  best_bias_gap_ = kInf;
+  best_bias_gap_at_ = iterations_;
   if (!all_active()) {
     std::vector<Index> svs;
     for (Index j = 0; j < l_; ++j)
       if (norm_[static_cast<std::size_t>(j)] > 0) svs.push_back(j);
-    for (Index i = 0; i < l_; ++i) {
-      if (is_active_[static_cast<std::size_t>(i)]) continue;
-      double* gi = &g_[at(i, 0, d_)];
-      for (Index k = 0; k < d_; ++k) gi[k] = -y_[at(i, k, d_)];
-      for (const Index j : svs) {
-        const double kij = cache_->evaluate(i, j);
-        for (Index k = 0; k < d_; ++k) gi[k] += kij * G(j)[k];
-      }
-    }
+    std::vector<Index> rows;
+    for (Index i = 0; i < l_; ++i)
+      if (!is_active_[static_cast<std::size_t>(i)]) rows.push_back(i);
+    std::vector<double> weights(svs.size() * static_cast<std::size_t>(d_)), grad(rows.size() * static_cast<std::size_t>(d_));
+    for (std::size_t c = 0; c < svs.size(); ++c)
+      for (Index k = 0; k < d_; ++k) weights[c * static_cast<std::size_t>(d_) + k] = G(svs[c])[k];
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      for (Index k = 0; k < d_; ++k) grad[r * static_cast<std::size_t>(d_) + k] = -y_[at(rows[r], k, d_)];
+    cache_->add_products(rows, svs, weights.data(), d_, grad.data());
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      for (Index k = 0; k < d_; ++k) g_[at(rows[r], k, d_)] = grad[r * static_cast<std::size_t>(d_) + k];
   }
   active_.resize(static_cast<std::size_t>(l_));
   for (Index i = 0; i < l_; ++i) active_[static_cast<std::size_t>(i)] = i;
@@ -720,6 +726,10 @@ SmoResult Smo::run() {
   bool converged = false;
   double gap = kInf;
   while (iterations_ < opt_.max_iterations) {
+    // No shrinking in the bias phase (p = 2): a row on its ball is settled only while its Gamma
+    // is aligned with its residual, and the residuals keep turning. Set aside while near b and
+    // deep on its ray, such rows had drifted to 35 x the gap when brought back (l = 4000, d = 2:
+    // 23529 iterations instead of 17554, twice the time).
     if (opt_.shrinking && !bias_phase_ && --counter == 0) {
       counter = shrink_every;
       if (std::isfinite(gap)) shrink();
