@@ -2,6 +2,8 @@
 // simulated trailer (lockstep pacing, so the test is exact whatever the machine load), and the
 // campaign's DaemonRig talks to it over the real control socket, as `rigdrive campaign run` does
 // with [rig] kind = "daemon".
+#include "campaign_test_support.hpp"
+
 #include "rigdrive/campaign/campaign.hpp"
 #include "rigdrive/campaign/daemon_rig.hpp"
 #include "rigdrive/control/iteration.hpp"
@@ -11,11 +13,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <sstream>
+#include <string>
 #include <unistd.h>
 
 using namespace rigdrive;
+using namespace rigdrive::campaign::testing;
 namespace fs = std::filesystem;
 
 namespace {
@@ -36,9 +39,7 @@ daemon::DaemonOptions daemon_options(const fs::path& dir) {
 }  // namespace
 
 TEST(CampaignOnTheDaemon, PlaysEveryDriveThroughRigdrivedAndConverges) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("rigdrive-campaign-daemon-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("daemon-" + std::to_string(::getpid()));
   daemon::Daemon d(daemon_options(dir));
   d.start();
 
@@ -47,10 +48,7 @@ TEST(CampaignOnTheDaemon, PlaysEveryDriveThroughRigdrivedAndConverges) {
                            "\"\n[excitation]\nduration_s = 12.0\nend_level = 0.01\nf_high_hz = 25.0\n[identification]\nkmin = -20\nkmax = 60\n"
                            "[target.road]\nduration_s = 4.0\n[iteration]\nstrategies = [\"linear\"]\nmax_iterations = 1\nband_high_hz = 25.0\n"
                            "tau = 0.001\n";
-  std::ofstream(dir / "campaign.toml") << text;
-  const auto spec = campaign::load_campaign_spec(dir / "campaign.toml");
-  campaign::prepare_campaign_directory(spec, false);
-  auto rig = campaign::make_rig(spec.rig);
+  const auto [spec, rig] = prepare_campaign_in(dir, text);
   EXPECT_NE(rig->describe().find("rigdrived"), std::string::npos);
   EXPECT_EQ(rig->drive_channels(), 2);
   EXPECT_EQ(rig->sample_rate(), 204.8);
@@ -68,9 +66,7 @@ TEST(CampaignOnTheDaemon, PlaysEveryDriveThroughRigdrivedAndConverges) {
 }
 
 TEST(CampaignOnTheDaemon, ADriveOverALimitIsRefusedByTheDaemonAndNothingPlays) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("rigdrive-campaign-refused-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("refused-" + std::to_string(::getpid()));
   daemon::Daemon d(daemon_options(dir));
   d.start();
   campaign::DaemonRig rig((dir / "control.sock").string());

@@ -2,31 +2,21 @@
 // model identified from the campaign's noise play and kept as forward.mat, and the strategy
 // converging beside plain predict-correct on the offline trailer.
 
+#include "campaign_test_support.hpp"
+
 #include "rigdrive/campaign/campaign.hpp"
 #include "rigdrive/limits/forward_model_file.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 using namespace rigdrive;
+using namespace rigdrive::campaign::testing;
 namespace fs = std::filesystem;
-
-namespace {
-
-std::string error_of(const std::string& text) {
-  try {
-    campaign::parse_campaign_spec(text, "c.toml", "/tmp");
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
 
 TEST(CampaignSpecForward, TheForwardTableIsReadStrictly) {
   const auto spec = campaign::parse_campaign_spec(
@@ -59,38 +49,14 @@ TEST(CampaignSpecForward, TheForwardTableIsReadStrictly) {
 }
 
 TEST(CampaignForward, BothPredictCorrectStrategiesRunAndTheForwardOneConverges) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "rigdrive-campaign-forward";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "campaign.toml") << R"([campaign]
-name = "forward"
-directory = "run"
-[excitation]
-duration_s = 30.0
-[identification]
-kmin = -20
-kmax = 60
-[nonlinear]
-points_per_record = 150
-max_points = 600
-[target.road]
-duration_s = 6.0
-[iteration]
-strategies = ["predict-correct", "predict-correct-forward"]
-max_iterations = 3
-tau = 0.001
-[forward]
-taps = 60
-)";
-  const auto spec = campaign::load_campaign_spec(dir / "campaign.toml");
-  campaign::prepare_campaign_directory(spec, false);
-  auto rig = campaign::make_rig(spec.rig);
-  std::ostringstream log;
-  const auto outcome = campaign::run_campaign(spec, *rig, log);
-  std::printf("%s", log.str().c_str());
-  ASSERT_EQ(outcome.strategies.size(), 2u);
-  const auto& inverse = outcome.strategies[0].result;
-  const auto& forward = outcome.strategies[1].result;
+  const auto run = run_campaign_in(
+      fresh_dir("forward"),
+      small_campaign("[target.road]\nduration_s = 6.0\n", R"(["predict-correct", "predict-correct-forward"])", 3) +
+          "[forward]\ntaps = 60\n");
+  std::printf("%s", run.log.c_str());
+  ASSERT_EQ(run.outcome.strategies.size(), 2u);
+  const auto& inverse = run.outcome.strategies[0].result;
+  const auto& forward = run.outcome.strategies[1].result;
   EXPECT_EQ(forward.strategy, "predict-correct-forward");
   // m_i falls: the best drive is a corrected one, well below the first drive's error.
   ASSERT_GE(forward.steps.size(), 2u);
@@ -100,17 +66,17 @@ taps = 60
   EXPECT_EQ(forward.steps.front().drive.data(), inverse.steps.front().drive.data());
 
   // H is kept, with the taps the [forward] table asked for, and reads back as a forward model.
-  const auto file = limits::read_forward_model_file((spec.directory / "forward.mat").string());
+  const auto file = limits::read_forward_model_file((run.spec.directory / "forward.mat").string());
   EXPECT_EQ(file.model.max_lag(), 60);
   EXPECT_EQ(file.model.drives(), 2);
   EXPECT_EQ(file.model.responses(), 2);
   EXPECT_GT(file.fit.train_samples, 0);
   for (const char* f : {"drive_predict-correct-forward.drv", "response_predict-correct-forward.rsp"}) {
-    EXPECT_TRUE(fs::exists(spec.directory / f)) << f;
+    EXPECT_TRUE(fs::exists(run.spec.directory / f)) << f;
   }
-  const std::string csv = io::read_file_bytes((spec.directory / "iterations.csv").string());
+  const std::string csv = io::read_file_bytes((run.spec.directory / "iterations.csv").string());
   EXPECT_NE(csv.find("\npredict-correct-forward,1,"), std::string::npos) << csv;
-  EXPECT_NE(log.str().find("forward model H identified: k = 0..60"), std::string::npos);
+  EXPECT_NE(run.log.find("forward model H identified: k = 0..60"), std::string::npos);
 }
 
 TEST(CampaignForward, OnTheCornersRigTheForwardCorrectionBeatsTheInverseFir) {
@@ -118,10 +84,7 @@ TEST(CampaignForward, OnTheCornersRigTheForwardCorrectionBeatsTheInverseFir) {
   // per corner), so Hinv is a least-squares fit of 4 drives from 8 responses and its correction
   // Hinv * e is not the drive change that best reduces e. psi is off: both strategies correct
   // through their linear part alone, the inverse FIR ("linear") or the forward solve.
-  const fs::path dir = fs::path(::testing::TempDir()) / "rigdrive-campaign-forward-corners";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "campaign.toml") << R"([campaign]
+  const auto corners = prepare_campaign_in(fresh_dir("forward-corners"), R"([campaign]
 name = "corners"
 directory = "run"
 [rig]
@@ -143,14 +106,11 @@ max_iterations = 4
 tau = 0.001
 [forward]
 taps = 60
-)";
-  const auto spec = campaign::load_campaign_spec(dir / "campaign.toml");
-  campaign::prepare_campaign_directory(spec, false);
-  auto rig = campaign::make_rig(spec.rig);
-  ASSERT_EQ(rig->drive_channels(), 4);
-  ASSERT_EQ(rig->response_channels(), 8);
+)");
+  ASSERT_EQ(corners.rig->drive_channels(), 4);
+  ASSERT_EQ(corners.rig->response_channels(), 8);
   std::ostringstream log;
-  const auto outcome = campaign::run_campaign(spec, *rig, log);
+  const auto outcome = campaign::run_campaign(corners.spec, *corners.rig, log);
   std::printf("%s", log.str().c_str());
   const auto& inverse = outcome.strategies.at(0).result;
   const auto& forward = outcome.strategies.at(1).result;

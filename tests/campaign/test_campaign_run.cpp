@@ -1,4 +1,6 @@
 // Campaign files, the play journal, and resuming a campaign stopped by a crash.
+#include "campaign_test_support.hpp"
+
 #include "rigdrive/campaign/campaign.hpp"
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
@@ -23,39 +25,10 @@
 #include <unistd.h>
 
 using namespace rigdrive;
+using namespace rigdrive::campaign::testing;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("rigdrive-campaign-" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-// A campaign small enough for a unit test: 30 s of noise, a 6 s road, two strategies.
-std::string small_campaign(const std::string& extra_target = "[target.road]\nduration_s = 6.0\n",
-                           const std::string& strategies = R"(["linear", "observe-adapt-diff"])") {
-  return R"([campaign]
-name = "small"
-directory = "run"
-[excitation]
-duration_s = 30.0
-[identification]
-kmin = -20
-kmax = 60
-[nonlinear]
-points_per_record = 150
-max_points = 600
-)" + extra_target +
-         "[iteration]\nstrategies = " + strategies + "\nmax_iterations = 2\ntau = 0.001\n";
-}
-
-campaign::CampaignSpec spec_in(const fs::path& dir, const std::string& text) {
-  std::ofstream(dir / "campaign.toml") << text;
-  return campaign::load_campaign_spec(dir / "campaign.toml");
-}
 
 std::string file_text(const fs::path& p) { return io::read_file_bytes(p.string()); }
 
@@ -77,22 +50,9 @@ struct PlayedOnce {
   int plays = 0;
 };
 PlayedOnce played_once(const fs::path& dir, const std::string& target, const std::string& strategies) {
-  PlayedOnce out{spec_in(dir, small_campaign(target, strategies)), 0};
-  campaign::prepare_campaign_directory(out.spec, false);
-  auto rig = campaign::make_rig(out.spec.rig);
-  std::ostringstream log;
-  campaign::run_campaign(out.spec, *rig, log);
-  out.plays = journal_plays(out.spec.directory);
-  return out;
-}
-
-std::string error_of(const std::string& text) {
-  try {
-    campaign::parse_campaign_spec(text, "c.toml", "/tmp");
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
+  FinishedCampaign run = run_campaign_in(dir, small_campaign(target, strategies));
+  const int plays = journal_plays(run.spec.directory);
+  return {std::move(run.spec), plays};
 }
 
 }  // namespace
@@ -136,11 +96,9 @@ TEST(PlayJournal, ATornLastLineIsIgnoredAndABadLineNamed) {
 
 TEST(Campaign, RunsThenAnsweredEntirelyFromItsJournal) {
   const fs::path dir = fresh_dir("rerun");
-  const auto spec = spec_in(dir, small_campaign());
-  campaign::prepare_campaign_directory(spec, false);
-  auto rig = campaign::make_rig(spec.rig);
-  std::ostringstream log;
-  const auto first = campaign::run_campaign(spec, *rig, log);
+  const auto run = run_campaign_in(dir, small_campaign());
+  const auto& spec = run.spec;
+  const auto& first = run.outcome;
   // noise, the road target, 3 plays per strategy (first drive + 2 iterations) at most.
   EXPECT_GE(first.plays_played, 4);
   EXPECT_EQ(first.plays_replayed, 0);
@@ -161,7 +119,7 @@ TEST(Campaign, RunsThenAnsweredEntirelyFromItsJournal) {
 
   EXPECT_NE(campaign::prepare_campaign_directory(spec, false).find("resuming"), std::string::npos);
   std::ostringstream again;
-  const auto second = campaign::run_campaign(spec, *rig, again);
+  const auto second = campaign::run_campaign(spec, *run.rig, again);
   EXPECT_EQ(second.plays_played, 0) << again.str();
   EXPECT_EQ(second.plays_replayed, first.plays_played);
   EXPECT_EQ(file_text(spec.directory / "iterations.csv"), csv);
@@ -171,12 +129,9 @@ TEST(Campaign, RunsThenAnsweredEntirelyFromItsJournal) {
 
 TEST(Campaign, KilledMidwayResumesWithNothingPlayedTwiceAndTheSameResult) {
   // The reference: the same campaign, never interrupted.
-  const fs::path ref_dir = fresh_dir("reference");
-  const auto ref_spec = spec_in(ref_dir, small_campaign());
-  campaign::prepare_campaign_directory(ref_spec, false);
-  std::ostringstream ref_log;
-  auto ref_rig = campaign::make_rig(ref_spec.rig);
-  const auto ref = campaign::run_campaign(ref_spec, *ref_rig, ref_log);
+  const auto reference = run_campaign_in(fresh_dir("reference"), small_campaign());
+  const auto& ref_spec = reference.spec;
+  const auto& ref = reference.outcome;
 
   const fs::path dir = fresh_dir("killed");
   const auto spec = spec_in(dir, small_campaign());
@@ -261,18 +216,16 @@ TEST(Campaign, ATargetAtAnotherRateIsResampledOrRefused) {
   o.time_type = io::Rpc3TimeType::Response;
   io::write_rpc3((dir / "desired.rsp").string(), target, o);
 
-  auto spec = spec_in(dir, small_campaign("[target]\nfile = \"desired.rsp\"\n", R"(["linear"])"));
-  campaign::prepare_campaign_directory(spec, false);
-  auto rig = campaign::make_rig(spec.rig);
-  std::ostringstream log;
-  campaign::run_campaign(spec, *rig, log);
-  EXPECT_NE(log.str().find("target resampled from 409.6 Hz to the rig's 204.8 Hz"), std::string::npos) << log.str();
-  EXPECT_EQ(io::read_rpc3((spec.directory / "desired.rsp").string()).history.samples(), 819);
+  const auto resampled = run_campaign_in(dir, small_campaign("[target]\nfile = \"desired.rsp\"\n", R"(["linear"])"));
+  EXPECT_NE(resampled.log.find("target resampled from 409.6 Hz to the rig's 204.8 Hz"), std::string::npos) << resampled.log;
+  EXPECT_EQ(io::read_rpc3((resampled.spec.directory / "desired.rsp").string()).history.samples(), 819);
 
-  spec = spec_in(dir, small_campaign("[target]\nfile = \"desired.rsp\"\nresample = false\n", R"(["linear"])"));
+  control::Rig& rig = *resampled.rig;
+  std::ostringstream log;
+  auto spec = spec_in(dir, small_campaign("[target]\nfile = \"desired.rsp\"\nresample = false\n", R"(["linear"])"));
   campaign::prepare_campaign_directory(spec, true);
   try {
-    campaign::run_campaign(spec, *rig, log);
+    campaign::run_campaign(spec, rig, log);
     FAIL() << "resample = false must refuse a target at another rate";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("409.6 Hz"), std::string::npos) << e.what();
@@ -282,7 +235,7 @@ TEST(Campaign, ATargetAtAnotherRateIsResampledOrRefused) {
   spec = spec_in(dir, small_campaign("[target]\nfile = \"one.rsp\"\n", R"(["linear"])"));
   campaign::prepare_campaign_directory(spec, true);
   try {
-    campaign::run_campaign(spec, *rig, log);
+    campaign::run_campaign(spec, rig, log);
     FAIL() << "a target with the wrong channel count must be refused";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("1 channels, the rig records 2 responses"), std::string::npos) << e.what();
@@ -315,13 +268,10 @@ TEST(CampaignLimits, RefuseStopsBeforeAnOverLimitDrivePlaysAndClipKeepsEveryPlay
   const std::string limits_refuse = "[limits]\npolicy = \"refuse\"\nrig_config = \"tight.toml\"\n";
   // The noise drive stays well inside 12 mm; the road target needs more.
   const std::string target = "[target.road]\nduration_s = 6.0\nroughness_m = 0.03\n";
-  campaign::CampaignSpec spec;
   const std::string base = small_campaign(target, R"(["linear"])");
   // small_campaign's excitation: 30 s at the default levels (+-25 mm at the end): too much for
   // 12 mm, so the noise itself is refused first, by name.
-  spec = spec_in(dir, base + limits_refuse);
-  campaign::prepare_campaign_directory(spec, false);
-  auto rig = campaign::make_rig(spec.rig);
+  auto [spec, rig] = prepare_campaign_in(dir, base + limits_refuse);
   std::ostringstream log;
   try {
     campaign::run_campaign(spec, *rig, log);
