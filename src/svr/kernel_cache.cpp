@@ -61,24 +61,31 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
       dots_.noalias() = packed_ * xi;
     }
     if (kernel_.type == KernelType::rbf) {
-      // Eigen's vectorized exp, a packet of doubles at a time: glibc's scalar exp was a third of
-      // a row's cost (perf, l = 10000), and the rows are most of a large training.
+      // Eigen's vectorized exp in single precision, four at a time: glibc's scalar exp was a
+      // third of a row's cost (perf, l = 10000), and the rows are most of a large training. The
+      // row is stored in single precision anyway: the exponent t <= 0 rounded to float moves
+      // e^t by at most |t| e^t 2^-24 <= 2.2e-8, less than storing e^t near 1 does.
       if (all_active) {
         exponent_ = (all_square + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
       } else {
         exponent_ = (packed_square_ + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
       }
-      exponent_ = exponent_.exp();
+      if (all_active) {
+        Eigen::Map<Eigen::ArrayXf>(out, l_) = exponent_.cast<float>().exp();
+      } else {
+        single_ = exponent_.cast<float>().exp();
+        for (Eigen::Index t = 0; t < count; ++t) out[packed_index_[static_cast<std::size_t>(t)]] = single_(t);
+      }
     } else {
       exponent_.resize(count);
       for (Eigen::Index t = 0; t < count; ++t)
         exponent_(t) = kernel_.from_dot(dots_(t), aa, all_active ? all_square(t) : packed_square_(t));
-    }
-    if (all_active) {
-      Eigen::Map<Eigen::ArrayXf>(out, l_) = exponent_.cast<float>();
-    } else {
-      for (Eigen::Index t = 0; t < count; ++t)
-        out[packed_index_[static_cast<std::size_t>(t)]] = static_cast<float>(exponent_(t));
+      if (all_active) {
+        Eigen::Map<Eigen::ArrayXf>(out, l_) = exponent_.cast<float>();
+      } else {
+        for (Eigen::Index t = 0; t < count; ++t)
+          out[packed_index_[static_cast<std::size_t>(t)]] = static_cast<float>(exponent_(t));
+      }
     }
   } else {
     for (const Eigen::Index j : active)

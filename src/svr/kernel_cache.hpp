@@ -50,6 +50,7 @@ class KernelRowCache {
   std::vector<double> square_;  // |x_i|^2
   Eigen::VectorXd dots_;        // scratch: X x_i
   Eigen::ArrayXd exponent_;     // scratch: -gamma |x_i - x_j|^2
+  Eigen::ArrayXf single_;       // scratch: a packed row before it is scattered
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   RowMajor packed_;                      // inputs of the active rows, when some are set aside
   Eigen::ArrayXd packed_square_;

@@ -482,21 +482,17 @@ inline void Smo::scan_row(Index i) {
     const double f = eps_ * inv;
     double along = 0;  // (b - w_i) . G_i, w_i = -g_i - eps G_i / ||G_i||
     for (Index k = 0; k < d_; ++k) along += (b[k] + gi[k] + f * Gi[k]) * Gi[k];
-    if (at_bound(i)) {
-      // On the ball the set is the ray w_i - s n_i, s >= 0: b's foot on it is at s = -along / ||G_i||.
-      const double f2 = f + std::max(0.0, -along) * inv * inv;
-      for (Index k = 0; k < d_; ++k) {
-        const double r = b[k] + gi[k] + f2 * Gi[k];
-        dist2 += r * r;
-      }
-    } else {
-      for (Index k = 0; k < d_; ++k) {
-        const double r = b[k] + gi[k] + f * Gi[k];
-        dist2 += r * r;
-        scan_.next[k] -= gi[k] + f * Gi[k];
-      }
-      scan_.next_count += 1;
+    // On the ball the set is the ray w_i - s n_i, s >= 0: b's foot on it is at s = -along / ||G_i||.
+    // Free and bounded rows lie mixed (85 % bounded at l = 10000, d = 2): selects, not branches.
+    const bool bound = at_bound(i);
+    const double f2 = f + (bound ? std::max(0.0, -along) * inv * inv : 0.0);
+    const double free_row = bound ? 0.0 : 1.0;
+    for (Index k = 0; k < d_; ++k) {
+      const double r = b[k] + gi[k] + f2 * Gi[k];
+      dist2 += r * r;
+      scan_.next[k] -= free_row * (gi[k] + f * Gi[k]);
     }
+    scan_.next_count += free_row;
   }
   scan_.dist[ui] = std::sqrt(dist2);
   if (dist2 > scan_.worst2) {
