@@ -45,6 +45,45 @@ double nearest_on_scaled_face(const double* G, const double* g, const double* b,
   return dist2;
 }
 
+// On the ball S_i = { -g - t F : t >= eps }, F the face of d||.||_q at G; the squared distance
+// of b from -g - t F is convex in t and piecewise quadratic, and its minimiser over t >= eps has a
+// closed form. (A golden-section search in t left pi_i 1e-12 off, enough to tilt the
+// steering direction out of the ball by 1e-8; see tangent_cone.hpp.) With w = -(g + b):
+//  - q = inf: t F = { v on the maximal coordinates M, s_k v_k >= 0, sum s_k v_k = t }, so the
+//    best t is the sum of the positive parts of s_k w_k over M (the projection on the orthant
+//    when that sum reaches eps), else eps;
+//  - q = 1: v_k = t s_k where G_k != 0 (the set P), |v_k| <= t elsewhere (Z); the derivative
+//    vanishes where t (|P| + m) = sum_P s_k w_k + (the m largest |w_k| of Z that exceed t).
+double nearest_scale(const double* G, const double* g, const double* b, Eigen::Index d, double epsilon, LossNorm p) {
+  if (p == LossNorm::one) {
+    double n = 0;
+    for (Eigen::Index k = 0; k < d; ++k) n = std::max(n, std::abs(G[k]));
+    double t = 0;
+    for (Eigen::Index k = 0; k < d; ++k)
+      if (std::abs(G[k]) >= n * (1 - 1e-14)) t += std::max(-sign(G[k]) * (g[k] + b[k]), 0.0);
+    return std::max(t, epsilon);
+  }
+  thread_local std::vector<double> off;
+  off.clear();
+  double on = 0, support = 0;
+  for (Eigen::Index k = 0; k < d; ++k) {
+    if (G[k] != 0) {
+      on += -sign(G[k]) * (g[k] + b[k]);
+      support += 1;
+    } else {
+      off.push_back(std::abs(g[k] + b[k]));
+    }
+  }
+  std::sort(off.begin(), off.end(), std::greater<>());
+  double t = 0, sum = 0;
+  for (std::size_t m = 0; m <= off.size(); ++m) {
+    t = (on + sum) / (support + static_cast<double>(m));
+    if (t >= (m < off.size() ? off[m] : -std::numeric_limits<double>::infinity())) break;
+    sum += off[m];
+  }
+  return std::max(t, epsilon);
+}
+
 }  // namespace
 
 double project_on_bias_set(const double* G, const double* g, const double* b, Eigen::Index d, double epsilon,
@@ -76,31 +115,7 @@ double project_on_bias_set(const double* G, const double* g, const double* b, Ei
     return std::sqrt(dist2);
   }
   if (!at_ball) return std::sqrt(nearest_on_scaled_face(G, g, b, d, epsilon, p, out));
-  // On the ball: t >= eps free; the distance is convex in t, golden-section search.
-  double l1 = 0;
-  for (Eigen::Index k = 0; k < d; ++k) l1 += std::abs(v[k]);
-  double lo = epsilon, hi = epsilon + 2.0 * (l1 + 1.0);
-  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
-  double a = hi - phi * (hi - lo), c = lo + phi * (hi - lo);
-  double fa = nearest_on_scaled_face(G, g, b, d, a, p, out);
-  double fc = nearest_on_scaled_face(G, g, b, d, c, p, out);
-  for (int it = 0; it < 52; ++it) {  // 0.618^52 ~ 1e-11 of the bracket: far below any tolerance
-    if (fa < fc) {
-      hi = c; c = a; fc = fa; a = hi - phi * (hi - lo);
-      fa = nearest_on_scaled_face(G, g, b, d, a, p, out);
-    } else {
-      lo = a; a = c; fa = fc; c = lo + phi * (hi - lo);
-      fc = nearest_on_scaled_face(G, g, b, d, c, p, out);
-    }
-  }
-  const double at_eps = nearest_on_scaled_face(G, g, b, d, epsilon, p, u.data());
-  const double best_t = 0.5 * (lo + hi);
-  const double mid = nearest_on_scaled_face(G, g, b, d, best_t, p, out);
-  if (at_eps <= mid) {
-    std::copy(u.begin(), u.end(), out);
-    return std::sqrt(at_eps);
-  }
-  return std::sqrt(mid);
+  return std::sqrt(nearest_on_scaled_face(G, g, b, d, nearest_scale(G, g, b, d, epsilon, p), p, out));
 }
 
 }  // namespace rigdrive::svr::detail

@@ -1,8 +1,10 @@
 #include "rigdrive/svr/smo.hpp"
 
 #include "bias_set.hpp"
+#include "gap_bias.hpp"
 #include "kernel_cache.hpp"
 #include "pair_step.hpp"
+#include "tangent_cone.hpp"
 
 #include <algorithm>
 #include <array>
@@ -22,7 +24,8 @@ constexpr std::size_t kMaxRefusedPairs = 64;  // bias phase: pairs tried in vain
 // Bias phase: a partner must offer this fraction of the tolerance as first-order violation (a
 // smaller one gives steps lost in rounding). For p = 2 the worst row always has a partner offering
 // its full distance (b is a mean of the free rows' points). The polyhedral sets give no such
-// bound; 0.05 instead of 0.5 did not let them certify either, only made the runs longer.
+// bound; 0.05 instead of 0.5 did not let them certify either, only made the runs longer (what
+// did: exact projections on their sets, the gap-minimising b, the set-distance fallback).
 constexpr double kPartnerFraction = 0.5;
 
 double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
@@ -62,6 +65,10 @@ class Smo {
 
   void warm_start();
   double select_by_bias();
+  double select_from_bias(const Eigen::VectorXd& b);
+  void select_by_set_distance(const Eigen::VectorXd& b);
+  Eigen::VectorXd gap_minimising_bias(const Eigen::VectorXd& start) const;
+  double worst_distance(const Eigen::VectorXd& b) const;
   double select_by_bias_two();
   double free_point_mean(std::vector<double>& b) const;
   double optimality_set_two(Index i, double* base, double* ray) const;
@@ -116,6 +123,10 @@ class Smo {
   // tried instead of giving up.
   std::vector<std::pair<Index, Index>> refused_;
   double best_bias_gap_ = kInf;
+  // Bias phase, p = 1 and infinity: every selection starts from the b that minimises the gap
+  // (gap_bias.hpp) instead of bias(); dearer per step (a few evaluations of all distances with
+  // the last b as start), but its worst rows have partners where bias()'s often have none.
+  bool steer_by_gap_minimum_ = false;
   std::int64_t best_bias_gap_at_ = 0;
   std::int64_t iterations_ = 0;
   std::int64_t bias_phase_from_ = 0;
@@ -269,8 +280,126 @@ double Smo::select_by_bias() {
     const double gap = select_by_bias_two();
     if (i_ >= 0 || gap < opt_.tolerance) return gap;
     // The worst row found no partner: the general search below tries the others in turn.
+    return select_from_bias(bias());
   }
-  const Eigen::VectorXd b = bias();
+  Eigen::VectorXd b = bias();
+  if (steer_by_gap_minimum_) {
+    // Start from the better of bias() and the last b: one step moves the sets little.
+    if (certified_bias_.size() == static_cast<std::size_t>(d_)) {
+      const Eigen::VectorXd last = Eigen::Map<const Eigen::VectorXd>(certified_bias_.data(), d_);
+      if (worst_distance(last) < worst_distance(b)) b = last;
+    }
+    b = gap_minimising_bias(b);
+  }
+  const double gap = select_from_bias(b);
+  if (i_ >= 0 || gap < opt_.tolerance) return gap;
+  // p = 1, infinity: no pair from b. If b came from bias(), whose gap can be twice the smallest
+  // (gap_bias.hpp), the b that minimises the gap either certifies the state as it is or steers
+  // the pair search from a better place; if none is found from there either, the pair whose sets
+  // lie farthest apart.
+  const Eigen::VectorXd best = gap_minimising_bias(b);
+  const double best_gap = select_from_bias(best);
+  if (i_ < 0 && best_gap >= opt_.tolerance) select_by_set_distance(best);
+  return best_gap;
+}
+
+double Smo::worst_distance(const Eigen::VectorXd& b) const {
+  std::vector<double> pi(static_cast<std::size_t>(d_));
+  double most = 0;
+  for (const Index i : active_)
+    most = std::max(most, detail::project_on_bias_set(G(i), g(i), b.data(), d_, eps_, at_bound(i), pr_.loss_norm, pi.data()));
+  return most;
+}
+
+// The b that minimises max_i dist(b, S_i), searched within 2 worst of `start` (worst = its
+// distance from the farthest set): any set that is a point lies within worst of start, so the
+// minimiser lies within 2 worst of it.
+Eigen::VectorXd Smo::gap_minimising_bias(const Eigen::VectorXd& start) const {
+  const double worst = worst_distance(start);
+  Eigen::VectorXd b = start;
+  std::vector<double> pi(static_cast<std::size_t>(d_)), pi_worst(pi.size());
+  const detail::WorstDistance h = [&](const double* at, double* subgradient) {
+    double most = 0;
+    for (const Index i : active_) {
+      const double dist = detail::project_on_bias_set(G(i), g(i), at, d_, eps_, at_bound(i), pr_.loss_norm, pi.data());
+      if (dist > most) {
+        most = dist;
+        pi_worst = pi;
+      }
+    }
+    for (Index k = 0; k < d_; ++k) subgradient[k] = most > 0 ? (at[k] - pi_worst[k]) / most : 0.0;
+    return most;
+  };
+  // 1% of the gap is plenty for a certificate; no b in the ball certifying (its lower bound above
+  // half the tolerance) ends the search early, b is then only a better place to steer from.
+  detail::minimise_worst_distance(h, d_, 2.0 * worst, b.data(), 0.01, 0.0, 0.5 * opt_.tolerance,
+                                  static_cast<int>(20 * d_ * (d_ + 1) + 50));
+  return b;
+}
+
+// Last resort for p = 1 and infinity: no row far from b has a partner along its own steepest
+// direction, yet two sets can still lie apart along another (seen: 2.8e-4 apart at a gap of
+// 3.4e-4, tol 1e-4). For the rows farthest from b, the nearest points of S_i and each S_j are
+// found by alternating projections (linear convergence for polyhedra; 30 rounds are enough to
+// tell a violation of half the tolerance), and the pair is judged by its first-order violation
+// along the line between them, as the step will take it.
+void Smo::select_by_set_distance(const Eigen::VectorXd& b) {
+  std::vector<std::pair<double, Index>> far;
+  std::vector<double> x(static_cast<std::size_t>(d_)), y(x.size()), x0(x.size()), neg(x.size());
+  for (const Index i : active_) {
+    const double dist = detail::project_on_bias_set(G(i), g(i), b.data(), d_, eps_, at_bound(i), pr_.loss_norm, x.data());
+    if (dist > 0.5 * opt_.tolerance) far.emplace_back(dist, i);
+  }
+  std::sort(far.begin(), far.end(), std::greater<>());
+  if (far.size() > 8) far.resize(8);
+  direction_.resize(x.size());
+  double best_gain = -kInf;
+  for (const auto& [unused, wi] : far) {
+    detail::project_on_bias_set(G(wi), g(wi), b.data(), d_, eps_, at_bound(wi), pr_.loss_norm, x0.data());
+    const float* Ki = cache_->row(wi, active_, all_active());
+    const double Kii = cache_->diagonal(wi);
+    for (const Index j : active_) {
+      if (j == wi || std::find(refused_.begin(), refused_.end(), std::pair{wi, j}) != refused_.end()) continue;
+      x = x0;
+      double apart = 0;
+      for (int round = 0; round < 30; ++round) {
+        detail::project_on_bias_set(G(j), g(j), x.data(), d_, eps_, at_bound(j), pr_.loss_norm, y.data());
+        apart = detail::project_on_bias_set(G(wi), g(wi), y.data(), d_, eps_, at_bound(wi), pr_.loss_norm, x.data());
+      }
+      if (!(apart > kPartnerFraction * opt_.tolerance)) continue;
+      // u from S_j to S_i: G_i += t u, G_j -= t u; both made tangent where on the ball.
+      std::vector<double> u(x.size());
+      for (Index k = 0; k < d_; ++k) u[k] = (x[k] - y[k]) / apart;
+      if (at_bound(wi) && !detail::project_on_tangent_cone(G(wi), d_, pr_.loss_norm, u.data())) continue;
+      if (at_bound(j)) {
+        for (Index k = 0; k < d_; ++k) neg[k] = -u[k];
+        if (!detail::project_on_tangent_cone(G(j), d_, pr_.loss_norm, neg.data())) continue;
+        for (Index k = 0; k < d_; ++k) u[k] = -neg[k];
+      }
+      double up_i, dn_j, ignored;
+      direction_rates(wi, u.data(), up_i, ignored);
+      direction_rates(j, u.data(), ignored, dn_j);
+      const double v = up_i - dn_j;
+      if (!(v > kPartnerFraction * opt_.tolerance)) continue;
+      double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
+      if (a <= 0) a = kTau;
+      if (v * v / a > best_gain) {
+        best_gain = v * v / a;
+        violation_ = v;
+        i_ = wi;
+        j_ = j;
+        direction_ = u;
+      }
+    }
+    if (i_ >= 0) return;
+  }
+}
+
+// The general selection from a given b: the worst row by its distance from b, its partner by the
+// second-order rule along the worst row's steepest direction; the gap is 2 max_i dist(b, S_i)
+// and b becomes the certified one.
+double Smo::select_from_bias(const Eigen::VectorXd& b) {
+  certified_bias_.assign(b.data(), b.data() + d_);
   std::vector<double> pi(static_cast<std::size_t>(d_));
   std::vector<std::pair<double, Index>> violators;
   double worst = 0;
@@ -297,6 +426,9 @@ double Smo::select_by_bias() {
     detail::project_on_bias_set(G(wi), g(wi), b.data(), d_, eps_, at_bound(wi), pr_.loss_norm, pi.data());
     for (Index k = 0; k < d_; ++k) direction_[k] = (pi[k] - b(k)) / dist;
     if (at_bound(wi) && pr_.loss_norm == LossNorm::two && !tangent_to_ball(wi)) continue;
+    if (at_bound(wi) && pr_.loss_norm != LossNorm::two &&
+        !detail::project_on_tangent_cone(G(wi), d_, pr_.loss_norm, direction_.data()))
+      continue;
     double up_i, unused;
     direction_rates(wi, direction_.data(), up_i, unused);
     if (!std::isfinite(up_i)) continue;
@@ -684,6 +816,12 @@ double Smo::objective() const {
 }
 
 SmoResult Smo::run() {
+  // p = infinity steers by the gap-minimising b from the start (tests/svr/ipopt_agreement_test,
+  // d = 2, 3, seeds 24 .. 26: 1100 .. 12600 iterations, 0.03 .. 1.3 s; steered by bias() they
+  // took 0.4 .. 0.8 s where it certified and one set crawled to the stall guard at a gap of
+  // 50 x tol). p = 1 certifies as fast by bias() (0.03 .. 0.16 s against 0.08 .. 0.85 s), and
+  // switches only where that stalls.
+  if (pr_.loss_norm == LossNorm::infinity) steer_by_gap_minimum_ = true;
   warm_start();
   // p = 2, d > 1: steered by the bias from the first step. The coordinate directions see a row on
   // its ball as a half-line on every axis, while its optimality set is a ray: where many rows are
@@ -728,6 +866,11 @@ SmoResult Smo::run() {
       // (converged = false, the gap reached reported) rather than run to max_iterations.
       if (gap < 0.999 * best_bias_gap_) {
         best_bias_gap_ = gap;
+        best_bias_gap_at_ = iterations_;
+      } else if (pr_.loss_norm != LossNorm::two && !steer_by_gap_minimum_ &&
+                 iterations_ - best_bias_gap_at_ > l_ + 100) {
+        // p = 1 steered by bias(): its stall is bias()'s, the gap-minimising b takes over.
+        steer_by_gap_minimum_ = true;
         best_bias_gap_at_ = iterations_;
       } else if (iterations_ - best_bias_gap_at_ > 20 * l_ + 1000) {
         break;

@@ -69,34 +69,14 @@ INSTANTIATE_TEST_SUITE_P(EuclideanLoss, SvrIpoptAgreement,
                          ::testing::Combine(::testing::Values(LossNorm::two), ::testing::Values(2, 3, 4),
                                             ::testing::Values(1u, 23u)));
 
-// KNOWN LIMITATION, kept visible: for the polyhedral losses p = 1 and p = infinity with d > 1 the
-// solver's own certificate often misses: the final gap is 1.1 .. 1.6 x the tolerance (e.g. 1.23e-4
-// at tol 1e-4) when no pair offers half the tolerance any more. Its optimality sets are faces, not
-// points, so the bias estimate b gives no guarantee (as it does for p = 2) that the worst row has a
-// partner. The solution itself is fine (see PolyhedralLoss below). Run with
-// --gtest_also_run_disabled_tests to see it.
-INSTANTIATE_TEST_SUITE_P(DISABLED_PolyhedralLoss, SvrIpoptAgreement,
+// The polyhedral losses p = 1 and infinity, d = 2, 3, three data sets each. Their optimality sets
+// are faces and boxes, where the per-output averages of bias() give no partner guarantee; the
+// solver certifies them with exact projections on the sets, the gap-minimising b and, failing
+// a partner from there, the pair whose sets lie farthest apart (smo.cpp). Before: 10 of these 12
+// stopped at 1.07 .. 1.44 x the tolerance, and p = infinity, d = 3, seed 26 at 58 x.
+INSTANTIATE_TEST_SUITE_P(PolyhedralLoss, SvrIpoptAgreement,
                          ::testing::Combine(::testing::Values(LossNorm::one, LossNorm::infinity),
-                                            ::testing::Values(2, 3), ::testing::Values(24u)));
-
-class SvrIpoptPolyhedral : public ::testing::TestWithParam<std::tuple<LossNorm, unsigned>> {};
-
-// What does hold for p = 1 and infinity (d = 2): the objective agrees with Ipopt to 1e-5 (seen:
-// 1e-7), the independently checked optimality residual is below the tolerance, and the solver's
-// gap, certified or not, is within twice the tolerance.
-TEST_P(SvrIpoptPolyhedral, ObjectivesAgreeAndResidualIsBelowTolerance) {
-  const auto [p, seed] = GetParam();
-  const DualProblem prob = make_problem({p, 2, seed});
-  SmoOptions o;
-  o.tolerance = kTolerance;
-  const SmoResult smo = solve_smo(prob, o);
-  EXPECT_LT(smo.gap, 2 * kTolerance) << "converged " << smo.converged;
-  expect_agreement(prob, smo);
-}
-
-INSTANTIATE_TEST_SUITE_P(PolyhedralLoss, SvrIpoptPolyhedral,
-                         ::testing::Combine(::testing::Values(LossNorm::one, LossNorm::infinity),
-                                            ::testing::Values(24u, 25u)));
+                                            ::testing::Values(2, 3), ::testing::Values(24u, 25u, 26u)));
 
 }  // namespace
 }  // namespace rigdrive::svr

@@ -17,8 +17,13 @@
 // a point, a ray), the partner is the row whose set is farthest from S_i for its curvature,
 // dist(S_i, S_j)^2 / eta (LIBSVM's rule for d = 1), and the distances are measured inside the
 // gradient update, one pass per step. For p = 1 and infinity a coordinate phase (LIBSVM's rule on
-// each output) comes first and the final phase projects every row on its set. The step itself is
-// never restricted to a direction.
+// each output) comes first and the final phase projects every row on its set (closed forms, also
+// on the ball). There the sets are faces and boxes, and the per-output averages of bias() can sit
+// twice as far from the worst set as need be, so b is the one that minimises the gap (an
+// ellipsoid method in d variables, src/svr/gap_bias.hpp): from the start of the final phase for
+// p = infinity, when bias() finds no pair or stalls for p = 1. When the worst rows have no
+// partner along their own steepest directions, the pair whose sets lie farthest apart is taken
+// (alternating projections). The step itself is never restricted to a direction.
 //
 // The bias phase keeps rows exact: rows within 1e-12 C of zero are zero and rows within 1e-9 C of
 // the ball are on it (rounding residues there made spurious optimality sets and stalled it), a
@@ -33,11 +38,12 @@
 // 0.6 times), because a row on its ball is settled only once its Gamma is parallel to its
 // residual, where for d = 1 it is simply set aside (shrunk).
 //
-// KNOWN LIMITATIONS (d > 1): for p = 1 and p = infinity the optimality sets are faces, no such
-// partner bound holds, and the final gap often stops at 1.1 .. 1.6 x the tolerance (converged =
-// false; the solution still agrees with Ipopt to 1e-7 and its residual is below the tolerance).
-// The linear kernel with nearly every row on its ball can crawl; a stall guard then stops it (no
-// 0.1% gain in 20 l + 1000 steps), converged = false.
+// For p = 1 and infinity no partner bound is proved; tested against Ipopt for d = 2, 3 on three
+// data sets each (before the gap-minimising b they stopped at 1.1 .. 1.4 x the tolerance, one at
+// 58 x).
+//
+// KNOWN LIMITATIONS (d > 1): the linear kernel with nearly every row on its ball can crawl; a
+// stall guard then stops it (no 0.1% gain in 20 l + 1000 steps), converged = false.
 
 #include "rigdrive/svr/dual.hpp"
 
@@ -69,7 +75,7 @@ struct SmoOptions {
 
 struct SmoResult {
   Eigen::MatrixXd gamma;       // l x d
-  Eigen::VectorXd bias;        // d, from the free support vectors
+  Eigen::VectorXd bias;        // d: for d > 1 the b that `gap` was measured from
   double dual_objective = 0;   // F(G), the minimized form (LIBSVM's obj)
   double gap = 0;              // final optimality gap
   std::int64_t iterations = 0;
