@@ -21,7 +21,8 @@ foreach(part_dir IN LISTS test_parts)
     set(target test_${part})
     add_executable(${target} ${part_sources})
     target_link_libraries(${target} PRIVATE rigdrive::rigdrive rigdrive_options GTest::gtest GTest::gtest_main GTest::gmock)
-    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+    # src/ for the tests of a part's private pieces (e.g. svr/bias_set.hpp).
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/src)
     target_compile_definitions(${target} PRIVATE
       RIGDRIVE_TEST_DATA_DIR="${RIGDRIVE_TEST_DATA_DIR}"
       RIGDRIVE_SHARED_DATA_DIR="${RIGDRIVE_SHARED_DATA_DIR}"

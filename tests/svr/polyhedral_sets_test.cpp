@@ -3,9 +3,9 @@
 // a grid search over its parameters, the gap-minimising b (ellipsoid method) against the smallest
 // enclosing circle found by enumeration, the tangent cone of the ball against its optimality
 // conditions. The pieces are private to the solver; their headers are included from src/.
-#include "../../src/svr/bias_set.hpp"
-#include "../../src/svr/gap_bias.hpp"
-#include "../../src/svr/tangent_cone.hpp"
+#include "svr/bias_set.hpp"
+#include "svr/gap_bias.hpp"
+#include "svr/tangent_cone.hpp"
 
 #include "rigdrive/svr/norm.hpp"
 
