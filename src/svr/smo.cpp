@@ -920,6 +920,14 @@ SmoResult Smo::run() {
         refused_.emplace_back(i_, j_);
         continue;
       }
+      if (pr_.loss_norm != LossNorm::two && !steer_by_gap_minimum_) {
+        // p = 1 steered by bias(): every pair its b offers refuses (l = 1000, 40 inputs, d = 2:
+        // at a gap of 0.37 after 1190 steps); the gap-minimising b takes over, as on a stall.
+        steer_by_gap_minimum_ = true;
+        refused_.clear();
+        best_bias_gap_at_ = iterations_;
+        continue;
+      }
       break;
     }
     refused_.clear();
