@@ -79,6 +79,8 @@ class Smo {
   double free_point_mean(std::vector<double>& b) const;
   double optimality_set_two(Index i, double* base, double* ray) const;
   void scan_row(Index i);
+  template <int D>
+  void update_and_scan(const float* Ki, const float* Kj, const double* delta);
   void begin_scan();
   void end_scan();
   bool tangent_to_ball(Index i);
@@ -686,6 +688,14 @@ void Smo::step() {
   if (!moved) return;
   const bool scan = bias_phase_ && pr_.loss_norm == LossNorm::two && scan_.valid;
   if (scan) begin_scan();
+  if (scan && d_ >= 2 && d_ <= 4) {
+    switch (d_) {
+      case 2: update_and_scan<2>(Ki, Kj, delta.data()); break;
+      case 3: update_and_scan<3>(Ki, Kj, delta.data()); break;
+      default: update_and_scan<4>(Ki, Kj, delta.data()); break;
+    }
+    return;
+  }
   for (const Index t : active_) {
     const double w = static_cast<double>(Ki[t]) - static_cast<double>(Kj[t]);
     double* gt = &g_[at(t, 0, d_)];
@@ -693,6 +703,73 @@ void Smo::step() {
     if (scan) scan_row(t);
   }
   if (scan) end_scan();
+}
+
+// step()'s gradient update fused with scan_row, for a few outputs known at compile time: the
+// loop over every row after every step was the solver's largest cost at l = 10000, d = 2 (perf:
+// more than the kernel rows' matrix-vector products). With D fixed the per-output loops unroll
+// and the scan's accumulators stay in registers (as members they were reloaded after every
+// store to the gradient, which might alias them). The same arithmetic as scan_row.
+template <int D>
+void Smo::update_and_scan(const float* Ki, const float* Kj, const double* delta) {
+  std::array<double, D> bk{}, dk{}, next{};
+  for (int k = 0; k < D; ++k) {
+    bk[k] = scan_.b[static_cast<std::size_t>(k)];
+    dk[k] = delta[k];
+  }
+  const double eps = eps_;
+  const double on_ball = C_ * (1 - 1e-9);  // at_bound for d > 1
+  double* g = g_.data();
+  const double* Gm = G_.data();
+  const double* nrm = norm_.data();
+  const double* inv_nrm = inv_norm_.data();
+  double* dist = scan_.dist.data();
+  double next_count = 0, worst2 = 0;
+  Index row = -1;
+  for (const Index t : active_) {
+    const auto ut = static_cast<std::size_t>(t);
+    const double w = static_cast<double>(Ki[t]) - static_cast<double>(Kj[t]);
+    double* gt = g + ut * D;
+    const double* Gt = Gm + ut * D;
+    std::array<double, D> gv;
+    for (int k = 0; k < D; ++k) {
+      gv[k] = gt[k] + w * dk[k];
+      gt[k] = gv[k];
+    }
+    const double n = nrm[ut];
+    double dist2 = 0;
+    if (n == 0) {
+      double v2 = 0;
+      for (int k = 0; k < D; ++k) v2 += (bk[k] + gv[k]) * (bk[k] + gv[k]);
+      if (v2 > eps * eps) {
+        const double v = std::sqrt(v2);
+        dist2 = (v - eps) * (v - eps);
+      }
+    } else {
+      const double inv = inv_nrm[ut];
+      const double f = eps * inv;
+      double along = 0;
+      for (int k = 0; k < D; ++k) along += (bk[k] + gv[k] + f * Gt[k]) * Gt[k];
+      const bool bound = n >= on_ball;
+      const double f2 = f + (bound ? std::max(0.0, -along) * inv * inv : 0.0);
+      const double free_row = bound ? 0.0 : 1.0;
+      for (int k = 0; k < D; ++k) {
+        const double r = bk[k] + gv[k] + f2 * Gt[k];
+        dist2 += r * r;
+        next[k] -= free_row * (gv[k] + f * Gt[k]);
+      }
+      next_count += free_row;
+    }
+    dist[ut] = std::sqrt(dist2);
+    if (dist2 > worst2) {
+      worst2 = dist2;
+      row = t;
+    }
+  }
+  for (int k = 0; k < D; ++k) scan_.next[static_cast<std::size_t>(k)] = next[k];
+  scan_.next_count = next_count;
+  scan_.worst2 = worst2;
+  scan_.row = row;
 }
 
 // The fused scan of the bias phase (p = 2): the state after a step is measured from the mean of
