@@ -32,6 +32,39 @@ double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 
 using Index = Eigen::Index;
 
+// p = 2: the squared distance of b from row i's optimality set S_i (bias_set.hpp), given its
+// gradient g, Gamma G, ||G|| and 1 / ||G||: a ball of radius eps around -g (G = 0), the point
+// w = -g - eps G / ||G|| (free), the ray w - s G / ||G||, s >= 0 (on the ball). A free row's point
+// is added to `next` (the sum for the next b). D > 0 fixes the number of outputs at compile time
+// (the per-output loops unroll), D = 0 reads it from `dim`.
+template <int D>
+inline double set_distance2(const double* b, const double* g, const double* G, double nrm, double inv, bool bound,
+                            double eps, Index dim, double* next, double& next_count) {
+  const Index d = D > 0 ? D : dim;
+  if (nrm == 0) {
+    double v2 = 0;
+    for (Index k = 0; k < d; ++k) v2 += (b[k] + g[k]) * (b[k] + g[k]);
+    if (v2 <= eps * eps) return 0.0;
+    const double v = std::sqrt(v2);
+    return (v - eps) * (v - eps);
+  }
+  const double f = eps * inv;
+  double along = 0;  // (b - w) . G
+  for (Index k = 0; k < d; ++k) along += (b[k] + g[k] + f * G[k]) * G[k];
+  // On the ball b's foot on the ray is at s = -along / ||G||. Free and bounded rows lie mixed
+  // (85 % bounded at l = 10000, d = 2): selects, not branches.
+  const double f2 = f + (bound ? std::max(0.0, -along) * inv * inv : 0.0);
+  const double free_row = bound ? 0.0 : 1.0;
+  double dist2 = 0;
+  for (Index k = 0; k < d; ++k) {
+    const double r = b[k] + g[k] + f2 * G[k];
+    dist2 += r * r;
+    next[k] -= free_row * (g[k] + f * G[k]);
+  }
+  next_count += free_row;
+  return dist2;
+}
+
 // The solver's state: everything row-major, row i of G and g at i * d.
 class Smo {
  public:
@@ -599,35 +632,8 @@ double Smo::select_by_bias_two() {
 // and was the solver's largest cost once the partner search was pruned (perf, l = 4000, d = 2).
 inline void Smo::scan_row(Index i) {
   const auto ui = static_cast<std::size_t>(i);
-  const double nrm = norm_[ui];
-  const double* Gi = G(i);
-  const double* gi = g(i);
-  const double* b = scan_.b.data();
-  double dist2 = 0;
-  if (nrm == 0) {
-    double v2 = 0;
-    for (Index k = 0; k < d_; ++k) v2 += (b[k] + gi[k]) * (b[k] + gi[k]);
-    if (v2 > eps_ * eps_) {
-      const double v = std::sqrt(v2);
-      dist2 = (v - eps_) * (v - eps_);
-    }
-  } else {
-    const double inv = inv_norm_[ui];
-    const double f = eps_ * inv;
-    double along = 0;  // (b - w_i) . G_i, w_i = -g_i - eps G_i / ||G_i||
-    for (Index k = 0; k < d_; ++k) along += (b[k] + gi[k] + f * Gi[k]) * Gi[k];
-    // On the ball the set is the ray w_i - s n_i, s >= 0: b's foot on it is at s = -along / ||G_i||.
-    // Free and bounded rows lie mixed (85 % bounded at l = 10000, d = 2): selects, not branches.
-    const bool bound = at_bound(i);
-    const double f2 = f + (bound ? std::max(0.0, -along) * inv * inv : 0.0);
-    const double free_row = bound ? 0.0 : 1.0;
-    for (Index k = 0; k < d_; ++k) {
-      const double r = b[k] + gi[k] + f2 * Gi[k];
-      dist2 += r * r;
-      scan_.next[k] -= free_row * (gi[k] + f * Gi[k]);
-    }
-    scan_.next_count += free_row;
-  }
+  const double dist2 = set_distance2<0>(scan_.b.data(), g(i), G(i), norm_[ui], inv_norm_[ui], at_bound(i), eps_, d_,
+                                        scan_.next.data(), scan_.next_count);
   scan_.dist[ui] = std::sqrt(dist2);
   if (dist2 > scan_.worst2) {
     scan_.worst2 = dist2;
@@ -737,29 +743,8 @@ void Smo::update_and_scan(const float* Ki, const float* Kj, const double* delta)
       gt[k] = gv[k];
     }
     const double n = nrm[ut];
-    double dist2 = 0;
-    if (n == 0) {
-      double v2 = 0;
-      for (int k = 0; k < D; ++k) v2 += (bk[k] + gv[k]) * (bk[k] + gv[k]);
-      if (v2 > eps * eps) {
-        const double v = std::sqrt(v2);
-        dist2 = (v - eps) * (v - eps);
-      }
-    } else {
-      const double inv = inv_nrm[ut];
-      const double f = eps * inv;
-      double along = 0;
-      for (int k = 0; k < D; ++k) along += (bk[k] + gv[k] + f * Gt[k]) * Gt[k];
-      const bool bound = n >= on_ball;
-      const double f2 = f + (bound ? std::max(0.0, -along) * inv * inv : 0.0);
-      const double free_row = bound ? 0.0 : 1.0;
-      for (int k = 0; k < D; ++k) {
-        const double r = bk[k] + gv[k] + f2 * Gt[k];
-        dist2 += r * r;
-        next[k] -= free_row * (gv[k] + f * Gt[k]);
-      }
-      next_count += free_row;
-    }
+    const double dist2 =
+        set_distance2<D>(bk.data(), gv.data(), Gt, n, inv_nrm[ut], n >= on_ball, eps, D, next.data(), next_count);
     dist[ut] = std::sqrt(dist2);
     if (dist2 > worst2) {
       worst2 = dist2;
