@@ -32,11 +32,11 @@
 // violating by at least its distance, so the gap does reach the tolerance (tested against Ipopt
 // for d = 2, 3, 4 with the RBF and polynomial kernels).
 //
-// Speed (bench_svr_smo, l = 10000, 40 inputs, CPU time in one run): d = 1 2.1x LIBSVM; d = 4 one
-// VV-SVR 1.1 .. 1.6x four LIBSVM models; d = 2 0.7 .. 0.9x two LIBSVM models (the goal is 1.5x):
-// for d = 2 a VV-SVR with p = 2 needs 1.3 times the iterations of the two models together (d = 4:
-// 0.6 times), because a row on its ball is settled only once its Gamma is parallel to its
-// residual, where for d = 1 it is simply set aside (shrunk).
+// Speed (bench_svr_smo, l = 10000, 40 inputs, CPU time in one run): d = 1 1.9x LIBSVM; one
+// VV-SVR 2.0x two LIBSVM models for d = 2 (1.65x in another run) and 3.0x four for d = 4. For
+// d = 2 a VV-SVR with p = 2 still needs 1.4 times the iterations of the two models together
+// (d = 4: 0.6 times), because a row on its ball is settled only once its Gamma is parallel to its
+// residual, where for d = 1 it is simply set aside (shrunk); each of its steps is cheaper.
 //
 // For p = 1 and infinity no partner bound is proved; tested against Ipopt for d = 2, 3 on three
 // data sets each (before the gap-minimising b they stopped at 1.1 .. 1.4 x the tolerance, one at
