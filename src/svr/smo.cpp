@@ -3,6 +3,7 @@
 #include "bias_set.hpp"
 #include "gap_bias.hpp"
 #include "kernel_cache.hpp"
+#include "line_meeting_point.hpp"
 #include "pair_step.hpp"
 #include "tangent_cone.hpp"
 
@@ -76,6 +77,8 @@ class Smo {
   Eigen::VectorXd gap_minimising_bias(const Eigen::VectorXd& start) const;
   double worst_distance(const Eigen::VectorXd& b) const;
   double select_by_bias_two();
+  double select_without_free_rows(double scan_gap);
+  bool bound_rays_meeting_point(std::vector<double>& b) const;
   double free_point_mean(std::vector<double>& b) const;
   double optimality_set_two(Index i, double* base, double* ray) const;
   void scan_row(Index i);
@@ -112,6 +115,7 @@ class Smo {
     std::vector<double> b, next;
     std::vector<double> dist;  // per row, dist(b, S_i) of the last scan
     double next_count = 0;
+    bool b_is_free_mean = true;  // false: no free row, b is the last one (or where rays meet)
     double worst2 = 0;
     Index row = -1;
     bool valid = false;
@@ -278,6 +282,41 @@ bool Smo::tangent_to_ball(Index i) {
   return true;
 }
 
+// The bias phase for p = 2 when no row is free and the scan's pair is weak or missing. b was then
+// the last free mean, left where the last free row had been, and the gap was measured and the
+// pairs steered from there: the linear kernel (a linear fit of a nonlinear function, every row on
+// its ball) stalled at a gap of 0.1 .. 1.5 at tol 1e-4. At the optimum every bound row's ray
+// passes through b, so b is taken where their lines meet (line_meeting_point.hpp), improved to
+// the b that minimises the gap (gap_bias.hpp, as for p = 1 and infinity): that certifies the
+// state or steers from a better place, and the scans that follow keep it until a row is free
+// again. `scan_gap` is the gap the scan measured. Only where no row is free: with the RBF kernel
+// that is the first ~600 steps (l = 4000), where the lines' b from every step cost 100 iterations.
+double Smo::select_without_free_rows(double scan_gap) {
+  const std::vector<double> scanned = scan_.b;
+  const Index i = i_, j = j_;
+  const double v = violation_;
+  std::vector<double> start = scanned;
+  bound_rays_meeting_point(start);  // start untouched when the rays fix no b
+  Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(start.data(), d_);
+  b = gap_minimising_bias(b);
+  const double gap = select_from_bias(b);
+  if (gap < opt_.tolerance || i_ >= 0) {
+    scan_.b.assign(b.data(), b.data() + d_);
+    return gap;
+  }
+  select_by_set_distance(b);
+  if (i_ >= 0) {
+    scan_.b.assign(b.data(), b.data() + d_);
+    return gap;
+  }
+  // Nothing from there: the scan's own pair (if any), certified at its own b.
+  i_ = i;
+  j_ = j;
+  violation_ = v;
+  certified_bias_ = scanned;
+  return scan_gap;
+}
+
 // Final phase for d > 1. With b the current bias estimate, the row farthest from b in the sense of
 // its optimality set S_i moves along the steepest direction pi_i - b (pi_i the projection of b on
 // S_i); its partner is chosen by the same second-order rule along that direction. The gap is
@@ -285,9 +324,15 @@ bool Smo::tangent_to_ball(Index i) {
 double Smo::select_by_bias() {
   if (pr_.loss_norm == LossNorm::two) {
     const double gap = select_by_bias_two();
-    if (i_ >= 0 || gap < opt_.tolerance) return gap;
-    // The worst row found no partner: the general search below tries the others in turn.
-    return select_from_bias(bias());
+    if (gap < opt_.tolerance) return gap;
+    // From a mean of free points the worst row has a partner violating by its distance, gap / 2.
+    if (scan_.b_is_free_mean) {
+      if (i_ >= 0) return gap;
+      // The worst row found no partner: the general search below tries the others in turn.
+      return select_from_bias(bias());
+    }
+    if (i_ >= 0 && violation_ >= 0.25 * gap) return gap;
+    return select_without_free_rows(gap);
   }
   Eigen::VectorXd b = bias();
   if (steer_by_gap_minimum_) {
@@ -480,6 +525,26 @@ double Smo::free_point_mean(std::vector<double>& b) const {
   return count;
 }
 
+// The point nearest to the lines of the bound rows' rays (line_meeting_point.hpp): at the optimum
+// every one passes through b. False (b untouched) when the rays fix no b.
+bool Smo::bound_rays_meeting_point(std::vector<double>& b) const {
+  detail::LineMeetingPoint lines(d_);
+  std::vector<double> w(static_cast<std::size_t>(d_)), n(w.size());
+  for (const Index i : active_) {
+    if (!at_bound(i)) continue;
+    const double inv = inv_norm_[static_cast<std::size_t>(i)];
+    for (Index k = 0; k < d_; ++k) {
+      n[k] = G(i)[k] * inv;
+      w[k] = -g(i)[k] - eps_ * n[k];
+    }
+    lines.add(w.data(), n.data());
+  }
+  std::vector<double> out(static_cast<std::size_t>(d_));
+  if (!lines.solve(out.data())) return false;
+  b = out;
+  return true;
+}
+
 // Row i's optimality set for p = 2 (bias_set.hpp) as base point, radius and ray: the ball of
 // radius eps around -g_i (G_i = 0), the point w_i = -g_i - eps n_i (free), the ray w_i - s n_i,
 // s >= 0 (on the ball; the ray's direction -n_i is written to `ray`). Returns the radius.
@@ -507,7 +572,8 @@ double Smo::optimality_set_two(Index i, double* base, double* ray) const {
 double Smo::select_by_bias_two() {
   if (!scan_.valid) {
     // A full pass; afterwards every step measures the next state as it updates the gradient.
-    if (free_point_mean(scan_.b) == 0) {
+    scan_.b_is_free_mean = free_point_mean(scan_.b) > 0;
+    if (!scan_.b_is_free_mean) {
       const Eigen::VectorXd e = bias();
       scan_.b.assign(e.data(), e.data() + d_);
     }
@@ -699,9 +765,10 @@ void Smo::step() {
 // the free points before it. Any b certifies (the gap 2 max_i dist(b, S_i) is zero exactly at an
 // optimum for the right b), so the one-step lag costs nothing but a slightly staler steering.
 void Smo::begin_scan() {
+  scan_.b_is_free_mean = scan_.next_count > 0;
   if (scan_.next_count > 0) {
     for (Index k = 0; k < d_; ++k) scan_.b[k] = scan_.next[k] / scan_.next_count;
-  }  // else: no free row, keep the last b
+  }  // else: no free row, keep the last b (select_without_free_rows may have placed it)
   scan_.next.assign(static_cast<std::size_t>(d_), 0.0);
   scan_.next_count = 0;
   scan_.worst2 = 0;

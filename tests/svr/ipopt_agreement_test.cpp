@@ -35,8 +35,9 @@ DualProblem make_problem(const Case& c) {
 // 1e-4: below ~1e-5 the single-precision kernel cache (as LIBSVM's Qfloat) limits the gradient.
 constexpr double kTolerance = 1e-4;
 
-// What both solvers must agree on, whether or not the SMO certified its own gap.
-void expect_agreement(const DualProblem& prob, const SmoResult& smo) {
+// What both solvers must agree on, whether or not the SMO certified its own gap. A linear fit of
+// a nonlinear function leaves every residual above eps: there every row is a support vector.
+void expect_agreement(const DualProblem& prob, const SmoResult& smo, bool every_row_may_be_sv = false) {
   const IpoptResult ref = solve_ipopt(prob, 1e-11);
   ASSERT_TRUE(ref.converged) << "ipopt status " << ref.status;
   EXPECT_NEAR(smo.dual_objective, ref.dual_objective, 1e-5 * std::abs(ref.dual_objective))
@@ -46,7 +47,11 @@ void expect_agreement(const DualProblem& prob, const SmoResult& smo) {
   EXPECT_LT(optimality_residual(prob, smo.gamma, smo.bias), kTolerance);
   EXPECT_LT((smo.bias - ref.bias).cwiseAbs().maxCoeff(), 1e-4);  // b: Ipopt's multiplier of sum G = 0
   EXPECT_GT(smo.support_vectors, 0);
-  EXPECT_LT(smo.support_vectors, prob.size());
+  if (every_row_may_be_sv) {
+    EXPECT_LE(smo.support_vectors, prob.size());
+  } else {
+    EXPECT_LT(smo.support_vectors, prob.size());
+  }
 }
 
 class SvrIpoptAgreement : public ::testing::TestWithParam<std::tuple<LossNorm, int, unsigned>> {};
@@ -103,11 +108,37 @@ TEST_P(SvrIpoptOtherKernels, ConvergeAndAgree) {
 INSTANTIATE_TEST_SUITE_P(LowRankKernels, SvrIpoptOtherKernels,
                          ::testing::Combine(::testing::Values(KernelType::polynomial), ::testing::Values(2, 3)));
 
-// KNOWN LIMITATION, kept visible: the linear kernel with d > 1 on this set (a linear fit of a
-// nonlinear function: nearly every row on its ball) stops by the stall guard with a gap of 0.1 to
-// 1.5 at tol 1e-4. (On a 400-point set at tol 1e-3 it converges: `rigdrive svr train --kernel linear`.)
-INSTANTIATE_TEST_SUITE_P(DISABLED_LinearKernel, SvrIpoptOtherKernels,
-                         ::testing::Combine(::testing::Values(KernelType::linear), ::testing::Values(2, 3)));
+// The linear kernel with d > 1 (a linear fit of a nonlinear function: every row on its ball or
+// at zero, at times none free). d = 3, seeds 5 and 6 stopped by the stall guard at a gap of 1.5
+// and 0.69 at tol 1e-4, steered from the b the last free row had left; steered from where the
+// bound rows' rays meet, improved to the gap-minimising b (smo.cpp, select_without_free_rows),
+// they converge in 2841 and 2843 iterations. d = 3 seed 7 and d = 2 seeds 6, 7 converged before
+// too (the same iterations: free rows never ran out) and are here for the agreement with Ipopt.
+class SvrIpoptLinearKernel : public ::testing::TestWithParam<std::tuple<int, unsigned>> {};
+
+TEST_P(SvrIpoptLinearKernel, ConvergeAndAgree) {
+  const auto [d, seed] = GetParam();
+  DualProblem prob = make_problem({LossNorm::two, d, seed});
+  prob.kernel = Kernel{KernelType::linear};
+  SmoOptions o;
+  o.tolerance = kTolerance;
+  const SmoResult smo = solve_smo(prob, o);
+  ASSERT_TRUE(smo.converged) << "gap " << smo.gap << " after " << smo.iterations << " iterations";
+  EXPECT_LT(smo.gap, kTolerance);
+  expect_agreement(prob, smo, true);
+}
+
+INSTANTIATE_TEST_SUITE_P(LinearKernel, SvrIpoptLinearKernel,
+                         ::testing::Values(std::tuple{3, 5u}, std::tuple{3, 6u}, std::tuple{3, 7u}, std::tuple{2, 6u},
+                                           std::tuple{2, 7u}));
+
+// KNOWN LIMITATION, kept visible: d = 2, seed 5 still stalls (gap 0.12 before, 0.09 now). The pair
+// solver (pair_step.cpp, Dykstra-like iteration) stagnates on degenerate pairs: a row at 2e-5 from
+// zero beside a partner on its ball, where x sits at 0 on the soft-threshold's kink while the dual
+// variables drift by 1e-5 per iteration; after its 5000 iterations that 0 is worse than the
+// start, the start is returned, and the step decreases by 0 where 3.7e-6 is available (brute
+// force over the lens). Refused, such pairs leave the bias phase nothing that moves.
+INSTANTIATE_TEST_SUITE_P(DISABLED_LinearKernel, SvrIpoptLinearKernel, ::testing::Values(std::tuple{2, 5u}));
 
 }  // namespace
 }  // namespace rigdrive::svr

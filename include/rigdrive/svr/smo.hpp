@@ -42,8 +42,14 @@
 // data sets each (before the gap-minimising b they stopped at 1.1 .. 1.4 x the tolerance, one at
 // 58 x).
 //
-// KNOWN LIMITATIONS (d > 1): the linear kernel with nearly every row on its ball can crawl; a
-// stall guard then stops it (no 0.1% gain in 20 l + 1000 steps), converged = false.
+// Where no row is free (p = 2; the linear kernel, every row on its ball) b is taken where the
+// bound rows' rays meet and improved to the gap-minimising b once the scan's pair is weak (tested
+// against Ipopt for d = 2, 3 with the linear kernel).
+//
+// KNOWN LIMITATIONS (d > 1): the linear kernel with nearly every row on its ball can still crawl
+// (d = 2, one data set of the tests: the pair solver stagnates on degenerate pairs, a row near
+// zero beside one on its ball); a stall guard then stops it (no 0.1% gain in 20 l + 1000 steps),
+// converged = false.
 
 #include "rigdrive/svr/dual.hpp"
 
