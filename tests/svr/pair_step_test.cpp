@@ -1,0 +1,66 @@
+// The SMO pair subproblem for d = 2, p = 2 (svr/pair_step.hpp) against a search of its own: the
+// objective is convex, so a grid over the lens refined around its best point (coarse to fine)
+// finds the minimum independently of the Dykstra-like iteration.
+#include "svr/pair_step.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace rigdrive::svr::detail {
+namespace {
+
+// min of pair_objective over the lens |u| <= C, |s - u| <= C by a grid refined 10x per round,
+// the first (+-2C around the start) covering the whole lens.
+double grid_minimum(const PairProblem& p) {
+  double cx = p.start[0], cy = p.start[1], h = p.C / 50, best = pair_objective(p, p.start);
+  for (int round = 0; round < 9; ++round) {
+    double bx = cx, by = cy;
+    for (int a = -100; a <= 100; ++a) {
+      for (int b = -100; b <= 100; ++b) {
+        const double u[2] = {cx + a * h, cy + b * h};
+        if (std::hypot(u[0], u[1]) > p.C || std::hypot(p.s[0] - u[0], p.s[1] - u[1]) > p.C) continue;
+        const double f = pair_objective(p, u);
+        if (f < best) {
+          best = f;
+          bx = u[0];
+          by = u[1];
+        }
+      }
+    }
+    cx = bx;
+    cy = by;
+    h /= 10;
+  }
+  return best;
+}
+
+TEST(PairStep, GenericPairReachesTheGridMinimum) {
+  const double c[2] = {0.9, -0.4}, s[2] = {0.3, 0.8}, start[2] = {0.1, 0.2};
+  const PairProblem p{c, s, start, 2, 2.5, 0.15, 1.5, LossNorm::two};
+  double u[2];
+  const double decrease = solve_pair(p, u);
+  const double best = pair_objective(p, start) - grid_minimum(p);
+  ASSERT_GT(best, 1e-3);
+  EXPECT_NEAR(decrease, best, 1e-9 * best);
+}
+
+// KNOWN LIMITATION (smo.hpp; the linear kernel, d = 2, seed 5 of ipopt_agreement_test): a row
+// 2e-5 from zero (start) beside a partner on its ball (|s| = C - 1.5e-5). The iterate sits at 0,
+// on the soft threshold's kink, while the dual variables drift by 1e-5 per iteration; after 5000
+// iterations 0 is worse than the start, the start is returned and the decrease is 0 where the
+// grid finds 3.7e-6.
+TEST(PairStep, DISABLED_RowNearZeroBesideARowOnItsBall) {
+  const double c[2] = {0.90757243205677196, 0.18775101207239459};
+  const double s[2] = {-1.413188303889096, -0.5028471349665693};
+  const double start[2] = {7.4592557127717285e-06, 2.2366026373177306e-05};
+  const PairProblem p{c, s, start, 2, 0.76824397922702259, 0.15, 1.5, LossNorm::two};
+  double u[2];
+  const double decrease = solve_pair(p, u);
+  const double best = pair_objective(p, start) - grid_minimum(p);
+  ASSERT_GT(best, 3e-6);
+  EXPECT_GT(decrease, 0.99 * best);
+}
+
+}  // namespace
+}  // namespace rigdrive::svr::detail
