@@ -42,6 +42,99 @@ double max_abs(const double* v, Eigen::Index d) {
   return m;
 }
 
+// Dykstra's iteration is block coordinate descent on the dual (pp, qq), so it may continue from
+// any dual point. Where x and y stay put while apart (x on the kink at 0 of a row 2e-5 from zero,
+// y on the ball of its partner: linear kernel, d = 2), each iteration only adds e = x - y to pp
+// and takes it from qq, 1e-5 at a time, for the ~10^4 iterations until a prox leaves its face:
+// the 5000 ran out and the pair step returned nothing. Those iterations are taken at once: the
+// largest k (doubling, then bisection) for which both proxes still give x and y.
+void skip_drift(const PairProblem& p, double lambda, double scale, const std::vector<double>& x,
+                const std::vector<double>& y, std::vector<double>& pp, std::vector<double>& qq) {
+  const Eigen::Index d = p.d;
+  std::vector<double> t(static_cast<std::size_t>(d)), w(t.size());
+  auto still = [&](double k) {  // do the proxes give x and y after k more such iterations?
+    for (Eigen::Index i = 0; i < d; ++i) t[i] = p.s[i] - (x[i] + pp[i] + (k - 1) * (x[i] - y[i]));
+    prox_dual_norm_ball(t.data(), d, lambda, p.C, p.loss_norm, w.data());
+    for (Eigen::Index i = 0; i < d; ++i)
+      if (std::abs(p.s[i] - w[i] - y[i]) > scale) return false;
+    for (Eigen::Index i = 0; i < d; ++i) t[i] = y[i] + qq[i] - (k - 1) * (x[i] - y[i]);
+    prox_dual_norm_ball(t.data(), d, lambda, p.C, p.loss_norm, w.data());
+    for (Eigen::Index i = 0; i < d; ++i)
+      if (std::abs(w[i] - x[i]) > scale) return false;
+    return true;
+  };
+  double lo = 1, hi = 2;
+  while (hi < 1e9 && still(hi)) {
+    lo = hi;
+    hi *= 2;
+  }
+  for (int it = 0; it < 40 && hi - lo > 1; ++it) {
+    const double mid = std::floor(0.5 * (lo + hi));
+    (still(mid) ? lo : hi) = mid;
+  }
+  const double k = lo - 1;  // the last of them is left to the iteration itself
+  for (Eigen::Index i = 0; i < d; ++i) {
+    pp[i] += k * (x[i] - y[i]);
+    qq[i] -= k * (x[i] - y[i]);
+  }
+}
+
+// The Euclidean projection of z on the lens |u| <= C, |s - u| <= C (p = 2), in place; false when
+// the lens is empty. The Dykstra-like iteration converges only as 1/k where the lens is thin
+// (two rows on their balls, nearly parallel: |s| = 2C - 7e-5); after its 5000 iterations x lay
+// 1e-3 outside the partner's ball, the pull toward the start found no point better than the start,
+// and the step was nothing where the lens allowed a decrease of 5e-4 (linear kernel, d = 2).
+bool project_on_lens(const PairProblem& p, double* z) {
+  const Eigen::Index d = p.d;
+  const double C = p.C;
+  auto norm_from = [&](const double* centre) {
+    double n2 = 0;
+    for (Eigen::Index k = 0; k < d; ++k) n2 += (z[k] - (centre ? centre[k] : 0.0)) * (z[k] - (centre ? centre[k] : 0.0));
+    return std::sqrt(n2);
+  };
+  auto onto_ball = [&](const double* centre) {  // onto |z - centre| <= C
+    const double n = norm_from(centre);
+    if (n <= C) return;
+    for (Eigen::Index k = 0; k < d; ++k) {
+      const double o = centre ? centre[k] : 0.0;
+      z[k] = o + (z[k] - o) * (C / n);
+    }
+  };
+  double s2 = 0;
+  for (Eigen::Index k = 0; k < d; ++k) s2 += p.s[k] * p.s[k];
+  if (s2 > 4 * C * C) return false;
+  const bool in0 = norm_from(nullptr) <= C, in_s = norm_from(p.s) <= C;
+  if (in0 && in_s) return true;
+  // Onto the one ball violated (or the first, when both are): done if inside the other.
+  std::vector<double> keep(z, z + d);
+  onto_ball(in0 ? p.s : nullptr);
+  if (norm_from(in0 ? nullptr : p.s) <= C * (1 + 1e-15)) return true;
+  if (!in0 && !in_s) {
+    std::copy(keep.begin(), keep.end(), z);
+    onto_ball(p.s);
+    if (norm_from(nullptr) <= C * (1 + 1e-15)) return true;
+  }
+  // Else on the rim: the sphere of radius sqrt(C^2 - |s|^2 / 4) around s / 2, orthogonal to s.
+  std::copy(keep.begin(), keep.end(), z);
+  const double sn = std::sqrt(s2);
+  std::vector<double> r(static_cast<std::size_t>(d));
+  double along = 0;
+  for (Eigen::Index k = 0; k < d; ++k) {
+    r[k] = z[k] - 0.5 * p.s[k];
+    along += sn > 0 ? r[k] * p.s[k] / sn : 0.0;
+  }
+  double r2 = 0;
+  for (Eigen::Index k = 0; k < d; ++k) {
+    if (sn > 0) r[k] -= along * p.s[k] / sn;
+    r2 += r[k] * r[k];
+  }
+  const double radius = std::sqrt(std::max(0.0, C * C - 0.25 * s2));
+  if (r2 == 0) return false;  // on the axis: every rim point is as near, none preferred
+  const double f = radius / std::sqrt(r2);
+  for (Eigen::Index k = 0; k < d; ++k) z[k] = 0.5 * p.s[k] + r[k] * f;
+  return true;
+}
+
 }  // namespace
 
 double pair_objective(const PairProblem& p, const double* u) {
@@ -69,11 +162,15 @@ double solve_pair(const PairProblem& p, double* u) {
   const double scale = 1e-13 * (p.C + max_abs(p.c, d) + max_abs(p.s, d));
   // f(u) = h(u), g(u) = h(s - u), h = eps/eta ||.||_q + ball C:
   //   y = prox_g(x + p), p <- x + p - y, x <- prox_f(y + q), q <- y + q - x.
+  std::vector<double> y_last(static_cast<std::size_t>(d), std::numeric_limits<double>::quiet_NaN());
   for (int it = 0; it < 5000; ++it) {
     for (Eigen::Index k = 0; k < d; ++k) t[k] = p.s[k] - (x[k] + pp[k]);
     prox_dual_norm_ball(t.data(), d, lambda, p.C, p.loss_norm, w.data());
+    double moved_y = 0;
     for (Eigen::Index k = 0; k < d; ++k) {
       y[k] = p.s[k] - w[k];
+      moved_y = std::max(moved_y, std::abs(y[k] - y_last[k]));
+      y_last[k] = y[k];
       pp[k] = x[k] + pp[k] - y[k];
       t[k] = y[k] + qq[k];
     }
@@ -86,16 +183,25 @@ double solve_pair(const PairProblem& p, double* u) {
       qq[k] = y[k] + qq[k] - x[k];
     }
     if (change <= scale && split <= scale) break;
+    if (change <= scale && moved_y <= scale) skip_drift(p, lambda, scale, x, y, pp, qq);
   }
   // x satisfies ||x||_q <= C exactly; pull it toward the feasible start until ||s - x||_q <= C too.
   // Up to rounding: G_j itself may sit 1e-16 outside its ball, and an exact test then failed at
   // the start too, so the bisection shrank every such step to ~1e-9 of the way (l = 10000, d = 2:
   // thousands of steps that moved nothing). 1e-12 relative is the solver's rounding, not a gain.
+  // Nor outside by more than the start itself: G_j had drifted 1.0000000000010 C out (linear
+  // kernel, d = 2), every point near the start failed the test, and the step was nothing where
+  // the lens allowed a decrease of 5e-4.
+  for (Eigen::Index k = 0; k < d; ++k) t[k] = p.s[k] - p.start[k];
+  const double allowed = std::max(p.C * (1 + 1e-12), dual_norm(t.data(), d, p.loss_norm));
   auto second_ok = [&](const std::vector<double>& cand) {
     for (Eigen::Index k = 0; k < d; ++k) t[k] = p.s[k] - cand[k];
-    return dual_norm(t.data(), d, p.loss_norm) <= p.C * (1 + 1e-12);
+    return dual_norm(t.data(), d, p.loss_norm) <= allowed;
   };
   if (!second_ok(x)) {
+    // p = 2: x projected on the lens as well (closed form), the better of the two kept.
+    std::vector<double> lens_x = x;
+    const bool have_lens = p.loss_norm == LossNorm::two && project_on_lens(p, lens_x.data()) && second_ok(lens_x);
     double lo = 0, hi = 1;  // fraction of the way from start to x
     std::vector<double> cand(static_cast<std::size_t>(d));
     for (int it = 0; it < 60; ++it) {
@@ -104,6 +210,7 @@ double solve_pair(const PairProblem& p, double* u) {
       (second_ok(cand) ? lo : hi) = mid;
     }
     for (Eigen::Index k = 0; k < d; ++k) x[k] = p.start[k] + lo * (x[k] - p.start[k]);
+    if (have_lens && pair_objective(p, lens_x.data()) < pair_objective(p, x.data())) x = lens_x;
   }
   const double at_start = pair_objective(p, p.start), at_x = pair_objective(p, x.data());
   if (at_x <= at_start) {

@@ -24,7 +24,9 @@ struct PairProblem {
 // Writes the minimizer to u. d = 1 is solved in closed form (a convex piecewise quadratic on an
 // interval); d > 1 by the Dykstra-like proximal algorithm of Bauschke and Combettes (2008), which
 // converges to the exact minimizer because both terms have closed-form proximal maps, iterated to
-// 1e-13 relative; the result is then made exactly feasible and never worse than the start.
+// 1e-13 relative (where its iterates stall on a face, the iterations they would take there are
+// taken at once); the result is then made feasible (for p = 2 also by projection on the lens,
+// the better kept) and never worse than the start.
 // Returns the decrease of the objective from the start (>= 0).
 double solve_pair(const PairProblem& problem, double* u);
 

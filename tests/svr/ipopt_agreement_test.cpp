@@ -112,8 +112,8 @@ INSTANTIATE_TEST_SUITE_P(LowRankKernels, SvrIpoptOtherKernels,
 // at zero, at times none free). d = 3, seeds 5 and 6 stopped by the stall guard at a gap of 1.5
 // and 0.69 at tol 1e-4, steered from the b the last free row had left; steered from where the
 // bound rows' rays meet, improved to the gap-minimising b (smo.cpp, select_without_free_rows),
-// they converge in 2841 and 2843 iterations. d = 3 seed 7 and d = 2 seeds 6, 7 converged before
-// too (the same iterations: free rows never ran out) and are here for the agreement with Ipopt.
+// they converge (2783 and 2702 iterations). d = 3 seed 7 and d = 2 seeds 6, 7 converged on main
+// too (3578, 9073, 7494 iterations; now 3626, 8897, 6134) and are here for the agreement with Ipopt.
 class SvrIpoptLinearKernel : public ::testing::TestWithParam<std::tuple<int, unsigned>> {};
 
 TEST_P(SvrIpoptLinearKernel, ConvergeAndAgree) {
@@ -132,12 +132,11 @@ INSTANTIATE_TEST_SUITE_P(LinearKernel, SvrIpoptLinearKernel,
                          ::testing::Values(std::tuple{3, 5u}, std::tuple{3, 6u}, std::tuple{3, 7u}, std::tuple{2, 6u},
                                            std::tuple{2, 7u}));
 
-// KNOWN LIMITATION, kept visible: d = 2, seed 5 still stalls (gap 0.12 before, 0.09 now). The pair
-// solver (pair_step.cpp, Dykstra-like iteration) stagnates on degenerate pairs: a row at 2e-5 from
-// zero beside a partner on its ball, where x sits at 0 on the soft-threshold's kink while the dual
-// variables drift by 1e-5 per iteration; after its 5000 iterations that 0 is worse than the
-// start, the start is returned, and the step decreases by 0 where 3.7e-6 is available (brute
-// force over the lens). Refused, such pairs leave the bias phase nothing that moves.
+// KNOWN LIMITATION, kept visible: d = 2, seed 5 still stalls (gap 0.12 on main; 0.17 now, at
+// 5907 iterations). Its steps are refused (1426 of 1448 refusals: both rows on their balls), the
+// pair solver returning the start where a little is available: e.g. nearly antiparallel rows,
+// |s| = 0.013, decrease 0 where a scan of the lens finds 3.8e-7 (pair_step_test.cpp has two such
+// pairs that it now solves: a row near zero, a thin lens).
 INSTANTIATE_TEST_SUITE_P(DISABLED_LinearKernel, SvrIpoptLinearKernel, ::testing::Values(std::tuple{2, 5u}));
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace rigdrive::svr::detail {
@@ -45,12 +46,11 @@ TEST(PairStep, GenericPairReachesTheGridMinimum) {
   EXPECT_NEAR(decrease, best, 1e-9 * best);
 }
 
-// KNOWN LIMITATION (smo.hpp; the linear kernel, d = 2, seed 5 of ipopt_agreement_test): a row
-// 2e-5 from zero (start) beside a partner on its ball (|s| = C - 1.5e-5). The iterate sits at 0,
-// on the soft threshold's kink, while the dual variables drift by 1e-5 per iteration; after 5000
-// iterations 0 is worse than the start, the start is returned and the decrease is 0 where the
-// grid finds 3.7e-6.
-TEST(PairStep, DISABLED_RowNearZeroBesideARowOnItsBall) {
+// A row 2e-5 from zero (start) beside a partner on its ball (|s| = C - 1.5e-5; the linear kernel,
+// d = 2, seed 5 of ipopt_agreement_test). The iterate sat at 0, on the soft threshold's kink,
+// while the dual variables drifted by 1e-5 per iteration; after 5000 iterations 0 was worse than
+// the start, the start was returned and the decrease was 0 where the grid finds 3.7e-6.
+TEST(PairStep, RowNearZeroBesideARowOnItsBall) {
   const double c[2] = {0.90757243205677196, 0.18775101207239459};
   const double s[2] = {-1.413188303889096, -0.5028471349665693};
   const double start[2] = {7.4592557127717285e-06, 2.2366026373177306e-05};
@@ -60,6 +60,27 @@ TEST(PairStep, DISABLED_RowNearZeroBesideARowOnItsBall) {
   const double best = pair_objective(p, start) - grid_minimum(p);
   ASSERT_GT(best, 3e-6);
   EXPECT_GT(decrease, 0.99 * best);
+}
+
+// Two rows on their balls, nearly parallel (|s| = 2C - 7e-5: a lens 7e-5 thick), the partner
+// 1e-12 outside its ball by rounding (same run). The iteration converges as 1/k there: after 5000
+// iterations x lay 1e-3 outside the partner's ball, the pull toward the start found nothing
+// better and the decrease was 0. The grid (which cannot resolve the lens fully) finds 5.3e-4.
+TEST(PairStep, ThinLensOfTwoRowsOnTheirBalls) {
+  const double c[2] = {4.4332186834150509, 4.447348371921743};
+  const double s[2] = {1.7868035966434794, 2.4097522617866964};
+  const double start[2] = {0.88510296913019704, 1.2110296173244111};
+  const PairProblem p{c, s, start, 2, 0.030760571579875773, 0.15, 1.5, LossNorm::two};
+  double u[2];
+  const double decrease = solve_pair(p, u);
+  const double best = pair_objective(p, start) - grid_minimum(p);
+  ASSERT_GT(best, 5e-4);
+  EXPECT_GT(decrease, 0.99 * best);
+  EXPECT_NEAR(decrease, pair_objective(p, start) - pair_objective(p, u), 1e-15);
+  EXPECT_LE(std::hypot(u[0], u[1]), 1.5 * (1 + 1e-12));
+  // The partner no farther out than the solver's rounding or the start (pair_step.cpp).
+  EXPECT_LE(std::hypot(s[0] - u[0], s[1] - u[1]),
+            std::max(1.5 * (1 + 1e-12), std::hypot(s[0] - start[0], s[1] - start[1])));
 }
 
 }  // namespace

@@ -47,9 +47,9 @@
 // against Ipopt for d = 2, 3 with the linear kernel).
 //
 // KNOWN LIMITATIONS (d > 1): the linear kernel with nearly every row on its ball can still crawl
-// (d = 2, one data set of the tests: the pair solver stagnates on degenerate pairs, a row near
-// zero beside one on its ball); a stall guard then stops it (no 0.1% gain in 20 l + 1000 steps),
-// converged = false.
+// (d = 2, one data set of the tests: the pair solver returns the start for pairs of rows on their
+// balls that could gain a little, and such steps are refused); a stall guard then stops it (no
+// 0.1% gain in 20 l + 1000 steps), converged = false.
 
 #include "rigdrive/svr/dual.hpp"
 
