@@ -97,6 +97,11 @@ class Smo {
     return norm_[static_cast<std::size_t>(i)] >= C_ * (1 - (d_ == 1 ? 1e-12 : 1e-9));
   }
   bool all_active() const { return static_cast<Index>(active_.size()) == l_; }
+  // eta of the pair (i, j) from K_ii and row i: K_ii + K_jj - 2 K_ij, floored at LIBSVM's TAU.
+  double curvature(double Kii, const float* Ki, Index j) const {
+    const double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
+    return a <= 0 ? kTau : a;
+  }
   void set_norm(Index i) {
     const double nrm = dual_norm(G(i), d_, pr_.loss_norm);
     norm_[static_cast<std::size_t>(i)] = nrm;
@@ -285,8 +290,7 @@ double Smo::select() {
     const double dnj = dn_[at(j, best_k, d_)];
     const double b = best_up - dnj;
     if (!(b > 0) || j == best_i) continue;
-    double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
-    if (a <= 0) a = kTau;
+    const double a = curvature(Kii, Ki, j);
     const double gain = b * b / a;
     if (gain > best_gain) {
       best_gain = gain;
@@ -468,8 +472,7 @@ void Smo::select_by_set_distance(const Eigen::VectorXd& b) {
       direction_rates(j, u.data(), ignored, dn_j);
       const double v = up_i - dn_j;
       if (!(v > kPartnerFraction * opt_.tolerance)) continue;
-      double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
-      if (a <= 0) a = kTau;
+      const double a = curvature(Kii, Ki, j);
       if (v * v / a > best_gain) {
         best_gain = v * v / a;
         violation_ = v;
@@ -528,8 +531,7 @@ double Smo::select_from_bias(const Eigen::VectorXd& b) {
       direction_rates(j, direction_.data(), u, dnj);
       const double v = up_i - dnj;
       if (!(v > kPartnerFraction * opt_.tolerance)) continue;
-      double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
-      if (a <= 0) a = kTau;
+      const double a = curvature(Kii, Ki, j);
       if (v * v / a > best_gain) {
         best_gain = v * v / a;
         violation_ = v;
@@ -642,8 +644,7 @@ double Smo::select_by_bias_two() {
   double best_gain = -kInf;
   for (const Index j : active_) {
     if (j == wi) continue;
-    double a = Kii + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
-    if (a <= 0) a = kTau;
+    const double a = curvature(Kii, Ki, j);
     // The pair's violation is at most dist(S_i, b) + dist(b, S_j), and its gain at most that
     // squared over a: a row that cannot beat the best so far is passed over before its sets are
     // measured. Half the solver's time went to measuring them (perf, l = 4000, d = 2), most of it
@@ -732,8 +733,7 @@ void Smo::step() {
   const Index i = i_, j = j_;
   const float* Ki = cache_->row(i, active_, all_active());
   const float* Kj = cache_->row(j, active_, all_active());
-  double eta = cache_->diagonal(i) + cache_->diagonal(j) - 2.0 * static_cast<double>(Ki[j]);
-  if (eta <= 0) eta = kTau;
+  const double eta = curvature(cache_->diagonal(i), Ki, j);
   std::vector<double> c(static_cast<std::size_t>(d_)), s(c.size()), u(c.size()), delta(c.size());
   for (Index k = 0; k < d_; ++k) {
     c[k] = G(i)[k] - (g(i)[k] - g(j)[k]) / eta;
