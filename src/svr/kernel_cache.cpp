@@ -61,10 +61,12 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
       dots_.noalias() = packed_ * xi;
     }
     if (kernel_.type == KernelType::rbf) {
-      // Eigen's vectorized exp in single precision, four at a time: glibc's scalar exp was a
-      // third of a row's cost (perf, l = 10000), and the rows are most of a large training. The
-      // row is stored in single precision anyway: the exponent t <= 0 rounded to float moves
-      // e^t by at most |t| e^t 2^-24 <= 2.2e-8, less than storing e^t near 1 does.
+      // The exp in single precision: double exp was a third of a row's cost (perf, l = 10000),
+      // and the rows are most of a large training. Under SSE2 (Debian's amd64 baseline) Eigen
+      // evaluates it with glibc's scalar expf, not packets, and that is still the fastest of
+      // the ways measured (0.123 against 0.147 ms per row). The row is stored in single
+      // precision anyway: the exponent t <= 0 rounded to float moves e^t by at most
+      // |t| e^t 2^-24 <= 2.2e-8, less than storing e^t near 1 does.
       if (all_active) {
         exponent_ = (all_square + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
       } else {
