@@ -1,5 +1,7 @@
 #include "pair_step.hpp"
 
+#include "pair_plane.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -44,7 +46,8 @@ double max_abs(const double* v, Eigen::Index d) {
 
 // Dykstra's iteration is block coordinate descent on the dual (pp, qq), so it may continue from
 // any dual point. Where x and y stay put while apart (x on the kink at 0 of a row 2e-5 from zero,
-// y on the ball of its partner: linear kernel, d = 2), each iteration only adds e = x - y to pp
+// y on the ball of its partner: linear kernel, d = 2, p = 2 when this iteration still solved
+// p = 2; the kink at 0 and the faces of p = 1 and infinity are the same kind), each iteration only adds e = x - y to pp
 // and takes it from qq, 1e-5 at a time, for the ~10^4 iterations until a prox leaves its face:
 // the 5000 ran out and the pair step returned nothing. Those iterations are taken at once: the
 // largest k (doubling, then bisection) for which both proxes still give x and y.
@@ -79,62 +82,6 @@ void skip_drift(const PairProblem& p, double lambda, double scale, const std::ve
   }
 }
 
-// The Euclidean projection of z on the lens |u| <= C, |s - u| <= C (p = 2), in place; false when
-// the lens is empty. The Dykstra-like iteration converges only as 1/k where the lens is thin
-// (two rows on their balls, nearly parallel: |s| = 2C - 7e-5); after its 5000 iterations x lay
-// 1e-3 outside the partner's ball, the pull toward the start found no point better than the start,
-// and the step was nothing where the lens allowed a decrease of 5e-4 (linear kernel, d = 2).
-bool project_on_lens(const PairProblem& p, double* z) {
-  const Eigen::Index d = p.d;
-  const double C = p.C;
-  auto norm_from = [&](const double* centre) {
-    double n2 = 0;
-    for (Eigen::Index k = 0; k < d; ++k) n2 += (z[k] - (centre ? centre[k] : 0.0)) * (z[k] - (centre ? centre[k] : 0.0));
-    return std::sqrt(n2);
-  };
-  auto onto_ball = [&](const double* centre) {  // onto |z - centre| <= C
-    const double n = norm_from(centre);
-    if (n <= C) return;
-    for (Eigen::Index k = 0; k < d; ++k) {
-      const double o = centre ? centre[k] : 0.0;
-      z[k] = o + (z[k] - o) * (C / n);
-    }
-  };
-  double s2 = 0;
-  for (Eigen::Index k = 0; k < d; ++k) s2 += p.s[k] * p.s[k];
-  if (s2 > 4 * C * C) return false;
-  const bool in0 = norm_from(nullptr) <= C, in_s = norm_from(p.s) <= C;
-  if (in0 && in_s) return true;
-  // Onto the one ball violated (or the first, when both are): done if inside the other.
-  std::vector<double> keep(z, z + d);
-  onto_ball(in0 ? p.s : nullptr);
-  if (norm_from(in0 ? nullptr : p.s) <= C * (1 + 1e-15)) return true;
-  if (!in0 && !in_s) {
-    std::copy(keep.begin(), keep.end(), z);
-    onto_ball(p.s);
-    if (norm_from(nullptr) <= C * (1 + 1e-15)) return true;
-  }
-  // Else on the rim: the sphere of radius sqrt(C^2 - |s|^2 / 4) around s / 2, orthogonal to s.
-  std::copy(keep.begin(), keep.end(), z);
-  const double sn = std::sqrt(s2);
-  std::vector<double> r(static_cast<std::size_t>(d));
-  double along = 0;
-  for (Eigen::Index k = 0; k < d; ++k) {
-    r[k] = z[k] - 0.5 * p.s[k];
-    along += sn > 0 ? r[k] * p.s[k] / sn : 0.0;
-  }
-  double r2 = 0;
-  for (Eigen::Index k = 0; k < d; ++k) {
-    if (sn > 0) r[k] -= along * p.s[k] / sn;
-    r2 += r[k] * r[k];
-  }
-  const double radius = std::sqrt(std::max(0.0, C * C - 0.25 * s2));
-  if (r2 == 0) return false;  // on the axis: every rim point is as near, none preferred
-  const double f = radius / std::sqrt(r2);
-  for (Eigen::Index k = 0; k < d; ++k) z[k] = 0.5 * p.s[k] + r[k] * f;
-  return true;
-}
-
 }  // namespace
 
 double pair_objective(const PairProblem& p, const double* u) {
@@ -153,8 +100,7 @@ double pair_objective(const PairProblem& p, const double* u) {
   return 0.5 * p.eta * q + p.epsilon * (dual_norm(u, p.d, p.loss_norm) + dual_norm(rest, p.d, p.loss_norm));
 }
 
-double solve_pair(const PairProblem& p, double* u) {
-  if (p.d == 1) return solve_scalar(p, u);
+std::vector<double> solve_pair_by_splitting(const PairProblem& p) {
   const Eigen::Index d = p.d;
   const double lambda = p.epsilon / p.eta;
   std::vector<double> x(p.c, p.c + d), y(static_cast<std::size_t>(d)), pp(static_cast<std::size_t>(d), 0.0),
@@ -185,6 +131,25 @@ double solve_pair(const PairProblem& p, double* u) {
     if (change <= scale && split <= scale) break;
     if (change <= scale && moved_y <= scale) skip_drift(p, lambda, scale, x, y, pp, qq);
   }
+  return x;
+}
+
+double solve_pair(const PairProblem& p, double* u) {
+  if (p.d == 1) return solve_scalar(p, u);
+  const Eigen::Index d = p.d;
+  std::vector<double> x(static_cast<std::size_t>(d)), t(x.size());
+  // p = 2 in the plane of c and s, exactly: the iteration below crawls on every pair whose lens
+  // has a thin corner, e.g. two rows on their balls nearly antiparallel (|s| = 2e-3 C). 1800
+  // steps of one l = 4000, d = 2 training ran out its 5000 iterations, up to 1.5e-6 short of the
+  // minimum (the commit that made this change has the trainings' steps and times).
+  if (p.loss_norm == LossNorm::two && solve_pair_in_plane(p, x.data())) {
+    // Exact up to rounding, which may leave it 1e-16 outside its own ball.
+    const double xn = dual_norm(x.data(), d, LossNorm::two);
+    if (xn > p.C)
+      for (double& v : x) v *= p.C / xn;
+  } else {
+    x = solve_pair_by_splitting(p);
+  }
   // x satisfies ||x||_q <= C exactly; pull it toward the feasible start until ||s - x||_q <= C too.
   // Up to rounding: G_j itself may sit 1e-16 outside its ball, and an exact test then failed at
   // the start too, so the bisection shrank every such step to ~1e-9 of the way (l = 10000, d = 2:
@@ -199,9 +164,6 @@ double solve_pair(const PairProblem& p, double* u) {
     return dual_norm(t.data(), d, p.loss_norm) <= allowed;
   };
   if (!second_ok(x)) {
-    // p = 2: x projected on the lens as well (closed form), the better of the two kept.
-    std::vector<double> lens_x = x;
-    const bool have_lens = p.loss_norm == LossNorm::two && project_on_lens(p, lens_x.data()) && second_ok(lens_x);
     double lo = 0, hi = 1;  // fraction of the way from start to x
     std::vector<double> cand(static_cast<std::size_t>(d));
     for (int it = 0; it < 60; ++it) {
@@ -210,7 +172,6 @@ double solve_pair(const PairProblem& p, double* u) {
       (second_ok(cand) ? lo : hi) = mid;
     }
     for (Eigen::Index k = 0; k < d; ++k) x[k] = p.start[k] + lo * (x[k] - p.start[k]);
-    if (have_lens && pair_objective(p, lens_x.data()) < pair_objective(p, x.data())) x = lens_x;
   }
   const double at_start = pair_objective(p, p.start), at_x = pair_objective(p, x.data());
   if (at_x <= at_start) {

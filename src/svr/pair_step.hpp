@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include <vector>
+
 namespace rigdrive::svr::detail {
 
 struct PairProblem {
@@ -22,13 +24,19 @@ struct PairProblem {
 };
 
 // Writes the minimizer to u. d = 1 is solved in closed form (a convex piecewise quadratic on an
-// interval); d > 1 by the Dykstra-like proximal algorithm of Bauschke and Combettes (2008), which
-// converges to the exact minimizer because both terms have closed-form proximal maps, iterated to
-// 1e-13 relative (where its iterates stall on a face, the iterations they would take there are
-// taken at once); the result is then made feasible (for p = 2 also by projection on the lens,
-// the better kept) and never worse than the start.
+// interval); p = 2 in the plane of c and s (pair_plane.hpp), for any d; p = 1 and infinity by
+// solve_pair_by_splitting. The result is then made feasible (up to rounding, or as far out as the
+// start already was) and never worse than the start.
 // Returns the decrease of the objective from the start (>= 0).
 double solve_pair(const PairProblem& problem, double* u);
+
+// d > 1: the Dykstra-like proximal algorithm of Bauschke and Combettes (2008), which converges
+// to the exact minimizer because both terms have closed-form proximal maps, iterated from c to
+// 1e-13 relative or 5000 iterations (where its iterates stall on a face, the iterations they
+// would take there are taken at once). Any p; solve_pair uses it for p = 1 and infinity, the
+// tests hold it against the plane solver for p = 2. The result satisfies ||x||_q <= C, not
+// necessarily the partner's ball.
+std::vector<double> solve_pair_by_splitting(const PairProblem& problem);
 
 // The subproblem's objective (for the descent safeguard and the tests).
 double pair_objective(const PairProblem& problem, const double* u);

@@ -1,12 +1,17 @@
-// The SMO pair subproblem for d = 2, p = 2 (svr/pair_step.hpp) against a search of its own: the
-// objective is convex, so a grid over the lens refined around its best point (coarse to fine)
-// finds the minimum independently of the Dykstra-like iteration.
+// The SMO pair subproblem for p = 2 (svr/pair_step.hpp, solved in the plane of c and s by
+// svr/pair_plane.hpp) against searches of its own: the objective is convex, so for d = 2 a grid
+// over the lens refined around its best point (coarse to fine) finds the minimum independently;
+// for d = 5 the Dykstra-like iteration (which p = 1 and infinity use) is the other method.
 #include "svr/pair_step.hpp"
+
+#include "svr/pair_plane.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 namespace rigdrive::svr::detail {
 namespace {
@@ -81,6 +86,79 @@ TEST(PairStep, ThinLensOfTwoRowsOnTheirBalls) {
   // The partner no farther out than the solver's rounding or the start (pair_step.cpp).
   EXPECT_LE(std::hypot(s[0] - u[0], s[1] - u[1]),
             std::max(1.5 * (1 + 1e-12), std::hypot(s[0] - start[0], s[1] - start[1])));
+}
+
+// Two rows on their balls, nearly antiparallel (|s| = 2.2e-3 C; bench_svr_smo, l = 2000, d = 2):
+// a lens with thin corners, where the Dykstra-like iteration ran out its 5000 iterations 1.5e-6
+// above the minimum that the plane solver (which solve_pair uses for p = 2) finds.
+TEST(PairStep, NearlyAntiparallelRowsOnTheirBalls) {
+  const double c[2] = {0.055838356968162049, -2.5894763248909944};
+  const double s[2] = {-0.0021455201798228907, -0.00013458068115590471};
+  const double start[2] = {0.06153052987632085, -0.99810520181649154};
+  const PairProblem p{c, s, start, 2, 1.6118524074554443, 0.1, 1.0, LossNorm::two};
+  double u[2];
+  const double decrease = solve_pair(p, u);
+  const double best = pair_objective(p, start) - grid_minimum(p);
+  ASSERT_GT(best, 1e-3);
+  EXPECT_GE(decrease, best - 1e-12);
+  EXPECT_LE(std::hypot(u[0], u[1]), 1.0 * (1 + 1e-12));
+  EXPECT_LE(std::hypot(s[0] - u[0], s[1] - u[1]), 1.0 * (1 + 1e-12));
+}
+
+// The plane solver (pair_plane.hpp) alone, d = 2: the grid's minimum on random pairs, one with c
+// along s (c2 = 0) and one with s = 0.
+TEST(PairPlane, ReachesTheGridMinimum) {
+  const double C = 1.5;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-2.5, 2.5);
+  for (int trial = 0; trial < 40; ++trial) {
+    double c[2] = {U(rng), U(rng)}, s[2] = {U(rng), U(rng)}, start[2] = {0, 0};
+    if (trial == 0) c[1] = c[0] * s[1] / s[0];  // c along s
+    if (trial == 1) s[0] = s[1] = 0;
+    if (std::hypot(s[0], s[1]) > 2 * C) continue;
+    // a feasible start: the lens' centre s / 2
+    start[0] = 0.5 * s[0];
+    start[1] = 0.5 * s[1];
+    const double eta = 0.05 + std::abs(U(rng)), eps = 0.3 * std::abs(U(rng));
+    const PairProblem p{c, s, start, 2, eta, eps, C, LossNorm::two};
+    double u[2];
+    ASSERT_TRUE(solve_pair_in_plane(p, u));
+    EXPECT_LE(std::hypot(u[0], u[1]), C * (1 + 1e-14)) << "trial " << trial;
+    EXPECT_LE(std::hypot(s[0] - u[0], s[1] - u[1]), C * (1 + 1e-14)) << "trial " << trial;
+    const double f = pair_objective(p, u), grid = grid_minimum(p);
+    EXPECT_LE(f, grid + 1e-12 * (1 + std::abs(grid))) << "trial " << trial;
+  }
+}
+
+// d = 5 against the Dykstra-like iteration where that converges (generic pairs): two independent
+// methods, the same minimizer; and the minimizer lies in span{c, s}.
+TEST(PairPlane, AgreesWithTheSplittingIterationInFiveDimensions) {
+  const double C = 1.0;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> N(0.0, 0.6);
+  int compared = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    std::vector<double> c(5), s(5), start(5), u(5), z(5);
+    for (int k = 0; k < 5; ++k) {
+      c[k] = 2 * N(rng);
+      s[k] = N(rng);
+    }
+    double sn = 0;
+    for (double v : s) sn += v * v;
+    if (std::sqrt(sn) > 1.9 * C) continue;
+    for (int k = 0; k < 5; ++k) start[k] = 0.5 * s[k];
+    const PairProblem p{c.data(), s.data(), start.data(), 5, 0.3 + std::abs(N(rng)), 0.2, C, LossNorm::two};
+    u = solve_pair_by_splitting(p);
+    ASSERT_TRUE(solve_pair_in_plane(p, z.data()));
+    double diff = 0;
+    for (int k = 0; k < 5; ++k) diff = std::max(diff, std::abs(u[k] - z[k]));
+    EXPECT_LT(diff, 1e-8) << "trial " << trial;
+    // The iteration's point may lie up to 1e-12 C outside the partner's ball (the rounding
+    // pair_step.cpp allows), which buys it up to ~1e-12 of objective.
+    EXPECT_LE(pair_objective(p, z.data()), pair_objective(p, u.data()) + 1e-11) << "trial " << trial;
+    ++compared;
+  }
+  EXPECT_GT(compared, 30);
 }
 
 }  // namespace
