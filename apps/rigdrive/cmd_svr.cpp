@@ -60,7 +60,9 @@ int run_train(const TrainArgs& a) {
   std::printf("samples %ld  inputs %ld  outputs %ld\n", static_cast<long>(set.inputs.rows()),
               static_cast<long>(set.inputs.cols()), static_cast<long>(set.targets.cols()));
   std::printf("dual objective %.10g\n", rep.dual_objective);
-  std::printf("iterations %lld\n", static_cast<long long>(rep.iterations));
+  std::printf("iterations %lld", static_cast<long long>(rep.iterations));
+  if (rep.newton_finishes > 0) std::printf(" (and %lld Newton finishes)", static_cast<long long>(rep.newton_finishes));
+  std::printf("\n");
   std::printf("support vectors %ld (%ld at C)\n", static_cast<long>(rep.support_vectors),
               static_cast<long>(rep.bounded_support_vectors));
   std::printf("gap %.3g (tolerance %.3g) %s\n", rep.gap, a.tol, rep.converged ? "converged" : "NOT CONVERGED");

@@ -121,6 +121,24 @@ void KernelRowCache::kernel_of_dots(Eigen::MatrixXd& dots, const Eigen::ArrayXd&
     for (Eigen::Index r = 0; r < dots.rows(); ++r) dots(r, c) = kernel_.from_dot(dots(r, c), row_square(r), col_square(c));
 }
 
+Eigen::MatrixXd KernelRowCache::block(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols) const {
+  auto gather = [&](const std::vector<Eigen::Index>& idx, RowMajor& x, Eigen::ArrayXd& sq) {
+    x.resize(static_cast<Eigen::Index>(idx.size()), n_);
+    sq.resize(static_cast<Eigen::Index>(idx.size()));
+    for (std::size_t t = 0; t < idx.size(); ++t) {
+      x.row(static_cast<Eigen::Index>(t)) = Eigen::Map<const Eigen::RowVectorXd>(x_ + idx[t] * n_, n_);
+      sq(static_cast<Eigen::Index>(t)) = square_[static_cast<std::size_t>(idx[t])];
+    }
+  };
+  RowMajor xr, xc;
+  Eigen::ArrayXd sr, sc;
+  gather(rows, xr, sr);
+  gather(cols, xc, sc);
+  Eigen::MatrixXd k = xr * xc.transpose();
+  kernel_of_dots(k, sr, sc);
+  return k;
+}
+
 void KernelRowCache::add_products(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols,
                                   const double* weights, Eigen::Index d, double* out) const {
   if (rows.empty() || cols.empty()) return;

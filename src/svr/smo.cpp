@@ -5,6 +5,7 @@
 #include "kernel_cache.hpp"
 #include "line_meeting_point.hpp"
 #include "pair_step.hpp"
+#include "sphere_newton.hpp"
 #include "tangent_cone.hpp"
 
 #include <algorithm>
@@ -22,6 +23,19 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kTau = 1e-12;  // LIBSVM's TAU: curvature floor for non-positive-definite pairs
 constexpr std::size_t kMaxRefusedPairs = 64;  // bias phase: pairs tried in vain before giving up
+// finish_by_newton: the largest dense Newton system, d - 1 unknowns per bound row and d per free
+// row (1000: 8 MB and ~0.3 s per factorization; the linear kernel's l = 1000, d = 2 had 970).
+constexpr Eigen::Index kMaxNewtonUnknowns = 1000;
+// ... and how often per training: a finish whose zero rows still violate leaves the pair steps
+// to go on, and a structure not yet the optimum's fails (so does a low-rank kernel's with many
+// free rows, whose optimum is not unique: the polynomial kernel of the tests tried 16 times, each
+// given up within a few iterations). Doubling the wait after each failure instead took the
+// linear kernel's l = 1000, d = 2, seed 6 from 2.4 s to 9.1 s: its sixth try succeeds.
+constexpr std::int64_t kMaxNewtonAttempts = 8;
+// ... where rows this near zero (relative to C) are zero: a free row's condition r_i = eps G_i /
+// ||G_i|| is linear only within ||dG_i|| << ||G_i||, and a row 1e-9 C from zero (a zero row's
+// residue) turned its direction, and its residual by 2 eps, at any step length (l = 400, d = 2).
+constexpr double kNewtonZero = 1e-6;
 // Bias phase: a partner must offer this fraction of the tolerance as first-order violation (a
 // smaller one gives steps lost in rounding). For p = 2 the worst row always has a partner offering
 // its full distance (b is a mean of the free rows' points). The polyhedral sets give no such
@@ -133,6 +147,7 @@ class Smo {
   void snap_to_zero(const double* s, double* u) const;
   void shrink();
   void reconstruct_and_unshrink();
+  bool finish_by_newton();
   Eigen::VectorXd bias() const;
   double objective() const;
   Index support_vectors() const {
@@ -181,6 +196,10 @@ class Smo {
   std::int64_t best_bias_gap_at_ = 0;
   std::int64_t iterations_ = 0;
   std::int64_t bias_phase_from_ = 0;
+  std::int64_t newton_finishes_ = 0;  // finish_by_newton() taken
+  std::int64_t newton_attempts_ = 0;  // ... and tried (Newton run)
+  std::int64_t finish_tried_at_ = 0;
+  std::int64_t finish_wait_ = 2 * l_ + 100;  // steps of crawl before a finish_by_newton()
 };
 
 // up_k: how fast F falls per unit of G_i += t e_k (negated rate), -inf if that move leaves the
@@ -892,6 +911,75 @@ void Smo::reconstruct_and_unshrink() {
   cache_->grow_active_set();
 }
 
+// Newton's method for the active structure the steps have reached (sphere_newton.hpp), p = 2:
+// the bias phase's finish where its steps stall. A dense system in the bound rows' angles and the
+// free rows' entries, so only for up to kMaxNewtonUnknowns of them. True when it moved to a state
+// no worse than the last; the state is kept as it was otherwise.
+bool Smo::finish_by_newton() {
+  if (!all_active() || newton_attempts_ >= kMaxNewtonAttempts) return false;
+  std::vector<Index> rows, free_rows, all(static_cast<std::size_t>(l_));
+  for (Index i = 0; i < l_; ++i) {
+    all[static_cast<std::size_t>(i)] = i;
+    if (at_bound(i)) {
+      rows.push_back(i);
+    } else if (norm_[static_cast<std::size_t>(i)] > kNewtonZero * C_) {
+      free_rows.push_back(i);
+    }
+  }
+  const auto bound = static_cast<Index>(rows.size());
+  rows.insert(rows.end(), free_rows.begin(), free_rows.end());
+  const auto m = static_cast<Index>(rows.size());
+  if (m < 2 || bound * (d_ - 1) + (m - bound) * d_ > kMaxNewtonUnknowns) return false;
+  ++newton_attempts_;
+  const Eigen::MatrixXd K = cache_->block(rows, rows);
+  Eigen::MatrixXd Y(m, d_), Gm(m, d_);
+  for (Index r = 0; r < m; ++r) {
+    const Index i = rows[static_cast<std::size_t>(r)];
+    for (Index k = 0; k < d_; ++k) {
+      Y(r, k) = y_[at(i, k, d_)];
+      Gm(r, k) = G(i)[k];
+    }
+  }
+  Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(
+      (certified_bias_.size() == static_cast<std::size_t>(d_) ? certified_bias_ : scan_.b).data(), d_);
+  const detail::SphereNewtonResult res =
+      detail::solve_on_spheres(K, Y, C_, eps_, bound, Gm, b, 1e-3 * opt_.tolerance);
+  if (!res.converged) return false;
+  // sum_i G_i = 0 exactly, not to Newton's 1e-15: what is left goes to the row it shortens most.
+  const Eigen::RowVectorXd sum = Gm.colwise().sum();
+  Index absorber = 0;
+  for (Index r = 1; r < m; ++r)
+    if (Gm.row(r).dot(sum) / Gm.row(r).norm() > Gm.row(absorber).dot(sum) / Gm.row(absorber).norm()) absorber = r;
+  Gm.row(absorber) -= sum;
+  if (Gm.row(absorber).norm() > C_ * (1 + 1e-12)) return false;
+  const std::vector<double> G_before = G_, g_before = g_, norm_before = norm_, inv_before = inv_norm_;
+  const double f_before = objective();
+  std::fill(G_.begin(), G_.end(), 0.0);
+  std::vector<double> weights(static_cast<std::size_t>(m * d_));
+  for (Index r = 0; r < m; ++r)
+    for (Index k = 0; k < d_; ++k) {
+      G_[at(rows[static_cast<std::size_t>(r)], k, d_)] = Gm(r, k);
+      weights[static_cast<std::size_t>(r * d_ + k)] = Gm(r, k);
+    }
+  for (Index i = 0; i < l_; ++i)
+    for (Index k = 0; k < d_; ++k) g_[at(i, k, d_)] = -y_[at(i, k, d_)];
+  cache_->add_products(all, rows, weights.data(), d_, g_.data());
+  for (Index i = 0; i < l_; ++i) set_norm(i);
+  if (objective() > f_before + 1e-12 * (1.0 + std::abs(f_before))) {
+    G_ = G_before;
+    g_ = g_before;
+    norm_ = norm_before;
+    inv_norm_ = inv_before;
+    return false;
+  }
+  certified_bias_.assign(b.data(), b.data() + d_);
+  scan_.b = certified_bias_;
+  scan_.valid = false;
+  refused_.clear();
+  ++newton_finishes_;
+  return true;
+}
+
 void Smo::warm_start() {
   for (Index i = 0; i < l_; ++i)
     for (Index k = 0; k < d_; ++k) g_[at(i, k, d_)] = -y_[at(i, k, d_)];
@@ -1016,6 +1104,10 @@ SmoResult Smo::run() {
         continue;
       }
       converged = gap < opt_.tolerance;
+      if (!converged && bias_phase_ && pr_.loss_norm == LossNorm::two && finish_by_newton()) {
+        best_bias_gap_at_ = iterations_;
+        continue;
+      }
       break;
     }
     if (bias_phase_) {
@@ -1030,7 +1122,20 @@ SmoResult Smo::run() {
         // p = 1 steered by bias(): its stall is bias()'s, the gap-minimising b takes over.
         steer_by_gap_minimum_ = true;
         best_bias_gap_at_ = iterations_;
+      } else if (pr_.loss_norm == LossNorm::two && iterations_ - best_bias_gap_at_ > finish_wait_ &&
+                 iterations_ - finish_tried_at_ > finish_wait_) {
+        // p = 2 crawling: Newton's finish for the structure reached, long before the stall guard
+        // (l = 1000, linear kernel, d = 2: the guard's 20 l + 1000 steps were 70 % of the time).
+        finish_tried_at_ = iterations_;
+        if (finish_by_newton()) {
+          best_bias_gap_at_ = iterations_;
+          continue;
+        }
       } else if (iterations_ - best_bias_gap_at_ > 20 * l_ + 1000) {
+        if (pr_.loss_norm == LossNorm::two && finish_by_newton()) {
+          best_bias_gap_at_ = iterations_;
+          continue;
+        }
         break;
       }
     }
@@ -1047,6 +1152,10 @@ SmoResult Smo::run() {
       }
       if (refused_.size() < kMaxRefusedPairs) {
         refused_.emplace_back(i_, j_);
+        continue;
+      }
+      if (pr_.loss_norm == LossNorm::two && finish_by_newton()) {
+        best_bias_gap_at_ = iterations_;
         continue;
       }
       if (pr_.loss_norm != LossNorm::two && !steer_by_gap_minimum_) {
@@ -1076,6 +1185,7 @@ SmoResult Smo::run() {
   r.gap = gap;
   r.iterations = iterations_;
   r.final_phase_iterations = bias_phase_ ? iterations_ - bias_phase_from_ : 0;
+  r.newton_finishes = newton_finishes_;
   r.converged = converged;
   r.support_vectors = support_vectors();
   for (Index i = 0; i < l_; ++i) r.bounded_support_vectors += at_bound(i) ? 1 : 0;

@@ -42,6 +42,7 @@ Model train(const Eigen::Ref<const Eigen::MatrixXd>& inputs, const Eigen::Ref<co
     r.gap = s.gap;
     r.iterations = s.iterations;
     r.final_phase_iterations = s.final_phase_iterations;
+    r.newton_finishes = s.newton_finishes;
     r.converged = s.converged;
   }
   model.kernel = problem.kernel;

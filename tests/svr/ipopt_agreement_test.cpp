@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <tuple>
 
 namespace rigdrive::svr {
@@ -112,8 +113,11 @@ INSTANTIATE_TEST_SUITE_P(LowRankKernels, SvrIpoptOtherKernels,
 // at zero, at times none free). d = 3, seeds 5 and 6 stopped by the stall guard at a gap of 1.5
 // and 0.69 at tol 1e-4, steered from the b the last free row had left; steered from where the
 // bound rows' rays meet, improved to the gap-minimising b (smo.cpp, select_without_free_rows),
-// they converge (2783 and 2702 iterations). d = 3 seed 7 and d = 2 seeds 6, 7 converged on main
-// too (3578, 9073, 7494 iterations; now 3626, 8897, 6134) and are here for the agreement with Ipopt.
+// they converge. d = 2, seed 5 stalled even so, at a gap of 0.08 .. 0.17: at its optimum 118 rows
+// are on their balls, 2 at zero and none free, and for d = 2 two rows on their balls cannot turn
+// together, so pair steps chase one row in and out of its ball. Newton's method on the optimality
+// conditions of the structure reached (sphere_newton.hpp) finishes it: gap 1e-10 after two
+// finishes. d = 4 seed 5 is here for the tangent spaces of d - 1 = 3.
 class SvrIpoptLinearKernel : public ::testing::TestWithParam<std::tuple<int, unsigned>> {};
 
 TEST_P(SvrIpoptLinearKernel, ConvergeAndAgree) {
@@ -123,6 +127,8 @@ TEST_P(SvrIpoptLinearKernel, ConvergeAndAgree) {
   SmoOptions o;
   o.tolerance = kTolerance;
   const SmoResult smo = solve_smo(prob, o);
+  std::printf("linear kernel d=%d seed %u: %lld iterations, %lld Newton finishes, gap %.3g\n", d, seed,
+              static_cast<long long>(smo.iterations), static_cast<long long>(smo.newton_finishes), smo.gap);
   ASSERT_TRUE(smo.converged) << "gap " << smo.gap << " after " << smo.iterations << " iterations";
   EXPECT_LT(smo.gap, kTolerance);
   expect_agreement(prob, smo, true);
@@ -130,14 +136,8 @@ TEST_P(SvrIpoptLinearKernel, ConvergeAndAgree) {
 
 INSTANTIATE_TEST_SUITE_P(LinearKernel, SvrIpoptLinearKernel,
                          ::testing::Values(std::tuple{3, 5u}, std::tuple{3, 6u}, std::tuple{3, 7u}, std::tuple{2, 6u},
-                                           std::tuple{2, 7u}));
+                                           std::tuple{2, 7u}, std::tuple{2, 5u}, std::tuple{4, 5u}));
 
-// KNOWN LIMITATION, kept visible: d = 2, seed 5 still stalls (gap 0.12 on main; 0.17 now, at
-// 5907 iterations). Its steps are refused (1426 of 1448 refusals: both rows on their balls), the
-// pair solver returning the start where a little is available: e.g. nearly antiparallel rows,
-// |s| = 0.013, decrease 0 where a scan of the lens finds 3.8e-7 (pair_step_test.cpp has two such
-// pairs that it now solves: a row near zero, a thin lens).
-INSTANTIATE_TEST_SUITE_P(DISABLED_LinearKernel, SvrIpoptLinearKernel, ::testing::Values(std::tuple{2, 5u}));
 
 }  // namespace
 }  // namespace rigdrive::svr

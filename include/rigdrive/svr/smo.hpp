@@ -46,10 +46,18 @@
 // bound rows' rays meet and improved to the gap-minimising b once the scan's pair is weak (tested
 // against Ipopt for d = 2, 3 with the linear kernel).
 //
-// KNOWN LIMITATIONS (d > 1): the linear kernel with nearly every row on its ball can still crawl
-// (d = 2, one data set of the tests: the pair solver returns the start for pairs of rows on their
-// balls that could gain a little, and such steps are refused); a stall guard then stops it (no
-// 0.1% gain in 20 l + 1000 steps), converged = false.
+// Where p = 2 pair steps crawl (no 0.1 % gain of the gap in 2 l + 100 steps), the bias phase tries
+// Newton's method on the optimality conditions of the structure its steps have reached (which
+// rows are on their balls, free or zero: sphere_newton.hpp), dense in the bound rows' angles and
+// the free rows' entries, for up to 1000 such unknowns. The linear kernel with d = 2 needs it:
+// two rows on their balls cannot turn together, so pair steps chase a row in and out of its ball
+// (one data set of 120 stalled at a gap of 0.08 .. 0.17, l = 1000 ones at 2e-3 .. 1e-2; Newton
+// takes them to 1e-9 .. 1e-10 in two or three iterations). A finish that fails leaves the state
+// as it was.
+//
+// KNOWN LIMITATION (d > 1): beyond those 1000 unknowns (the linear kernel, d = 2, l > 1000) a
+// crawl is stopped by the stall guard (no 0.1 % gain in 20 l + 1000 steps), converged = false
+// (none of the sets tried, l = 3000 included, was).
 
 #include "rigdrive/svr/dual.hpp"
 
@@ -86,6 +94,7 @@ struct SmoResult {
   double gap = 0;              // final optimality gap
   std::int64_t iterations = 0;
   std::int64_t final_phase_iterations = 0;  // d > 1: of `iterations`, those steered by the bias
+  std::int64_t newton_finishes = 0;  // p = 2, d > 1: Newton finishes (sphere_newton.hpp) taken
   bool converged = false;
   Eigen::Index support_vectors = 0;
   Eigen::Index bounded_support_vectors = 0;  // ||G_i||_q = C
