@@ -51,10 +51,15 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
   const Eigen::Map<const RowMajor> X(x_, l_, n_);
   const Eigen::Map<const Eigen::VectorXd> xi(x_ + i * n_, n_);
   const double aa = square_[static_cast<std::size_t>(i)];
-  const bool packed = !all_active && packed_.rows() == static_cast<Eigen::Index>(active.size());
-  if (all_active || packed) {
+  // The packed copy is of the active set the solver shrank to, which it passes here each time.
+  eigen_assert(all_active || !has_packed_ || packed_.rows() == static_cast<Eigen::Index>(active.size()));
+  if (all_active || has_packed_) {
+    // The values of the row's active entries, in the order of X (all active) or of packed_, then
+    // copied or scattered into the slot.
     const Eigen::Index count = all_active ? l_ : packed_.rows();
     const Eigen::Map<const Eigen::ArrayXd> all_square(square_.data(), l_);
+    const Eigen::Ref<const Eigen::ArrayXd> squares =
+        all_active ? Eigen::Ref<const Eigen::ArrayXd>(all_square) : Eigen::Ref<const Eigen::ArrayXd>(packed_square_);
     if (all_active) {
       dots_.noalias() = X * xi;
     } else {
@@ -67,27 +72,17 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
       // the ways measured (0.123 against 0.147 ms per row). The row is stored in single
       // precision anyway: the exponent t <= 0 rounded to float moves e^t by at most
       // |t| e^t 2^-24 <= 2.2e-8, less than storing e^t near 1 does.
-      if (all_active) {
-        exponent_ = (all_square + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
-      } else {
-        exponent_ = (packed_square_ + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
-      }
-      if (all_active) {
-        Eigen::Map<Eigen::ArrayXf>(out, l_) = exponent_.cast<float>().exp();
-      } else {
-        single_ = exponent_.cast<float>().exp();
-        for (Eigen::Index t = 0; t < count; ++t) out[packed_index_[static_cast<std::size_t>(t)]] = single_(t);
-      }
+      exponent_ = (squares + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
+      single_ = exponent_.cast<float>().exp();
     } else {
-      exponent_.resize(count);
+      single_.resize(count);
       for (Eigen::Index t = 0; t < count; ++t)
-        exponent_(t) = kernel_.from_dot(dots_(t), aa, all_active ? all_square(t) : packed_square_(t));
-      if (all_active) {
-        Eigen::Map<Eigen::ArrayXf>(out, l_) = exponent_.cast<float>();
-      } else {
-        for (Eigen::Index t = 0; t < count; ++t)
-          out[packed_index_[static_cast<std::size_t>(t)]] = static_cast<float>(exponent_(t));
-      }
+        single_(t) = static_cast<float>(kernel_.from_dot(dots_(t), aa, squares(t)));
+    }
+    if (all_active) {
+      Eigen::Map<Eigen::ArrayXf>(out, l_) = single_;
+    } else {
+      for (Eigen::Index t = 0; t < count; ++t) out[packed_index_[static_cast<std::size_t>(t)]] = single_(t);
     }
   } else {
     for (const Eigen::Index j : active)
@@ -103,6 +98,7 @@ void KernelRowCache::shrink_active_set(const std::vector<Eigen::Index>& active) 
   packed_.resize(count, n_);
   packed_square_.resize(count);
   packed_index_ = active;
+  has_packed_ = true;
   for (Eigen::Index t = 0; t < count; ++t) {
     const Eigen::Index j = active[static_cast<std::size_t>(t)];
     packed_.row(t) = Eigen::Map<const Eigen::RowVectorXd>(x_ + j * n_, n_);

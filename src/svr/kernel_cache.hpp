@@ -32,6 +32,7 @@ class KernelRowCache {
   void grow_active_set() {
     ++generation_;
     packed_.resize(0, 0);
+    has_packed_ = false;
   }
   // out(r, :) += sum_c K(rows[r], cols[c]) weights(c, :), weights row-major |cols| x d, out
   // row-major |rows| x d: the gradients of the rows set aside, rebuilt in blocks of matrix
@@ -53,9 +54,10 @@ class KernelRowCache {
   std::vector<double> square_;  // |x_i|^2
   Eigen::VectorXd dots_;        // scratch: X x_i
   Eigen::ArrayXd exponent_;     // scratch: -gamma |x_i - x_j|^2
-  Eigen::ArrayXf single_;       // scratch: a packed row before it is scattered
+  Eigen::ArrayXf single_;       // scratch: a row's values before they are copied or scattered
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   RowMajor packed_;                      // inputs of the active rows, when some are set aside
+  bool has_packed_ = false;              // packed_ holds the active set shrink_active_set saw
   Eigen::ArrayXd packed_square_;
   std::vector<Eigen::Index> packed_index_;
   // k of a block: dots (rows x cols) and the squares of both sides -> kernel values in place.

@@ -137,7 +137,6 @@ class Smo {
   template <int D>
   void update_and_scan(const float* Ki, const float* Kj, const double* delta);
   void begin_scan();
-  void end_scan();
   bool tangent_to_ball(Index i);
   void axis_rates(Index i, double* up, double* dn) const;
   void direction_rates(Index i, const double* dir, double& up, double& dn) const;
@@ -793,7 +792,6 @@ void Smo::step() {
     for (Index k = 0; k < d_; ++k) gt[k] += w * delta[k];
     if (scan) scan_row(t);
   }
-  if (scan) end_scan();
 }
 
 // step()'s gradient update fused with scan_row, for a few outputs known at compile time: the
@@ -855,8 +853,6 @@ void Smo::begin_scan() {
   scan_.worst2 = 0;
   scan_.row = -1;
 }
-
-void Smo::end_scan() {}
 
 // LIBSVM's rule: a row at a bound (G_i = 0 or on the ball) that cannot take part in any violating
 // pair against the current extremes is set aside until the final re-check.
