@@ -232,11 +232,7 @@ CompositeModelFile decode_composite_file(std::span<const std::uint8_t> bytes, co
   const Lookup l(sysid::mat5::decode(bytes, name), name);
   if (!l.has("psi_format")) return out;  // a plain inverse model: psi not trained
   if (l.text("psi_format") != kPsiFormat) l.fail("psi_format", "is not '" + std::string(kPsiFormat) + "'");
-  out.psi_format_version = static_cast<int>(l.integer("psi_format_version"));
-  if (out.psi_format_version != kPsiFormatVersion) {
-    l.fail("psi_format_version", "is " + std::to_string(out.psi_format_version) + "; this rigdrive reads version " +
-                                     std::to_string(kPsiFormatVersion));
-  }
+  out.psi_format_version = l.format_version("psi_format_version", kPsiFormatVersion);
   const Eigen::Index n = out.linear.model.drives(), m = out.linear.model.responses();
   out.psi = read_psi(l, n, m);
   out.psi_fit = read_psi_fit(l, n);

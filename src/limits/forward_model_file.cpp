@@ -78,17 +78,10 @@ ForwardModelFile decode_forward_model_file(std::span<const std::uint8_t> bytes, 
     throw std::runtime_error(name + ": a '" + format + "' file, not a forward model (" + kForwardModelFormat + ")");
   }
   ForwardModelFile out;
-  out.format_version = static_cast<int>(l.integer("format_version"));
-  if (out.format_version != kForwardModelFormatVersion) {
-    l.fail("format_version", "is " + std::to_string(out.format_version) + "; this rigdrive reads version " +
-                                 std::to_string(kForwardModelFormatVersion));
-  }
+  out.format_version = l.format_version("format_version", kForwardModelFormatVersion);
   const Variable& h = l.get("H", Variable::Kind::Double);
-  std::vector<std::int32_t> d = h.dims;
-  while (d.size() < 3) d.push_back(1);
-  if (d.size() != 3 || d[0] < 1 || d[1] < 1 || d[2] < 1) l.fail("H", "is not responses x drives x lags");
-  const Eigen::Index m = d[0], n = d[1];
-  const int r = d[2];
+  const auto [m, n, lags] = l.dims3("H", "responses x drives x lags");
+  const int r = static_cast<int>(lags);
   if (l.integer("max_lag") != r - 1) l.fail("max_lag", "does not match the " + std::to_string(r) + " lags of H");
   std::vector<Eigen::MatrixXd> taps(static_cast<std::size_t>(r), Eigen::MatrixXd(m, n));
   for (int i = 0; i < r; ++i) {

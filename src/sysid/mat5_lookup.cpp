@@ -51,6 +51,19 @@ long long VariableLookup::integer(const std::string& var) const {
   return static_cast<long long>(x);
 }
 
+int VariableLookup::format_version(const std::string& var, int supported) const {
+  const long long v = integer(var);
+  if (v != supported) fail(var, "is " + std::to_string(v) + "; this rigdrive reads version " + std::to_string(supported));
+  return static_cast<int>(v);
+}
+
+std::array<Eigen::Index, 3> VariableLookup::dims3(const std::string& var, const std::string& layout) const {
+  std::vector<std::int32_t> d = get(var, Variable::Kind::Double).dims;
+  while (d.size() < 3) d.push_back(1);
+  if (d.size() != 3 || d[0] < 1 || d[1] < 1 || d[2] < 1) fail(var, "is not " + layout);
+  return {d[0], d[1], d[2]};
+}
+
 Eigen::VectorXd VariableLookup::vector(const std::string& var, Eigen::Index expected) const {
   const Variable& v = get(var, Variable::Kind::Double);
   const auto size = static_cast<Eigen::Index>(v.real.size());

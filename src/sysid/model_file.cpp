@@ -71,17 +71,10 @@ ModelFile decode_model_file(std::span<const std::uint8_t> bytes, const std::stri
     l.fail("rigdrive_format", "is not '" + std::string(kModelFormat) + "'");
   }
   ModelFile out;
-  out.format_version = static_cast<int>(l.integer("format_version"));
-  if (out.format_version != kModelFormatVersion) {
-    l.fail("format_version", "is " + std::to_string(out.format_version) + "; this rigdrive reads version " +
-                                 std::to_string(kModelFormatVersion));
-  }
+  out.format_version = l.format_version("format_version", kModelFormatVersion);
   const Variable& h = l.get("Hinv", Variable::Kind::Double);
-  std::vector<std::int32_t> d = h.dims;
-  while (d.size() < 3) d.push_back(1);
-  if (d.size() != 3 || d[0] < 1 || d[1] < 1 || d[2] < 1) l.fail("Hinv", "is not drives x responses x lags");
-  const Eigen::Index n = d[0], m = d[1];
-  const int r = d[2];
+  const auto [n, m, lags] = l.dims3("Hinv", "drives x responses x lags");
+  const int r = static_cast<int>(lags);
   const long long kmin = l.integer("kmin"), kmax = l.integer("kmax");
   if (kmax - kmin + 1 != r) l.fail("kmax", "does not match the " + std::to_string(r) + " lags of Hinv");
   std::vector<Eigen::MatrixXd> taps(static_cast<std::size_t>(r), Eigen::MatrixXd(n, m));

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -29,6 +30,12 @@ class VariableLookup {
   double scalar(const std::string& var) const;         // not NaN; +-Inf allowed (a loss norm may be)
   double finite(const std::string& var) const;
   long long integer(const std::string& var) const;
+  // A format version that must be `supported`: the one check every versioned reader makes, with
+  // one message ("is 3; this rigdrive reads version 2").
+  int format_version(const std::string& var, int supported) const;
+  // The dims of a double array of up to three dimensions, padded with 1 (MATLAB drops trailing
+  // singleton dimensions: one lag reads as a matrix); fails "is not <layout>" unless all >= 1.
+  std::array<Eigen::Index, 3> dims3(const std::string& var, const std::string& layout) const;
   // `expected` < 0: any length. vector() returns the values as stored; finite_vector() refuses
   // NaN and Inf; optional_vector() is empty when the variable is absent or empty (a field unknown
   // when the file was written), else vector().
