@@ -8,18 +8,19 @@
 //   --quick  l = 2000 (about half a minute on an idle core; the full l = 10000 takes many minutes)
 //   --warm   also a warm-start row per d: train on 0.9 l, then on l cold and warm from that dual
 //            (what observe-adapt does when a record is added)
-// Measured 2026-12-16, l = 10000, one run of `bench_svr_smo 10000 1 2 4`, CPU time (the machine
-// shared with a helper's builds and tests):
-//   d = 1: ours 4.99 s vs LIBSVM 9.54 s (1.91x), dual objective -4191.211557 vs -4191.211527,
-//          9175 SVs each;
-//   d = 2: 13.04 s vs 26.30 s for two models (2.02x; d = 2 alone on the code before its last
-//          change: 1.65x), test MSE 0.655 vs 0.667; 49877 iterations vs 35481 for the two models;
-//   d = 4: 17.49 s vs 51.84 s for four models (2.96x), MSE 0.678 vs 0.708.
-// Before this session (2026-12-14): 2.07x, 0.78x, 1.36x. What changed, by perf: the partner
-// search pruned by dist(S_i, b) + dist(b, S_j) (half the solver's time at l = 4000), the step's
-// gradient update and scan as one loop with d fixed at compile time and no divisions or branches,
-// and a missed kernel row's exp vectorized or in float (66 % of the rows asked for at l = 10000,
-// d = 2 miss the 100 MB cache: the worst row is a different bounded row each time).
+// Measured 2026-12-16 (evening), l = 10000, `bench_svr_smo 10000 1 2 4`, CPU time, after the
+// p = 2 pair step became exact (svr/pair_plane.hpp):
+//   d = 1: ours 4.57 s vs LIBSVM 9.32 s (2.04x), dual objective as LIBSVM's, 9175 SVs each;
+//   d = 2: 17.37 s vs 31.91 s for two models (1.84x, idle machine; 1.74x in another run, 1.50x
+//          with a build running), test MSE 0.655 vs 0.667; 48348 iterations (49877 with the
+//          splitting iteration) vs 35481 for the two models;
+//   d = 4: 14.55 s vs 36.96 s for four models (2.54x; 2.58x in another run), MSE 0.678 vs 0.708.
+// The morning's runs: 1.91x, 2.02x (1.65x), 2.96x; before 2026-12-14: 2.07x, 0.78x, 1.36x. What
+// changed then, by perf: the partner search pruned by dist(S_i, b) + dist(b, S_j) (half the
+// solver's time at l = 4000), the step's gradient update and scan as one loop with d fixed at
+// compile time and no divisions or branches, and a missed kernel row's exp in float (66 % of the
+// rows asked for at l = 10000, d = 2 miss the 100 MB cache: the worst row is a different bounded
+// row each time).
 #include "rigdrive/svr/train.hpp"
 
 #include <libsvm/svm.h>

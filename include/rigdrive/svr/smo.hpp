@@ -32,8 +32,9 @@
 // violating by at least its distance, so the gap does reach the tolerance (tested against Ipopt
 // for d = 2, 3, 4 with the RBF and polynomial kernels).
 //
-// Speed (bench_svr_smo, l = 10000, 40 inputs, CPU time in one run): d = 1 1.9x LIBSVM; one
-// VV-SVR 2.0x two LIBSVM models for d = 2 (1.65x in another run) and 3.0x four for d = 4. For
+// Speed (bench_svr_smo, l = 10000, 40 inputs, CPU time in one run): d = 1 2.0x LIBSVM; one
+// VV-SVR 1.8x two LIBSVM models for d = 2 (1.5x .. 2.0x across runs) and 2.5x four for d = 4
+// (2.5x .. 3.0x). For
 // d = 2 a VV-SVR with p = 2 still needs 1.4 times the iterations of the two models together
 // (d = 4: 0.6 times), because a row on its ball is settled only once its Gamma is parallel to its
 // residual, where for d = 1 it is simply set aside (shrunk); each of its steps is cheaper.
