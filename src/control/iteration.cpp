@@ -2,6 +2,10 @@
 
 #include "rigdrive/signal/metrics.hpp"
 
+#include <functional>
+
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -22,6 +26,58 @@ void check_shape(const signal::TimeHistory& th, Eigen::Index channels, Eigen::In
                              " Hz; expected " + std::to_string(channels) + " x " + std::to_string(samples) + " at " +
                              std::to_string(fs) + " Hz");
   }
+}
+
+double rms_of(const Eigen::VectorXd& m) { return m.size() ? std::sqrt(m.squaredNorm() / static_cast<double>(m.size())) : 0.0; }
+
+std::string finish(IterationResult& result, const IterationOptions& opt) {
+  result.converged = (result.best_step().error_ratio.array() <= opt.tau).all();
+  if (result.converged) return "every m_i <= " + std::to_string(opt.tau);
+  if (!result.stop_reason.empty()) return result.stop_reason;
+  return "reached " + std::to_string(opt.max_iterations) + " iterations";
+}
+
+// The loop with per-channel, per-band gains (iteration.hpp). `next` makes and plays the drive
+// that corrects base towards the target; the base is the last kept play, `best` the kept play
+// with the smallest max m_i.
+using PlayNext = std::function<IterationStep(const signal::TimeHistory& target, const IterationStep& base, int i, double step)>;
+
+void iterate_with_gains(IterationResult& result, const signal::TimeHistory& desired, const IterationOptions& opt,
+                        const PlayNext& next, const IterationProgress& progress) {
+  IterationGain gain(*opt.gain, desired.samples(), desired.channels(), desired.sample_rate());
+  auto error_of = [&](const IterationStep& s) { return Eigen::MatrixXd(desired.data() - s.response.data()); };
+  std::size_t base = 0;
+  Eigen::MatrixXd base_cells = gain.cell_rms(error_of(result.steps[0]));
+  for (int i = 1; i <= opt.max_iterations; ++i) {
+    if ((result.best_step().error_ratio.array() <= opt.tau).all()) break;
+    const IterationStep& from = result.steps[base];
+    signal::TimeHistory target = from.response;
+    target.data() += gain.gained(error_of(from));
+    IterationStep s = next(target, from, i, gain.gains().maxCoeff());
+    const Eigen::MatrixXd cells = gain.cell_rms(error_of(s));
+    const double before = rms_of(result.steps[base].error_ratio);
+    if (rms_of(s.error_ratio) > before) {
+      s.accepted = false;
+      char note[160];
+      std::snprintf(note, sizeof note, "RMS of m_i grew %.4g -> %.4g: kept the previous drive, gains of the cells that grew halved",
+                    before, rms_of(s.error_ratio));
+      s.note = note;
+    }
+    gain.update(base_cells, cells, s.accepted);
+    result.steps.push_back(std::move(s));
+    const IterationStep& last = result.steps.back();
+    if (last.accepted) {
+      base = result.steps.size() - 1;
+      base_cells = cells;
+      if (last.max_error_ratio() <= result.best_step().max_error_ratio()) result.best = base;
+    }
+    if (progress) progress(last);
+    if (gain.exhausted()) {
+      result.stop_reason = "diverging: every channel's gain fell below " + std::to_string(opt.gain->min);
+      break;
+    }
+  }
+  result.stop_reason = finish(result, opt);
 }
 
 }  // namespace
@@ -62,8 +118,12 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
   const double fs = rig.sample_rate();
   IterationResult result;
   result.strategy = strategy.name();
+  // The strategy's computation between two plays: observe() of the last play and the next propose().
+  using clock = std::chrono::steady_clock;
+  double observed_seconds = 0.0;
+  auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
 
-  auto play = [&](signal::TimeHistory drive, int iteration, double step) {
+  auto play = [&](signal::TimeHistory drive, int iteration, double step, double computing) {
     check_shape(drive, rig.drive_channels(), desired.samples(), fs, "the drive");
     if (opt.limit_drive) {
       drive = opt.limit_drive(drive);
@@ -79,24 +139,41 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
     check_shape(s.response, desired.channels(), desired.samples(), fs, "the rig's response");
     s.drive = std::move(drive);
     s.error_ratio = signal::rms_error_ratio(desired, s.response);
+    s.seconds_computing = computing;
+    const auto t = clock::now();
     strategy.observe(s.drive, s.response);
+    observed_seconds = since(t);
     return s;
   };
 
+  const auto t0 = clock::now();
   signal::TimeHistory c0 = strategy.first_drive(desired);
   c0.data() = limit_band(c0.data(), fs, opt.correction_band);
-  result.steps.push_back(play(std::move(c0), 0, 1.0));
+  result.steps.push_back(play(std::move(c0), 0, 1.0, since(t0)));
   if (progress) progress(result.steps.back());
+
+  if (opt.gain) {
+    iterate_with_gains(result, desired, opt, [&](const signal::TimeHistory& target, const IterationStep& base, int i, double step) {
+      const auto t = clock::now();
+      const signal::TimeHistory candidate = strategy.propose(target, base.drive, base.response);
+      check_shape(candidate, rig.drive_channels(), desired.samples(), fs, "the proposed drive");
+      signal::TimeHistory drive = base.drive;
+      drive.data() += limit_band(candidate.data() - base.drive.data(), fs, opt.correction_band);
+      return play(std::move(drive), i, step, observed_seconds + since(t));
+    }, progress);
+    return result;
+  }
 
   double step = 1.0;
   for (int i = 1; i <= opt.max_iterations; ++i) {
     const IterationStep& best = result.steps[result.best];
     if ((best.error_ratio.array() <= opt.tau).all()) break;
+    const auto t = clock::now();
     const signal::TimeHistory candidate = strategy.propose(desired, best.drive, best.response);
     check_shape(candidate, rig.drive_channels(), desired.samples(), fs, "the proposed drive");
     signal::TimeHistory drive = best.drive;
     drive.data() += step * limit_band(candidate.data() - best.drive.data(), fs, opt.correction_band);
-    IterationStep s = play(std::move(drive), i, step);
+    IterationStep s = play(std::move(drive), i, step, observed_seconds + since(t));
     const double before = result.steps[result.best].max_error_ratio();
     if (s.max_error_ratio() > before) {
       s.accepted = false;
@@ -114,12 +191,7 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
       break;
     }
   }
-  result.converged = (result.best_step().error_ratio.array() <= opt.tau).all();
-  if (result.converged) {
-    result.stop_reason = "every m_i <= " + std::to_string(opt.tau);
-  } else if (result.stop_reason.empty()) {
-    result.stop_reason = "reached " + std::to_string(opt.max_iterations) + " iterations";
-  }
+  result.stop_reason = finish(result, opt);
   return result;
 }
 

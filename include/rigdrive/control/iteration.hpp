@@ -12,7 +12,14 @@
 //   until every m_i <= tau, or max_iterations plays after the first, or s < min_step.
 // BP is the correction band-pass: no update outside the control band, so the drive cannot walk
 // away at frequencies the responses do not see.
+//
+// With a gain schedule (options.gain, iteration_gain.hpp) the loop is the industry's instead: the
+// strategy is asked to correct the gained error g o e (per response channel and band), i.e. to
+// reach best_response + g o e; a play is kept when the RMS over channels of m_i fell, and each
+// (channel, band) gain shrinks where its error grew and grows back where it fell. One channel's
+// overshoot then slows that channel, not the whole drive.
 
+#include "rigdrive/control/iteration_gain.hpp"
 #include "rigdrive/control/rig.hpp"
 #include "rigdrive/signal/filter.hpp"
 #include "rigdrive/signal/time_history.hpp"
@@ -71,6 +78,9 @@ struct IterationOptions {
   // by the best drive within the actuators' limits); the step records the drive that played.
   // Empty: the drive plays as computed.
   std::function<signal::TimeHistory(const signal::TimeHistory&)> limit_drive;
+  // Per-channel, per-band iteration gains (see the top of this file); empty: full steps, one step
+  // size for the whole drive, kept on max m_i.
+  std::optional<GainSchedule> gain;
 };
 
 // Thrown when a drive fails the rig's check; nothing was played.
@@ -84,8 +94,9 @@ struct IterationStep {
   signal::TimeHistory drive;
   signal::TimeHistory response;
   Eigen::VectorXd error_ratio;  // m_i per response channel
-  double step = 1.0;            // s the drive was made with
+  double step = 1.0;            // s the drive was made with (with a gain schedule: the largest gain)
   bool accepted = true;         // false: its error grew, the best drive was kept
+  double seconds_computing = 0.0;  // the strategy's time for this drive (first_drive/propose + observe of the last play)
   std::string note;
   double max_error_ratio() const { return error_ratio.size() ? error_ratio.maxCoeff() : 0.0; }
 };
@@ -93,7 +104,7 @@ struct IterationStep {
 struct IterationResult {
   std::string strategy;
   std::vector<IterationStep> steps;
-  std::size_t best = 0;  // index into steps
+  std::size_t best = 0;  // index into steps: the accepted play with the smallest max m_i
   bool converged = false;
   std::string stop_reason;
   const IterationStep& best_step() const { return steps.at(best); }

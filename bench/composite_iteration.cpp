@@ -1,0 +1,317 @@
+// The benchmark that decides whether the composite model earns its place (issue 16): on targets a
+// known drive reproduces exactly (the nonlinear plant's answer to a rough road that lifts the
+// tires and reaches the bump stops), so any stall is the method's, not the plant's, every
+// strategy iterates from the same identification, and the m_i table, the iterations to tau, the
+// computation between plays, the drive's drift below the control band and where in time the
+// error lives are printed side by side.
+//
+//   bench_composite_iteration [key=value ...]
+//     cases=trailer,corners,demo   trailer: the paper's 2x2 rig on the rough road;
+//                                  corners: 4 actuators, 8 responses on a rough road;
+//                                  demo: the demo's mild road (the no-regression case)
+//     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
+//     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
+//     C=1 eps=0.05 points=1000   psi's SVR and its points per record
+#include "rigdrive/campaign/offline_rig.hpp"
+#include "rigdrive/campaign/road_target.hpp"
+#include "rigdrive/control/strategies.hpp"
+#include "rigdrive/limits/forward_correction.hpp"
+#include "rigdrive/limits/forward_model.hpp"
+#include "rigdrive/signal/excitation.hpp"
+#include "rigdrive/signal/filter.hpp"
+#include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/sim/corners.hpp"
+#include "rigdrive/sim/trailer.hpp"
+#include "rigdrive/sysid/identify.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace rigdrive;
+
+namespace {
+
+struct Args {
+  std::map<std::string, std::string> kv;
+  double num(const std::string& k, double fallback) const {
+    auto it = kv.find(k);
+    return it == kv.end() ? fallback : std::atof(it->second.c_str());
+  }
+  std::string text(const std::string& k, const std::string& fallback) const {
+    auto it = kv.find(k);
+    return it == kv.end() ? fallback : it->second;
+  }
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+struct Case {
+  std::string name;
+  std::function<std::unique_ptr<sim::Plant>()> plant;
+  campaign::RoadSpec road;
+  double noise_level;  // +-3 sigma at the end of the noise ramp [m]
+  int kmin, kmax;      // Hinv's lags (H: 0..kmax)
+  double gamma;        // regularization on the normalized problem
+  // Band for the trailer; ridge for the corners rig, whose four body accelerations span only
+  // three rigid-body motions, so a band penalty leaves the pass band singular.
+  sysid::RegularizerKind regularizer;
+};
+
+// Per sample: did any tire leave its pad during the period that ends at this sample's response?
+std::vector<bool> liftoff_samples(sim::Plant& plant, const signal::TimeHistory& drive) {
+  plant.reset();
+  std::vector<double> sp(static_cast<std::size_t>(plant.actuators())), pos(sp.size()),
+      resp(static_cast<std::size_t>(plant.responses()));
+  std::vector<bool> off(static_cast<std::size_t>(drive.samples()), false);
+  long before = plant.liftoff_substeps();
+  for (Eigen::Index t = 0; t < drive.samples(); ++t) {
+    for (std::size_t a = 0; a < sp.size(); ++a) sp[a] = drive(t, static_cast<Eigen::Index>(a));
+    plant.step(sp, pos, resp);
+    const long now = plant.liftoff_substeps();
+    // step(t) reports the state at t, then integrates t -> t+1: the liftoff it counts shows at t+1.
+    if (now > before && t + 1 < drive.samples()) off[static_cast<std::size_t>(t + 1)] = true;
+    before = now;
+  }
+  return off;
+}
+
+// Share of the error energy in the samples within `margin` of a liftoff, against the share of time.
+void print_error_location(const std::string& label, const signal::TimeHistory& desired, const signal::TimeHistory& response,
+                          const std::vector<bool>& off, double fs) {
+  const Eigen::MatrixXd e = desired.data() - response.data();
+  const auto margin = static_cast<Eigen::Index>(0.03 * fs);
+  std::vector<bool> near(off.size(), false);
+  for (Eigen::Index t = 0; t < static_cast<Eigen::Index>(off.size()); ++t) {
+    if (!off[static_cast<std::size_t>(t)]) continue;
+    for (Eigen::Index u = std::max<Eigen::Index>(0, t - margin); u < std::min<Eigen::Index>(e.rows(), t + margin + 1); ++u) {
+      near[static_cast<std::size_t>(u)] = true;
+    }
+  }
+  double total = 0, in = 0;
+  Eigen::Index n_in = 0;
+  for (Eigen::Index t = 0; t < e.rows(); ++t) {
+    const double s = e.row(t).squaredNorm();
+    total += s;
+    if (near[static_cast<std::size_t>(t)]) {
+      in += s;
+      ++n_in;
+    }
+  }
+  std::printf("    %-20s error energy within 30 ms of a liftoff: %5.1f %% (in %4.1f %% of the time)", label.c_str(),
+              total > 0 ? 100.0 * in / total : 0.0, 100.0 * static_cast<double>(n_in) / static_cast<double>(e.rows()));
+  // And by band: the share of the error energy below 4 Hz, 4-12 Hz, above 12 Hz.
+  double parts[3];
+  const signal::BandPass bands[3] = {{0.0, 4.0, 1.0}, {4.0, 12.0, 1.0}, {12.0, 0.0, 1.0}};
+  double sum = 0;
+  for (int b = 0; b < 3; ++b) {
+    parts[b] = signal::band_pass(e, fs, bands[b]).squaredNorm();
+    sum += parts[b];
+  }
+  std::printf("; by band <4 / 4-12 / >12 Hz: %.0f / %.0f / %.0f %%\n", 100 * parts[0] / sum, 100 * parts[1] / sum, 100 * parts[2] / sum);
+}
+
+// RMS of the drive below the control band's low edge, per channel: a drive that walks away shows here.
+double drift(const signal::TimeHistory& drive, double below_hz) {
+  const Eigen::MatrixXd low = signal::band_pass(drive.data(), drive.sample_rate(), {0.0, below_hz, 0.2});
+  return std::sqrt(low.squaredNorm() / static_cast<double>(low.size()));
+}
+
+struct Row {
+  std::string name;
+  control::IterationResult result;
+  double first_drift = 0, last_drift = 0;
+};
+
+void run_case(const Case& c, const Args& args) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto secs = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  campaign::OfflineRig rig(c.plant());
+  const double fs = rig.sample_rate();
+  std::printf("\n=== case %s: %s\n", c.name.c_str(), rig.describe().c_str());
+
+  signal::ExcitationSpec noise;
+  noise.channels = rig.drive_channels();
+  noise.duration_s = args.num("noise_s", 180.0);
+  noise.start_level = 0.2 * c.noise_level;
+  noise.end_level = c.noise_level;
+  noise.shape = signal::ExcitationShape::FlatVelocity;
+  noise.corner_hz = 5.0;
+  noise.seed = 1;
+  const signal::TimeHistory n = signal::generate_excitation(noise);
+  const signal::TimeHistory r = rig.play(n);
+
+  campaign::RoadSpec road = c.road;
+  road.duration_s = args.num("target_s", road.duration_s);
+  const signal::TimeHistory truth = campaign::road_drive(road, rig.drive_channels());
+  const signal::TimeHistory a = rig.play(truth);
+  const std::vector<bool> off = liftoff_samples(rig.plant(), truth);
+  long off_count = 0;
+  for (bool b : off) off_count += b ? 1 : 0;
+  std::printf("target: the plant's answer to %.0f s of road (roughness %g, %d bumps of %g m); tires off in %.1f %% of the samples\n",
+              a.duration(), road.roughness_level, road.bumps, road.bump_height, 100.0 * static_cast<double>(off_count) / static_cast<double>(off.size()));
+  std::printf("noise: %.0f s, flat velocity, +-%g m rising to +-%g m\n", n.duration(), noise.start_level, noise.end_level);
+  for (Eigen::Index ch = 0; ch < a.channels(); ++ch) {
+    std::printf("  %-14s target rms %8.3f  noise response rms %8.3f\n", a.info(ch).name.c_str(), signal::rms(a)[ch], signal::rms(r)[ch]);
+  }
+
+  sysid::IdentifyOptions id;
+  id.kmin = c.kmin;
+  id.kmax = c.kmax;
+  id.holdout_fraction = 0.2;
+  id.regularizer.kind = c.regularizer;
+  id.regularizer.f_low_hz = 0.5;
+  id.regularizer.f_up_hz = 50.0;
+  id.gamma = args.num("gamma", c.gamma);
+  const auto ident = sysid::identify_inverse_fir(n, r, id);
+  limits::ForwardOptions fo;
+  fo.max_lag = id.kmax;
+  fo.regularizer = id.regularizer;
+  fo.gamma = id.gamma;
+  const limits::ForwardModel forward = limits::identify_forward_fir(n, r, fo).model;
+  std::printf("identified Hinv (k = %d..%d) and H (k = 0..%d)  [%.1f s]\n", id.kmin, id.kmax, fo.max_lag, secs());
+
+  control::NonlinearOptions nl;
+  nl.svr.C = args.num("C", 1.0);
+  nl.svr.epsilon = args.num("eps", 0.05);
+  nl.window = {.first_lag = -6, .last_lag = 6, .stride = 2};
+  nl.points_per_record = static_cast<Eigen::Index>(args.num("points", 1000));
+  nl.max_points = 6 * nl.points_per_record;
+  control::TrainingSet d0(nl);
+  d0.add_record(ident.model, n, r, true);
+  control::CompositeInverse composite(ident.model);
+  composite.set_nonlinear(d0.train());
+  std::printf("psi_0: %lld points, %lld support vectors  [%.1f s]\n", static_cast<long long>(d0.size()),
+              static_cast<long long>(d0.last_report().support_vectors), secs());
+
+  control::IterationOptions it;
+  it.max_iterations = static_cast<int>(args.num("iterations", 10));
+  it.tau = args.num("tau", 0.05);
+  it.correction_band = {.f_low_hz = 0.5, .f_high_hz = 50.0, .transition_hz = 0.5};
+  control::GainSchedule gain;
+  gain.initial = args.num("gain", 0.7);
+  for (const auto& e : split(args.text("bands", "4,12"))) gain.band_edges_hz.push_back(std::atof(e.c_str()));
+  gain.segment_s = args.num("segment_s", 0.5);
+
+  std::vector<Row> rows;
+  for (const std::string& key : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
+    std::unique_ptr<control::Strategy> s;
+    control::IterationOptions o = it;
+    o.gain = gain;
+    if (key == "linear-full") {
+      s = std::make_unique<control::LinearIteration>([&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                     Eigen::VectorXd{}, "linear-full");
+      o.gain.reset();
+    } else if (key == "linear") {
+      s = std::make_unique<control::LinearIteration>([&](const signal::TimeHistory& e) { return ident.model.apply(e); });
+    } else if (key == "pc") {
+      s = std::make_unique<control::PredictCorrect>(composite);
+    } else if (key == "pcf") {
+      s = std::make_unique<control::PredictCorrect>(composite, Eigen::VectorXd{}, limits::forward_correction(forward, a, {}),
+                                                    "predict-correct-forward");
+    } else if (key == "oad") {
+      s = std::make_unique<control::ObserveAdapt>(composite, d0, control::Log{}, control::AdaptUpdate::model_difference);
+    } else if (key == "oa") {
+      s = std::make_unique<control::ObserveAdapt>(composite, d0);
+    } else {
+      std::fprintf(stderr, "bench_composite_iteration: unknown strategy '%s'\n", key.c_str());
+      std::exit(2);
+    }
+    Row row{s->name(), {}, 0, 0};
+    row.result = control::iterate(rig, *s, a, o, [&](const control::IterationStep& st) {
+      std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
+                  st.accepted ? " " : "*", st.seconds_computing, secs());
+      std::fflush(stdout);
+    });
+    row.first_drift = drift(row.result.steps.front().drive, 0.3);
+    row.last_drift = drift(row.result.steps.back().drive, 0.3);
+    print_error_location(row.name, a, row.result.best_step().response, off, fs);
+    rows.push_back(std::move(row));
+  }
+
+  std::printf("\n[%s] max m_i per iteration ('*': rejected, the previous drive kept)\n%5s", c.name.c_str(), "iter");
+  for (const auto& row : rows) std::printf(" %24s", row.name.c_str());
+  std::printf("\n");
+  for (int i = 0; i <= it.max_iterations; ++i) {
+    std::printf("%5d", i);
+    for (const auto& row : rows) {
+      if (static_cast<std::size_t>(i) < row.result.steps.size()) {
+        const auto& st = row.result.steps[static_cast<std::size_t>(i)];
+        std::printf(" %23.4f%s", st.max_error_ratio(), st.accepted ? " " : "*");
+      } else {
+        std::printf(" %24s", "");
+      }
+    }
+    std::printf("\n");
+  }
+  std::printf("\n%-24s %12s %14s %16s %20s\n", "strategy", "to tau", "best max m_i", "compute/iter [s]", "drift <0.3 Hz [mm]");
+  for (const auto& row : rows) {
+    int to_tau = -1;
+    double compute = 0;
+    for (const auto& st : row.result.steps) {
+      compute += st.seconds_computing;
+      if (to_tau < 0 && st.accepted && st.max_error_ratio() <= it.tau) to_tau = st.iteration;
+    }
+    char tau_text[32];
+    if (to_tau >= 0) {
+      std::snprintf(tau_text, sizeof tau_text, "%d", to_tau);
+    } else {
+      std::snprintf(tau_text, sizeof tau_text, "not in %d", it.max_iterations);
+    }
+    std::printf("%-24s %12s %9.4f (%2d) %16.1f %9.2f -> %6.2f\n", row.name.c_str(), tau_text, row.result.best_step().max_error_ratio(),
+                row.result.best_step().iteration, compute / static_cast<double>(row.result.steps.size()), 1e3 * row.first_drift,
+                1e3 * row.last_drift);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) {
+      std::fprintf(stderr, "bench_composite_iteration: argument '%s' is not key=value (see the top of the source)\n", s.c_str());
+      return 2;
+    }
+    args.kv[s.substr(0, eq)] = s.substr(eq + 1);
+  }
+  std::vector<Case> cases;
+  campaign::RoadSpec rough;
+  rough.roughness_level = args.num("roughness", 0.06);
+  rough.bump_height = args.num("bump_height", 0.10);
+  rough.bumps = static_cast<int>(args.num("bumps", 20));
+  campaign::RoadSpec corners_road = rough;
+  corners_road.roughness_level = args.num("corners_roughness", 0.09);
+  corners_road.bump_height = args.num("corners_bump_height", 0.15);
+  for (const auto& name : split(args.text("cases", "trailer,corners,demo"))) {
+    if (name == "trailer") {
+      cases.push_back({name, [] { return std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}); }, rough, args.num("noise_level", 0.04),
+                       -100, 200, 1e-3, sysid::RegularizerKind::Band});
+    } else if (name == "corners") {
+      cases.push_back({name, [] { return std::make_unique<sim::CornersVehicle>(sim::CornersParams{}); }, corners_road,
+                       args.num("corners_noise_level", 0.06), -50, 100, 1e-3, sysid::RegularizerKind::Ridge});
+    } else if (name == "demo") {
+      cases.push_back({name, [] { return std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}); }, campaign::RoadSpec{}, 0.025, -100, 200, 1e-3, sysid::RegularizerKind::Band});
+    } else {
+      std::fprintf(stderr, "bench_composite_iteration: unknown case '%s' (trailer, corners, demo)\n", name.c_str());
+      return 2;
+    }
+  }
+  for (const auto& c : cases) run_case(c, args);
+  return 0;
+}
