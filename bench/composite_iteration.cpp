@@ -12,6 +12,8 @@
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
+//     window=-6,6,2 focus=0      psi's regressor lags (first,last,stride) and the share of its
+//                                points taken where Hinv's residual is largest
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/strategies.hpp"
@@ -187,7 +189,11 @@ void run_case(const Case& c, const Args& args) {
   control::NonlinearOptions nl;
   nl.svr.C = args.num("C", 1.0);
   nl.svr.epsilon = args.num("eps", 0.05);
-  nl.window = {.first_lag = -6, .last_lag = 6, .stride = 2};
+  {
+    const auto w = split(args.text("window", "-6,6,2"));
+    nl.window = {.first_lag = std::atoi(w.at(0).c_str()), .last_lag = std::atoi(w.at(1).c_str()), .stride = std::atoi(w.at(2).c_str())};
+  }
+  nl.residual_focus = args.num("focus", 0.0);
   nl.points_per_record = static_cast<Eigen::Index>(args.num("points", 1000));
   nl.max_points = 6 * nl.points_per_record;
   control::TrainingSet d0(nl);

@@ -259,6 +259,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   nl.svr.epsilon = spec.nonlinear.epsilon;
   nl.points_per_record = static_cast<Eigen::Index>(spec.nonlinear.points_per_record);
   nl.max_points = static_cast<Eigen::Index>(spec.nonlinear.max_points);
+  nl.residual_focus = spec.nonlinear.residual_focus;
   control::TrainingSet d0(nl);
   control::CompositeInverse composite(ident.model);
   if (needs_psi) {
@@ -294,6 +295,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   it.tau = spec.iteration.tau;
   it.correction_band = {.f_low_hz = spec.iteration.band_low_hz, .f_high_hz = spec.iteration.band_high_hz, .transition_hz = 0.5};
   it.check_drive = refusal;
+  it.gain = spec.iteration.gain;
   std::vector<limits::ActuatorLimits> actuator_limits;
   if (limit_rig) actuator_limits = limits::limits_for_drive(noise.channel_infos(), *limit_rig);
   // Drives play as float32 (RPC III to the daemon, and the journal): clip a hair inside the limits
@@ -364,15 +366,17 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     } else {
       strategy = std::make_unique<control::ObserveAdapt>(composite, d0, log, control::AdaptUpdate::model_difference);
     }
-    p.say(format("step 6/%d iterating: %s (tau %g, at most %d iterations)", steps, strategy->name().c_str(), it.tau,
-                 it.max_iterations));
+    p.say(format("step 6/%d iterating: %s (tau %g, at most %d iterations, %s)", steps, strategy->name().c_str(), it.tau,
+                 it.max_iterations, it.gain ? format("gain %g per channel, band and %g s segment", it.gain->initial, it.gain->segment_s).c_str()
+                                            : "full steps"));
     rig.label_next(key + "-0");
     bool replayed = rig.replaying();
     StrategyOutcome so;
     so.key = key;
     so.result = control::iterate(rig, *strategy, desired, it, [&](const control::IterationStep& s) {
-      p.say(format("        %-*s iteration %2d: m_i = %s%s%s", width, strategy->name().c_str(), s.iteration, m_text(s.error_ratio).c_str(),
-                   s.accepted ? "" : ("  (" + s.note + ")").c_str(), replayed ? "  [journal]" : ""));
+      p.say(format("        %-*s iteration %2d: m_i = %s  (computed in %.1f s)%s%s", width, strategy->name().c_str(), s.iteration,
+                   m_text(s.error_ratio).c_str(), s.seconds_computing, s.accepted ? "" : ("  (" + s.note + ")").c_str(),
+                   replayed ? "  [journal]" : ""));
       csv << key << "," << s.iteration << "," << (s.accepted ? 1 : 0) << "," << s.step;
       for (Eigen::Index c = 0; c < s.error_ratio.size(); ++c) csv << "," << s.error_ratio[c];
       csv << "\n" << std::flush;

@@ -73,6 +73,32 @@ void read_road(const config::TomlReader& r, const toml::table& t, RoadSpec& road
   road.seed = static_cast<std::uint64_t>(seed);
 }
 
+// [iteration] gain = G (0 < G <= 1) turns on the gain schedule; its bands and segment follow.
+void read_gain(const config::TomlReader& r, const toml::table& t, IterationStep& it) {
+  const std::string p = "iteration.";
+  if (!t.contains("gain")) {
+    for (const char* k : {"gain_bands_hz", "gain_segment_s"}) {
+      if (t.contains(k)) r.fail(t.get(k), p + k, "needs iteration.gain (the initial gain, in (0, 1])");
+    }
+    return;
+  }
+  control::GainSchedule g;
+  g.band_edges_hz = {4.0, 12.0};
+  g.segment_s = 0.5;
+  r.positive(t, p, "gain", g.initial);
+  if (g.initial > 1.0) r.fail(t.get("gain"), p + "gain", "must be in (0, 1]");
+  if (g.min >= g.initial) g.min = g.initial / 64.0;
+  r.numbers(t, p, "gain_bands_hz", g.band_edges_hz);
+  for (std::size_t b = 0; b < g.band_edges_hz.size(); ++b) {
+    const double lower = b == 0 ? 0.0 : g.band_edges_hz[b - 1];
+    if (!(g.band_edges_hz[b] > lower + g.transition_hz)) {
+      r.fail(t.get("gain_bands_hz"), p + "gain_bands_hz", "band edges must rise by more than " + std::to_string(g.transition_hz) + " Hz");
+    }
+  }
+  r.positive(t, p, "gain_segment_s", g.segment_s, true);
+  it.gain = g;
+}
+
 }  // namespace
 
 CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string& origin, const fs::path& base_dir) {
@@ -179,7 +205,7 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
 
   if (const toml::table* t = r.table(root, "", "nonlinear")) {
     const std::string p = "nonlinear.";
-    r.only(*t, p, {"enabled", "window", "C", "epsilon", "points_per_record", "max_points"});
+    r.only(*t, p, {"enabled", "window", "C", "epsilon", "points_per_record", "max_points", "residual_focus"});
     NonlinearStep& nl = c.nonlinear;
     r.boolean(*t, p, "enabled", nl.enabled);
     if (t->contains("window")) nl.window = parse_window(r, *t, "window");
@@ -188,6 +214,8 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     r.integer(*t, p, "points_per_record", 10LL, 1000000LL, nl.points_per_record);
     r.integer(*t, p, "max_points", 10LL, 10000000LL, nl.max_points);
     if (nl.max_points < nl.points_per_record) r.fail(t->get("max_points"), p + "max_points", "must be >= points_per_record");
+    r.positive(*t, p, "residual_focus", nl.residual_focus, true);
+    if (nl.residual_focus > 1.0) r.fail(t->get("residual_focus"), p + "residual_focus", "must be a share in [0, 1]");
   }
 
   if (const toml::table* t = r.table(root, "", "target")) {
@@ -210,7 +238,8 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
 
   if (const toml::table* t = r.table(root, "", "iteration")) {
     const std::string p = "iteration.";
-    r.only(*t, p, {"strategies", "max_iterations", "tau", "band_low_hz", "band_high_hz", "weights"});
+    r.only(*t, p, {"strategies", "max_iterations", "tau", "band_low_hz", "band_high_hz", "weights", "gain", "gain_bands_hz",
+                   "gain_segment_s"});
     IterationStep& it = c.iteration;
     r.texts(*t, p, "strategies", it.strategies);
     if (it.strategies.empty()) r.fail(t->get("strategies"), p + "strategies", "needs at least one strategy");
@@ -230,6 +259,7 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     for (double w : it.weights) {
       if (!(w > 0.0 && w <= 2.0)) r.fail(t->get("weights"), p + "weights", "each weight must be in (0, 2]");
     }
+    read_gain(r, *t, it);
   }
   const bool needs_frf = std::find(c.iteration.strategies.begin(), c.iteration.strategies.end(), "frf-linear") !=
                          c.iteration.strategies.end();

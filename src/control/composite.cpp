@@ -1,11 +1,40 @@
 #include "rigdrive/control/composite.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 #include <stdexcept>
 
 namespace rigdrive::control {
+
+std::vector<Eigen::Index> training_rows(const Eigen::Ref<const Eigen::MatrixXd>& residual, Eigen::Index budget, double focus) {
+  const Eigen::Index samples = residual.rows();
+  const auto focused = static_cast<Eigen::Index>(std::llround(std::clamp(focus, 0.0, 1.0) * static_cast<double>(budget)));
+  const Eigen::Index even = budget - focused;
+  std::vector<char> taken(static_cast<std::size_t>(samples), 0);
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index t = 0; t < even; ++t) {
+    const Eigen::Index k = (t * samples) / even + (samples / even) / 2;
+    rows.push_back(k);
+    taken[static_cast<std::size_t>(k)] = 1;
+  }
+  if (focused > 0) {
+    // The largest residuals, each channel scaled by its RMS so that no channel's unit decides.
+    const Eigen::RowVectorXd scale = (residual.colwise().squaredNorm() / static_cast<double>(samples)).cwiseSqrt().cwiseMax(1e-300);
+    const Eigen::VectorXd size = (residual.array().rowwise() / scale.array()).matrix().rowwise().squaredNorm();
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(samples));
+    std::iota(order.begin(), order.end(), Eigen::Index{0});
+    std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return size[a] > size[b]; });
+    for (Eigen::Index k : order) {
+      if (static_cast<Eigen::Index>(rows.size()) == budget) break;
+      if (!taken[static_cast<std::size_t>(k)]) rows.push_back(k);
+    }
+    std::sort(rows.begin(), rows.end());
+  }
+  return rows;
+}
 
 Eigen::MatrixXd NonlinearPart::predict(const Eigen::Ref<const Eigen::MatrixXd>& response) const {
   // Row blocks bound the regressor matrix's memory for long records.
@@ -60,10 +89,7 @@ void TrainingSet::add_record(const sysid::InverseFir& linear, const signal::Time
   // D_0 gets half the bound; each iteration record points_per_record (<= max_points / 2).
   Eigen::Index budget = identification_record ? options_.max_points / 2 : options_.points_per_record;
   budget = std::min(budget, response.samples());
-  std::vector<Eigen::Index> rows;
-  for (Eigen::Index t = 0; t < budget; ++t) {
-    rows.push_back((t * response.samples()) / budget + (response.samples() / budget) / 2);
-  }
+  const std::vector<Eigen::Index> rows = training_rows(residual, budget, options_.residual_focus);
   const Eigen::MatrixXd phi = build_regressors(response.data(), options_.window, rows);
   Eigen::MatrixXd d(phi.rows(), residual.cols());
   for (std::size_t r = 0; r < rows.size(); ++r) d.row(static_cast<Eigen::Index>(r)) = residual.row(rows[r]);

@@ -1,3 +1,4 @@
+#include "rigdrive/control/composite.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/control/iteration_gain.hpp"
 #include "rigdrive/signal/excitation.hpp"
@@ -6,6 +7,7 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace rigdrive;
@@ -209,4 +211,20 @@ TEST(IterationWithGains, OnAnExactInverseItConvergesAsTheGainGrows) {
   EXPECT_LT(m[2] / m[1], 0.4);
   // Every step records the time the strategy took to compute it.
   for (const auto& s : result.steps) EXPECT_GE(s.seconds_computing, 0.0);
+}
+
+TEST(TrainingRows, AFocusTakesTheLargestResidualsAndTheRestEvenly) {
+  Eigen::MatrixXd residual = Eigen::MatrixXd::Constant(1000, 2, 0.01);
+  residual(137, 0) = 5.0;   // events: a tire leaving its pad
+  residual(512, 1) = -4.0;  // channel 1 counts as much as channel 0 relative to its RMS
+  residual(901, 0) = 3.0;
+  const auto even = control::training_rows(residual, 10, 0.0);
+  ASSERT_EQ(even.size(), 10u);
+  for (std::size_t i = 0; i < even.size(); ++i) EXPECT_EQ(even[i], static_cast<Eigen::Index>(100 * i + 50));
+  const auto focused = control::training_rows(residual, 10, 0.3);
+  ASSERT_EQ(focused.size(), 10u);
+  EXPECT_TRUE(std::is_sorted(focused.begin(), focused.end()));
+  for (Eigen::Index k : {137, 512, 901}) EXPECT_NE(std::find(focused.begin(), focused.end(), k), focused.end()) << k;
+  // Seven evenly spaced, every 1000 / 7 samples.
+  EXPECT_EQ(std::count_if(focused.begin(), focused.end(), [](Eigen::Index k) { return k == 71 || k == 213 || k == 356; }), 3);
 }

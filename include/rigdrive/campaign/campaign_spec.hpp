@@ -29,6 +29,7 @@
 //   [lcm]             url: each iteration's m_i table is published there (empty: not published)
 
 #include "rigdrive/campaign/road_target.hpp"
+#include "rigdrive/control/iteration_gain.hpp"
 #include "rigdrive/control/regressor.hpp"
 #include "rigdrive/signal/excitation.hpp"
 #include "rigdrive/sysid/regularizer.hpp"
@@ -72,6 +73,7 @@ struct NonlinearStep {
   double epsilon = 0.05;
   long long points_per_record = 1000;
   long long max_points = 6000;
+  double residual_focus = 0.0;  // share of each record's points where Hinv's residual is largest
 };
 
 struct TargetStep {
@@ -90,6 +92,9 @@ struct IterationStep {
   double band_low_hz = 0.5;
   double band_high_hz = 50.0;
   std::vector<double> weights;  // per drive channel; empty: 1
+  // The iteration gain per response channel, band and time segment (control/iteration_gain.hpp);
+  // unset: full steps, one step size for the whole drive.
+  std::optional<control::GainSchedule> gain;
 };
 
 // The forward model and its drive solve. Unset taps and gamma follow [identification]: K =

@@ -51,7 +51,16 @@ struct NonlinearOptions {
   svr::TrainOptions svr;              // C, epsilon, kernel, loss norm, SMO tolerance and cache
   Eigen::Index points_per_record = 1500;  // observations taken from one played record (evenly spaced)
   Eigen::Index max_points = 6000;         // bound on the training set: training time stays bounded
+  // Share of a record's points taken where the linear part's residual is largest, the rest evenly
+  // spaced: the nonlinearity shows in short events (a tire leaving its pad, a bump stop), which
+  // evenly spaced points mostly miss. 0: evenly spaced only.
+  double residual_focus = 0.0;
 };
+
+// The rows of a record (samples x drive channels of Hinv's residual) that enter the training set:
+// `budget` rows, a share `focus` of them where the residual (each channel scaled by its RMS) is
+// largest, the rest evenly spaced; sorted, no row twice.
+std::vector<Eigen::Index> training_rows(const Eigen::Ref<const Eigen::MatrixXd>& residual, Eigen::Index budget, double focus);
 
 // The growing training set of observe-adapt, with its policy for staying bounded:
 // every played record contributes points_per_record evenly spaced samples; the identification
