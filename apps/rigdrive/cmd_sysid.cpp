@@ -5,14 +5,15 @@
 // Nothing is written when anything is wrong with the input.
 
 #include "command.hpp"
+#include "history_file.hpp"
 
-#include "rigdrive/io/csv.hpp"
-#include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/sysid/coherence.hpp"
 #include "rigdrive/sysid/frf.hpp"
 #include "rigdrive/sysid/identify.hpp"
 #include "rigdrive/sysid/model_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -35,17 +36,42 @@ struct SysidArgs {
   double overlap = 0.5;
   std::string inversion = "svd";
   double svd_tol = 1e-3, tikhonov = 1e-3;
+  // coherence report
+  double coherence_threshold = 0.8, coherence_f_low = 0.1, coherence_f_high = 0.0;
 };
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+rigdrive::signal::TimeHistory read_history(const std::string& path) {
+  return rigdrive::cli::read_history_file("sysid", path);
 }
 
-rigdrive::signal::TimeHistory read_history(const std::string& path) {
-  if (ends_with(path, ".csv") || ends_with(path, ".CSV")) return rigdrive::io::read_csv(path);
-  auto file = rigdrive::io::read_rpc3(path);
-  for (const auto& w : file.warnings) std::cerr << "rigdrive sysid: warning: " << path << ": " << w << "\n";
-  return file.history;
+// The noise run's multiple coherence over the FRF baseline's Welch segments, and the bands where
+// it falls below the threshold: there the inverse is poor and an iteration diverges.
+void print_coherence(const SysidArgs& a, const rigdrive::signal::TimeHistory& drive,
+                     const rigdrive::signal::TimeHistory& response, const rigdrive::sysid::FrfEstimate* given) {
+  using namespace rigdrive::sysid;
+  FrfEstimate computed;
+  if (!given) {
+    FrfOptions o;
+    o.segment_length = std::min<Eigen::Index>(a.segment, drive.samples());
+    o.overlap = a.overlap;
+    computed = estimate_h1(drive, response, o);
+    given = &computed;
+  }
+  const double f_hi = a.coherence_f_high > 0.0 ? a.coherence_f_high : drive.sample_rate() / 2.0;
+  const auto bands = low_coherence_bands(*given, a.coherence_threshold, a.coherence_f_low, f_hi);
+  std::printf("coherence: multiple coherence of each response with the drives (Welch, %ld segments), below %g in %g-%g Hz:\n",
+              static_cast<long>(given->segments), a.coherence_threshold, a.coherence_f_low, f_hi);
+  for (Eigen::Index j = 0; j < response.channels(); ++j) {
+    std::string list;
+    for (const auto& b : bands) {
+      if (b.response != j) continue;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s%.4g-%.4g Hz (min %.2f)", list.empty() ? "" : ", ", b.f_low_hz, b.f_high_hz, b.minimum);
+      list += buf;
+    }
+    std::printf("  %-20s %s\n", response.info(j).name.c_str(), list.empty() ? "none" : list.c_str());
+  }
+  std::printf("\n");
 }
 
 void print_fit(const rigdrive::sysid::Identification& id, const rigdrive::signal::TimeHistory& drive) {
@@ -106,6 +132,7 @@ int run_frf(const SysidArgs& a, const rigdrive::signal::TimeHistory& drive,
   for (Eigen::Index j = 0; j < response.channels(); ++j) {
     std::printf("  mean coherence of %-16s %.4f\n", response.info(j).name.c_str(), frf.coherence.col(j).mean());
   }
+  print_coherence(a, d_train, r_train, &frf);
   FitReport fit;
   fit.regularizer = "frf-" + a.inversion;
   fit.train_samples = train;
@@ -165,6 +192,8 @@ int run_sysid(const SysidArgs& a) {
   std::printf("response %s: %ld channels, %ld samples at %g Hz\n", a.response.c_str(),
               static_cast<long>(response.channels()), static_cast<long>(response.samples()), response.sample_rate());
   const Identification id = identify_inverse_fir(drive, response, o);
+  const Eigen::Index train = id.fit.train_samples;
+  print_coherence(a, drive.segment(0, train), response.segment(0, train), nullptr);
   print_fit(id, drive);
   write_model_file(a.out, id.model, &id.fit);
   std::printf("wrote %s\n", a.out.c_str());
@@ -198,6 +227,13 @@ rigdrive::cli::Runner setup_sysid(CLI::App& app) {
   app.add_option("--svd-tol", args->svd_tol, "frf: singular values below this share of the largest are dropped")
       ->capture_default_str();
   app.add_option("--tikhonov", args->tikhonov, "frf: Tikhonov lambda relative to sigma_max^2")->capture_default_str();
+  app.add_option("--coherence-threshold", args->coherence_threshold,
+                 "print the bands where a response's multiple coherence falls below this")
+      ->capture_default_str();
+  app.add_option("--coherence-low", args->coherence_f_low, "lowest frequency of the coherence report, Hz")
+      ->capture_default_str();
+  app.add_option("--coherence-high", args->coherence_f_high, "highest frequency of the coherence report, Hz (0: Nyquist)")
+      ->capture_default_str();
   return [args] { return run_sysid(*args); };
 }
 

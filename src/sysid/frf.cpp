@@ -55,6 +55,7 @@ FrfEstimate estimate_h1(const signal::TimeHistory& drive, const signal::TimeHist
   if (len % 2 == 1) out.frequency_hz *= static_cast<double>(len - 1) / static_cast<double>(len);
   out.h1.resize(static_cast<std::size_t>(lines));
   out.coherence.resize(lines, m);
+  out.ordinary_coherence.assign(static_cast<std::size_t>(m), Eigen::MatrixXd::Zero(lines, n));
   for (Eigen::Index f = 0; f < lines; ++f) {
     const auto& s = snn[static_cast<std::size_t>(f)];
     const auto& sr = srn[static_cast<std::size_t>(f)];
@@ -65,6 +66,11 @@ FrfEstimate estimate_h1(const signal::TimeHistory& drive, const signal::TimeHist
     for (Eigen::Index j = 0; j < m; ++j) {
       const double num = (h.row(j) * sr.row(j).adjoint())(0, 0).real();
       out.coherence(f, j) = srr(f, j) > 0.0 ? std::clamp(num / srr(f, j), 0.0, 1.0) : 0.0;
+      for (Eigen::Index c = 0; c < n; ++c) {
+        const double power = s(c, c).real() * srr(f, j);
+        out.ordinary_coherence[static_cast<std::size_t>(j)](f, c) =
+            power > 0.0 ? std::clamp(std::norm(sr(j, c)) / power, 0.0, 1.0) : 0.0;
+      }
     }
   }
   return out;

@@ -34,6 +34,9 @@ struct FrfEstimate {
   Eigen::VectorXd frequency_hz;       // segment_length / 2 + 1 lines
   std::vector<Eigen::MatrixXcd> h1;   // per line: responses x drives
   Eigen::MatrixXd coherence;          // lines x responses: multiple coherence of each response
+  // Per response j: lines x drives, the ordinary coherence |S_rn|^2 / (S_nn S_rr) of response j
+  // with each drive alone (scipy.signal.coherence); with one drive it is the multiple coherence.
+  std::vector<Eigen::MatrixXd> ordinary_coherence;
   Eigen::Index segments = 0;
 };
 
