@@ -83,7 +83,7 @@ TEST(CliCompare, KnownScaleShiftAndRateInClosedForm) {
   ASSERT_EQ(h.size(), 16u) << header;
   ASSERT_EQ(l.size(), h.size()) << left;
   ASSERT_EQ(g.size(), h.size()) << right;
-  auto col = [&](const std::vector<std::string>& row, const std::string& name) {
+  auto col = [&](const std::vector<std::string>& row, const std::string& name) -> double {
     for (std::size_t i = 0; i < h.size(); ++i) {
       if (h[i] == name) return std::stod(row[i]);
     }
