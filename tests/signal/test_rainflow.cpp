@@ -35,9 +35,10 @@ std::map<double, double> by_range(const std::vector<RainflowCycle>& cycles) {
   return t;
 }
 
-// n periods of A sin(2 pi k / per): with per a multiple of 4, peaks and valleys fall on samples.
+// n periods of A sin(2 pi k / per), closed by the final 0: with per a multiple of 4, peaks and
+// valleys fall on samples.
 Eigen::VectorXd sine(double amplitude, int periods, int per = 20) {
-  Eigen::VectorXd x(per * periods);
+  Eigen::VectorXd x(per * periods + 1);
   for (Eigen::Index k = 0; k < x.size(); ++k) {
     x[k] = amplitude * std::sin(2.0 * std::numbers::pi * static_cast<double>(k % per) / per);
   }
@@ -96,8 +97,9 @@ TEST(Rainflow, SineCountsAndDamageInClosedForm) {
 TEST(Rainflow, TwoLevelBlockLoad) {
   const double a1 = 2.0, a2 = 0.5;
   const int n1 = 10, n2 = 40;
-  Eigen::VectorXd x(20 * (n1 + n2));
-  x << sine(a1, n1), sine(a2, n2);
+  const Eigen::VectorXd first = sine(a1, n1), second = sine(a2, n2);
+  Eigen::VectorXd x(first.size() + second.size());
+  x << first, second;  // the 0 that ends the first block and starts the second is one plateau
   const auto cycles = rainflow(x, {.gate = 0.0, .residue = RainflowResidue::Repeated});
   const auto t = by_range(cycles);
   ASSERT_EQ(t.size(), 2u);
@@ -137,8 +139,8 @@ TEST(LevelCrossings, SineCrossesEveryInnerLevelOncePerPeriod) {
   const Eigen::VectorXd x = sine(1.0, 7);
   const Eigen::VectorXd levels = crossing_levels(-0.9, 0.9, 7);
   EXPECT_EQ(level_crossings(x, levels), Eigen::VectorXd::Constant(7, 7.0).eval());
-  // Above the peaks nothing crosses; at the first level below the start, the rise out of the
-  // first valley onwards: 7 rises from -1 reach 0.5 and above.
+  // Above the peaks nothing crosses; 0.5 is crossed by the first rise out of 0 and by the six
+  // rises from -1 to +1 (the last rise, from -1 back to 0, stops below it).
   EXPECT_EQ(level_crossings(x, vec({1.5, 0.5}))[0], 0.0);
   EXPECT_EQ(level_crossings(x, vec({1.5, 0.5}))[1], 7.0);
   EXPECT_THROW(crossing_levels(1.0, 0.0, 3), std::invalid_argument);
