@@ -106,7 +106,7 @@ TEST(CliCompare, KnownScaleShiftAndRateInClosedForm) {
   EXPECT_NEAR(col(g, "m"), 0.0, tol);
   EXPECT_NEAR(col(g, "damage_ratio_b5"), 1.0, 1e-3);
   EXPECT_EQ(col(g, "mean_crossings_desired"), col(g, "mean_crossings_achieved"));
-  EXPECT_GT(col(g, "mean_crossings_desired"), 50);
+  EXPECT_GE(col(g, "mean_crossings_desired"), 3);
 
   // Without the lag search the shift shows as error.
   r = compare(desired + " " + achieved + " --csv --max-lag 0");

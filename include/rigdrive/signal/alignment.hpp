@@ -13,10 +13,11 @@ struct Alignment {
   Eigen::Index desired_first = 0, achieved_first = 0, samples = 0;  // the overlap compared
 };
 
-// The lag in [-max_lag, max_lag] that maximizes the summed normalized cross-correlation of the
-// channels (means removed), found by FFT over every lag in the window; ties go to the smaller
-// |lag|. Channel counts must match; a lag that leaves no overlap is never chosen. Throws on
-// empty records, a negative max_lag or mismatched channel counts.
+// The lag in [-max_lag, max_lag] that maximizes the summed cross-correlation of the channels
+// (means removed), each lag normalized by the energy of the samples that overlap at it, found by
+// FFT over every lag in the window; ties go to the smaller |lag|. A lag that leaves less than
+// half the shorter record overlapping is never chosen. Throws on empty records, a negative
+// max_lag or mismatched channel counts.
 Alignment align(const Eigen::Ref<const Eigen::MatrixXd>& desired, const Eigen::Ref<const Eigen::MatrixXd>& achieved,
                 Eigen::Index max_lag);
 
