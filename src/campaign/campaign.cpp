@@ -292,6 +292,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   control::IterationOptions it;
   it.max_iterations = spec.iteration.max_iterations;
   it.tau = spec.iteration.tau;
+  it.damage_exponent = spec.iteration.damage_exponent;
+  it.damage_band = spec.iteration.damage_band;
   it.correction_band = {.f_low_hz = spec.iteration.band_low_hz, .f_high_hz = spec.iteration.band_high_hz, .transition_hz = 0.5};
   it.check_drive = refusal;
   std::vector<limits::ActuatorLimits> actuator_limits;
@@ -341,6 +343,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   std::ofstream csv(file("iterations.csv"));
   csv << "strategy,iteration,accepted,step";
   for (Eigen::Index c = 0; c < desired.channels(); ++c) csv << ",m_" << desired.info(c).name;
+  for (Eigen::Index c = 0; c < desired.channels(); ++c) csv << ",damage_" << desired.info(c).name;
   csv << "\n";
   // Columns of the progress lines and the table wide enough for the longest strategy name.
   int width = 18;
@@ -371,10 +374,12 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     StrategyOutcome so;
     so.key = key;
     so.result = control::iterate(rig, *strategy, desired, it, [&](const control::IterationStep& s) {
-      p.say(format("        %-*s iteration %2d: m_i = %s%s%s", width, strategy->name().c_str(), s.iteration, m_text(s.error_ratio).c_str(),
+      p.say(format("        %-*s iteration %2d: m_i = %s  D(b=%g) = %s%s%s", width, strategy->name().c_str(), s.iteration,
+                   m_text(s.error_ratio).c_str(), it.damage_exponent, m_text(s.damage_ratio).c_str(),
                    s.accepted ? "" : ("  (" + s.note + ")").c_str(), replayed ? "  [journal]" : ""));
       csv << key << "," << s.iteration << "," << (s.accepted ? 1 : 0) << "," << s.step;
       for (Eigen::Index c = 0; c < s.error_ratio.size(); ++c) csv << "," << s.error_ratio[c];
+      for (Eigen::Index c = 0; c < s.damage_ratio.size(); ++c) csv << "," << s.damage_ratio[c];
       csv << "\n" << std::flush;
       if (hooks.on_iteration) hooks.on_iteration(key, s);
       rig.label_next(key + "-" + std::to_string(s.iteration + 1));

@@ -210,7 +210,7 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
 
   if (const toml::table* t = r.table(root, "", "iteration")) {
     const std::string p = "iteration.";
-    r.only(*t, p, {"strategies", "max_iterations", "tau", "band_low_hz", "band_high_hz", "weights"});
+    r.only(*t, p, {"strategies", "max_iterations", "tau", "band_low_hz", "band_high_hz", "weights", "damage_exponent", "damage_band"});
     IterationStep& it = c.iteration;
     r.texts(*t, p, "strategies", it.strategies);
     if (it.strategies.empty()) r.fail(t->get("strategies"), p + "strategies", "needs at least one strategy");
@@ -229,6 +229,15 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     r.numbers(*t, p, "weights", it.weights);
     for (double w : it.weights) {
       if (!(w > 0.0 && w <= 2.0)) r.fail(t->get("weights"), p + "weights", "each weight must be in (0, 2]");
+    }
+    r.positive(*t, p, "damage_exponent", it.damage_exponent);
+    std::vector<double> band;
+    r.numbers(*t, p, "damage_band", band);
+    if (t->get("damage_band")) {
+      if (band.size() != 2 || !(band[0] > 0.0 && band[1] >= band[0])) {
+        r.fail(t->get("damage_band"), p + "damage_band", "must be [low, high] with 0 < low <= high, e.g. [0.8, 1.25]");
+      }
+      it.damage_band = std::pair{band[0], band[1]};
     }
   }
   const bool needs_frf = std::find(c.iteration.strategies.begin(), c.iteration.strategies.end(), "frf-linear") !=

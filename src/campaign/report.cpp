@@ -1,5 +1,7 @@
 #include "rigdrive/campaign/report.hpp"
 
+#include "report_damage.hpp"
+
 #include "rigdrive/campaign/svg_plot.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/signal/psd.hpp"
@@ -61,6 +63,8 @@ void write_report(const std::string& path, const ReportInput& in) {
        << svg_line_plot(conv, {.title = "max m_i per iteration", .x_label = "iteration", .y_label = "max_i RMS(a - a~)/RMS(a)",
                                .width = 640, .height = 320, .log_y = true})
        << "</div>\n";
+
+  html << damage_report_sections(in);
 
   // Impulse responses of the inverse models.
   html << "<h2>Inverse impulse responses H<sup>inv</sup>(k)</h2><div class=\"row\">";

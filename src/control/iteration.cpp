@@ -1,5 +1,6 @@
 #include "rigdrive/control/iteration.hpp"
 
+#include "rigdrive/signal/damage.hpp"
 #include "rigdrive/signal/metrics.hpp"
 
 #include <cstdio>
@@ -59,6 +60,14 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
   if (!(opt.tau > 0.0) || opt.max_iterations < 0 || !(opt.min_step > 0.0 && opt.min_step <= 1.0)) {
     throw std::invalid_argument("iteration: need tau > 0, max_iterations >= 0 and 0 < min_step <= 1");
   }
+  if (opt.damage_band && !(opt.damage_band->first > 0.0 && opt.damage_band->second >= opt.damage_band->first)) {
+    throw std::invalid_argument("iteration: the damage band needs 0 < low <= high");
+  }
+  const auto done = [&](const IterationStep& s) {
+    if (!(s.error_ratio.array() <= opt.tau).all()) return false;
+    return !opt.damage_band ||
+           (s.damage_ratio.array() >= opt.damage_band->first && s.damage_ratio.array() <= opt.damage_band->second).all();
+  };
   const double fs = rig.sample_rate();
   IterationResult result;
   result.strategy = strategy.name();
@@ -79,6 +88,8 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
     check_shape(s.response, desired.channels(), desired.samples(), fs, "the rig's response");
     s.drive = std::move(drive);
     s.error_ratio = signal::rms_error_ratio(desired, s.response);
+    s.damage_ratio = signal::damage_ratio(desired.data(), s.response.data(), {opt.damage_exponent}).row(0).transpose();
+    s.damage_exponent = opt.damage_exponent;
     strategy.observe(s.drive, s.response);
     return s;
   };
@@ -91,7 +102,7 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
   double step = 1.0;
   for (int i = 1; i <= opt.max_iterations; ++i) {
     const IterationStep& best = result.steps[result.best];
-    if ((best.error_ratio.array() <= opt.tau).all()) break;
+    if (done(best)) break;
     const signal::TimeHistory candidate = strategy.propose(desired, best.drive, best.response);
     check_shape(candidate, rig.drive_channels(), desired.samples(), fs, "the proposed drive");
     signal::TimeHistory drive = best.drive;
@@ -114,9 +125,13 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
       break;
     }
   }
-  result.converged = (result.best_step().error_ratio.array() <= opt.tau).all();
+  result.converged = done(result.best_step());
   if (result.converged) {
     result.stop_reason = "every m_i <= " + std::to_string(opt.tau);
+    if (opt.damage_band) {
+      result.stop_reason += " and every damage ratio (b = " + std::to_string(opt.damage_exponent) + ") in [" +
+                            std::to_string(opt.damage_band->first) + ", " + std::to_string(opt.damage_band->second) + "]";
+    }
   } else if (result.stop_reason.empty()) {
     result.stop_reason = "reached " + std::to_string(opt.max_iterations) + " iterations";
   }

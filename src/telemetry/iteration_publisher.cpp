@@ -36,6 +36,8 @@ IterationReport iteration_report(std::string campaign, std::string strategy, con
     r.channels.push_back(c < step.response.channels() ? step.response.info(c).name : "CH" + std::to_string(c + 1));
     r.m.push_back(step.error_ratio[c]);
   }
+  r.damage_ratio.assign(step.damage_ratio.data(), step.damage_ratio.data() + step.damage_ratio.size());
+  r.damage_exponent = step.damage_exponent;
   r.step = step.step;
   r.accepted = step.accepted;
   r.note = step.note;
@@ -45,6 +47,10 @@ IterationReport iteration_report(std::string campaign, std::string strategy, con
 std::vector<std::uint8_t> encode_iteration(const IterationReport& report) {
   if (report.channels.size() != report.m.size()) {
     throw std::invalid_argument("iteration_t: " + std::to_string(report.channels.size()) + " channel names for " +
+                                std::to_string(report.m.size()) + " m_i values");
+  }
+  if (!report.damage_ratio.empty() && report.damage_ratio.size() != report.m.size()) {
+    throw std::invalid_argument("iteration_t: " + std::to_string(report.damage_ratio.size()) + " damage ratios for " +
                                 std::to_string(report.m.size()) + " m_i values");
   }
   if (report.m.size() > max_iteration_channels) {
@@ -69,6 +75,8 @@ std::vector<std::uint8_t> encode_iteration(const IterationReport& report) {
   msg.step = report.step;
   msg.accepted = report.accepted;
   msg.note = report.note;
+  msg.damage_ratio = report.damage_ratio.empty() ? std::vector<double>(report.m.size(), std::nan("")) : report.damage_ratio;
+  msg.damage_exponent = report.damage_exponent;
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(msg.getEncodedSize()));
   if (msg.encode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0) throw std::runtime_error("iteration_t: encoding failed");
   return bytes;

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -103,10 +104,26 @@ TEST(Demo, ShortCampaignWritesEveryArtifactAndLinearIterationImproves) {
   EXPECT_EQ(desired.history.samples(), 2048);
   // iterations.csv: the linear strategy's last m is below its first.
   std::ifstream csv(dir / "iterations.csv");
+  // Columns by name: m_<channel> per response, then damage_<channel> (the damage ratio at b).
   std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> header;
+  for (std::stringstream ss(line); std::getline(ss, line, ',');) header.push_back(line);
+  std::size_t last_m = 0, damage_columns = 0;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i].rfind("m_", 0) == 0) last_m = i;
+    if (header[i].rfind("damage_", 0) == 0) ++damage_columns;
+  }
+  ASSERT_GT(last_m, 0u);
+  EXPECT_EQ(damage_columns, 2u);
   std::vector<double> linear_m;
   while (std::getline(csv, line)) {
-    if (line.rfind("linear,", 0) == 0) linear_m.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+    std::vector<std::string> row;
+    for (std::stringstream ss(line); std::getline(ss, line, ',');) row.push_back(line);
+    ASSERT_EQ(row.size(), header.size());
+    const double damage = std::stod(row.back());
+    EXPECT_TRUE(damage > 0.0 && std::isfinite(damage)) << "damage ratio " << row.back();
+    if (row[0] == "linear") linear_m.push_back(std::stod(row[last_m]));
   }
   ASSERT_GE(linear_m.size(), 2u);
   EXPECT_LT(linear_m.back(), linear_m.front());
@@ -115,4 +132,6 @@ TEST(Demo, ShortCampaignWritesEveryArtifactAndLinearIterationImproves) {
   const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   EXPECT_NE(page.find("<svg"), std::string::npos);
   EXPECT_NE(page.find("observe-adapt"), std::string::npos);
+  EXPECT_NE(page.find("Pseudo-damage ratio per iteration (b = 5)"), std::string::npos);
+  EXPECT_NE(page.find("up-crossings per level"), std::string::npos);
 }

@@ -28,6 +28,8 @@ telemetry::IterationReport report(int i) {
   r.iteration = i % 5;
   r.channels = {"LEFT_SPINDLE_Z", "RIGHT_SPINDLE_Z", "BODY_PITCH"};
   r.m = {0.5 / (i + 1), 0.25 / (i + 1), 0.8 / (i + 1)};
+  r.damage_ratio = {0.7 + 0.05 * i, 1.1, 0.95};
+  r.damage_exponent = 5.0;
   r.step = i == 3 ? 0.5 : 1.0;
   r.accepted = i != 3;
   r.note = i == 3 ? "max m_i grew: step halved" : "";
@@ -63,7 +65,8 @@ TEST(IterationPublisher, EveryIterationArrivesInOrderOverMulticast) {
       const telemetry::IterationReport want = report(i);
       if (m.utime != want.utime_us || m.campaign != want.campaign || m.strategy != want.strategy ||
           m.iteration != want.iteration || m.num_channels != 3 || m.channel != want.channels || m.m != want.m ||
-          m.max_m != 0.8 / (i + 1) || m.step != want.step || m.accepted != want.accepted || m.note != want.note) {
+          m.max_m != 0.8 / (i + 1) || m.step != want.step || m.accepted != want.accepted || m.note != want.note ||
+          m.damage_ratio != want.damage_ratio || m.damage_exponent != want.damage_exponent) {
         return "iteration message " + std::to_string(i) + " differs from what was published (strategy " + m.strategy +
                ", iteration " + std::to_string(m.iteration) + ")";
       }
@@ -78,6 +81,8 @@ TEST(IterationPublisher, ReportOfAnIterateStepCarriesTheResponseChannelNames) {
   step.iteration = 4;
   step.response = signal::TimeHistory({{"FL_Z", "m/s^2"}, {"FR_Z", "m/s^2"}}, 204.8, 8);
   step.error_ratio = Eigen::Vector2d(0.12, 0.07);
+  step.damage_ratio = Eigen::Vector2d(0.9, 1.3);
+  step.damage_exponent = 8.0;
   step.step = 0.5;
   step.accepted = false;
   step.note = "kept the best";
@@ -93,6 +98,8 @@ TEST(IterationPublisher, ReportOfAnIterateStepCarriesTheResponseChannelNames) {
   EXPECT_EQ(m.channel, (std::vector<std::string>{"FL_Z", "FR_Z"}));
   EXPECT_EQ(m.m, (std::vector<double>{0.12, 0.07}));
   EXPECT_EQ(m.max_m, 0.12);
+  EXPECT_EQ(m.damage_ratio, (std::vector<double>{0.9, 1.3}));
+  EXPECT_EQ(m.damage_exponent, 8.0);
   EXPECT_EQ(m.step, 0.5);
   EXPECT_FALSE(m.accepted);
   EXPECT_EQ(m.note, "kept the best");
@@ -107,12 +114,21 @@ TEST(IterationPublisher, NanMiIsTheMaximumAndBadReportsAreRefused) {
   r.m.pop_back();
   EXPECT_THROW(telemetry::encode_iteration(r), std::invalid_argument);
   r = report(0);
+  r.damage_ratio.pop_back();
+  EXPECT_THROW(telemetry::encode_iteration(r), std::invalid_argument);
+  r = report(0);
+  r.damage_ratio.clear();
+  const auto without = decode(telemetry::encode_iteration(r));
+  ASSERT_EQ(without.damage_ratio.size(), 3U);
+  EXPECT_TRUE(std::isnan(without.damage_ratio[0])) << "no damage computed shows as NaN, not as a perfect 0";
+  r = report(0);
   r.channels.assign(telemetry::max_iteration_channels + 1, "X");
   r.m.assign(telemetry::max_iteration_channels + 1, 0.1);
   EXPECT_THROW(telemetry::encode_iteration(r), std::invalid_argument);
   r = report(0);
   r.channels.assign(telemetry::max_iteration_channels, std::string(95, 'N'));
   r.m.assign(telemetry::max_iteration_channels, 0.1);
+  r.damage_ratio.assign(telemetry::max_iteration_channels, 1.0);
   r.note = std::string(1000, 'n');
   EXPECT_LT(telemetry::encode_iteration(r).size(), 65536U) << "the largest allowed message fits LCM's 64 kB";
 }

@@ -90,6 +90,8 @@ struct IterationStep {
   double band_low_hz = 0.5;
   double band_high_hz = 50.0;
   std::vector<double> weights;  // per drive channel; empty: 1
+  double damage_exponent = 5.0;  // b of the pseudo-damage ratio carried beside m_i
+  std::optional<std::pair<double, double>> damage_band;  // damage_band = [low, high]: also needed to converge
 };
 
 // The forward model and its drive solve. Unset taps and gamma follow [identification]: K =

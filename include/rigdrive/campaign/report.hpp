@@ -1,7 +1,8 @@
 #pragma once
 // The campaign report: one self-contained HTML page of SVG plots a rig engineer reads at a
 // glance: the impulse responses of Hinv (paper Figs. 13-15), m_i per iteration for each
-// strategy, desired vs achieved time histories (a window around the largest desired peak) and
+// strategy, the pseudo-damage ratio per channel per iteration and the level crossings desired vs
+// achieved, desired vs achieved time histories (a window around the largest desired peak) and
 // their PSDs.
 
 #include "rigdrive/control/iteration.hpp"

@@ -9,7 +9,8 @@
 //           c = c_best + s * BP(candidate - c_best); check the drive; play; m = m(a, response)
 //           if max m_i grew over the best: keep c_best, s /= 2 (said in the step's note)
 //           else c becomes the best
-//   until every m_i <= tau, or max_iterations plays after the first, or s < min_step.
+//   until every m_i <= tau (and, when a damage band is set, every channel's pseudo-damage ratio
+//   lies in it), or max_iterations plays after the first, or s < min_step.
 // BP is the correction band-pass: no update outside the control band, so the drive cannot walk
 // away at frequencies the responses do not see.
 
@@ -22,6 +23,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rigdrive::control {
@@ -71,6 +73,12 @@ struct IterationOptions {
   // by the best drive within the actuators' limits); the step records the drive that played.
   // Empty: the drive plays as computed.
   std::function<signal::TimeHistory(const signal::TimeHistory&)> limit_drive;
+  // Every step carries each channel's pseudo-damage ratio achieved / desired (rainflow per ASTM
+  // E1049-85, signal/damage.hpp) at this Basquin exponent, beside m_i.
+  double damage_exponent = 5.0;
+  // When set ({low, high}), convergence also needs every damage ratio within [low, high]: a
+  // durability sign-off (e.g. 0.8-1.25 at b = 5).
+  std::optional<std::pair<double, double>> damage_band;
 };
 
 // Thrown when a drive fails the rig's check; nothing was played.
@@ -84,6 +92,8 @@ struct IterationStep {
   signal::TimeHistory drive;
   signal::TimeHistory response;
   Eigen::VectorXd error_ratio;  // m_i per response channel
+  Eigen::VectorXd damage_ratio; // pseudo-damage achieved / desired per channel, at damage_exponent
+  double damage_exponent = 0.0; // the b of damage_ratio (IterationOptions::damage_exponent)
   double step = 1.0;            // s the drive was made with
   bool accepted = true;         // false: its error grew, the best drive was kept
   std::string note;

@@ -28,6 +28,8 @@ struct IterationReport {
   int iteration = 0;                  // 0: the first drive
   std::vector<std::string> channels;  // response channel names
   std::vector<double> m;              // m_i per channel, same order
+  std::vector<double> damage_ratio;   // pseudo-damage ratio per channel; empty: NaN for each
+  double damage_exponent = 0.0;       // its Basquin exponent b
   double step = 1.0;
   bool accepted = true;
   std::string note;
@@ -37,7 +39,8 @@ struct IterationReport {
 // The report of one control::iterate() step: channel names from its response.
 IterationReport iteration_report(std::string campaign, std::string strategy, const control::IterationStep& step);
 
-// The encoded iteration_t. Throws std::invalid_argument when channels and m differ in length,
+// The encoded iteration_t. Throws std::invalid_argument when channels and m (or a non-empty
+// damage_ratio) differ in length,
 // there are more than max_iteration_channels, or a text is longer than 1000 characters.
 std::vector<std::uint8_t> encode_iteration(const IterationReport& report);
 

@@ -1,0 +1,52 @@
+#include "report_damage.hpp"
+
+#include "rigdrive/campaign/svg_plot.hpp"
+#include "rigdrive/signal/crossings.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+namespace rigdrive::campaign {
+
+std::string damage_report_sections(const ReportInput& in) {
+  const signal::TimeHistory& a = in.desired;
+  std::ostringstream html;
+  double b = 0.0;
+  for (const auto& run : in.runs) {
+    if (!run.result->steps.empty()) b = run.result->steps.front().damage_exponent;
+  }
+  char t[64];
+  std::snprintf(t, sizeof t, "%g", b);
+  html << "<h2>Pseudo-damage ratio per iteration (b = " << t << ")</h2>\n"
+       << "<p>D<sub>achieved</sub> / D<sub>desired</sub> per channel, D = &sum; n S<sup>b</sup> over the rainflow cycles "
+          "(ASTM E1049-85): 1 is the desired damage.</p>\n<table><tr><th>strategy</th><th>iteration</th>";
+  for (Eigen::Index c = 0; c < a.channels(); ++c) html << "<th>" << a.info(c).name << "</th>";
+  html << "</tr>\n";
+  for (const auto& run : in.runs) {
+    for (const auto& s : run.result->steps) {
+      html << "<tr><td style=\"text-align:left\">" << run.name << "</td><td>" << s.iteration << (s.accepted ? "" : "*") << "</td>";
+      for (Eigen::Index c = 0; c < s.damage_ratio.size(); ++c) {
+        std::snprintf(t, sizeof t, "%.4f", s.damage_ratio[c]);
+        html << "<td>" << t << "</td>";
+      }
+      html << "</tr>\n";
+    }
+  }
+  html << "</table>\n";
+
+  // Level crossings: up-crossings of 41 levels across each desired channel's range.
+  html << "<h2>Level crossings, desired vs achieved (best drive)</h2><div class=\"row\">";
+  for (Eigen::Index c = 0; c < a.channels(); ++c) {
+    const Eigen::VectorXd levels = signal::crossing_levels(a.channel(c).minCoeff(), a.channel(c).maxCoeff(), 41);
+    std::vector<PlotSeries> series{{"desired", signal::level_crossings(a.channel(c), levels), levels, "#000", false}};
+    for (const auto& run : in.runs) {
+      series.push_back({run.name, signal::level_crossings(run.result->best_step().response.channel(c), levels), levels, "", false});
+    }
+    html << svg_line_plot(series, {.title = a.info(c).name + ": up-crossings per level", .x_label = "crossings",
+                                   .y_label = "level [" + a.info(c).unit + "]", .width = 440, .height = 300});
+  }
+  html << "</div>\n";
+  return html.str();
+}
+
+}  // namespace rigdrive::campaign
