@@ -13,7 +13,7 @@
 //                          "optimize" uses it (limits/forward_model_file.hpp)
 //   desired.rsp            the target at the rig's rate
 //   drive_<strategy>.drv, response_<strategy>.rsp   each strategy's best drive and its response
-//   iterations.csv         m_i per channel, iteration and strategy
+//   iterations.csv         m_i and the damage ratio per channel, iteration and strategy
 //   report.html            impulse responses, convergence, desired vs achieved
 //   progress.log           the progress lines, as printed
 
