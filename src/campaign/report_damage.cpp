@@ -2,6 +2,9 @@
 
 #include "rigdrive/campaign/svg_plot.hpp"
 #include "rigdrive/signal/crossings.hpp"
+#include "rigdrive/signal/rainflow.hpp"
+
+#include <algorithm>
 
 #include <cstdio>
 #include <sstream>
@@ -44,6 +47,30 @@ std::string damage_report_sections(const ReportInput& in) {
     }
     html << svg_line_plot(series, {.title = a.info(c).name + ": up-crossings per level", .x_label = "crossings",
                                    .y_label = "level [" + a.info(c).unit + "]", .width = 440, .height = 300});
+  }
+  html << "</div>\n";
+
+  // Range histograms: rainflow cycles in 20 bins up to the largest range any record holds.
+  html << "<h2>Rainflow range histograms, desired vs achieved (best drive)</h2><div class=\"row\">";
+  for (Eigen::Index c = 0; c < a.channels(); ++c) {
+    std::vector<std::pair<std::string, std::vector<signal::RainflowCycle>>> counted{{"desired", signal::rainflow(a.channel(c))}};
+    for (const auto& run : in.runs) counted.emplace_back(run.name, signal::rainflow(run.result->best_step().response.channel(c)));
+    double top = 0.0;
+    for (const auto& [name, cycles] : counted) {
+      for (const auto& cy : cycles) top = std::max(top, cy.range);
+    }
+    if (!(top > 0.0)) continue;
+    const Eigen::VectorXd edges = Eigen::VectorXd::LinSpaced(21, 0.0, top);
+    const Eigen::VectorXd centres = 0.5 * (edges.head(20) + edges.tail(20));
+    std::vector<PlotSeries> series;
+    for (const auto& [name, cycles] : counted) {
+      // An empty bin is drawn at 0.1 cycles, below any real count (the least is half a cycle):
+      // a log axis has no place for 0.
+      const Eigen::VectorXd n = signal::range_histogram(cycles, edges).counts.cwiseMax(0.1);
+      series.push_back({name, centres, n, name == "desired" ? "#000" : "", true});
+    }
+    html << svg_line_plot(series, {.title = a.info(c).name + ": cycles per range bin", .x_label = "range [" + a.info(c).unit + "]",
+                                   .y_label = "cycles", .width = 440, .height = 300, .log_y = true});
   }
   html << "</div>\n";
   return html.str();

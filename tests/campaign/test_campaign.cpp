@@ -134,4 +134,5 @@ TEST(Demo, ShortCampaignWritesEveryArtifactAndLinearIterationImproves) {
   EXPECT_NE(page.find("observe-adapt"), std::string::npos);
   EXPECT_NE(page.find("Pseudo-damage ratio per iteration (b = 5)"), std::string::npos);
   EXPECT_NE(page.find("up-crossings per level"), std::string::npos);
+  EXPECT_NE(page.find("cycles per range bin"), std::string::npos);
 }
