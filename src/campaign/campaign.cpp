@@ -1,5 +1,7 @@
 #include "rigdrive/campaign/campaign.hpp"
 
+#include "coherence_warning.hpp"
+
 #include "rigdrive/campaign/daemon_rig.hpp"
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
@@ -218,6 +220,10 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     frf_model = sysid::frf_inverse_fir(noise, noise_response, frf);
     sysid::write_model_file(file("hinv_frf.mat"), frf_model);
     p.say(format("        FRF baseline: H1 by Welch (%d-sample segments), SVD-truncated inverse", spec.identification.frf_segment));
+  }
+  for (const std::string& w : coherence_warnings(noise, noise_response, spec.identification.frf_segment,
+                                                 spec.iteration.band_low_hz, spec.iteration.band_high_hz)) {
+    p.say("        warning: " + w);
   }
 
   // The forward model H, from the same noise play, when a strategy or the limit policy solves
