@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <string>
 
 using namespace rigdrive;
@@ -32,4 +34,14 @@ TEST(CampaignSpecDamage, TheBandAndExponentAreReadStrictly) {
       << error_of("[iteration]\ndamage_band = [1.25, 0.8]\n");
   EXPECT_NE(error_of("[iteration]\ndamage_band = [0.8]\n").find("iteration.damage_band"), std::string::npos);
   EXPECT_NE(error_of("[iteration]\ndamage_exponent = 0\n").find("iteration.damage_exponent"), std::string::npos);
+}
+
+// The documented example campaign reads, with the key it documents.
+TEST(CampaignSpecDamage, TheExampleCampaignFileDocumentsTheKeys) {
+  std::ifstream in(std::string(RIGDRIVE_SOURCE_DIR) + "/config/campaign-trailer.toml");
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  ASSERT_FALSE(text.empty());
+  const auto spec = campaign::parse_campaign_spec(text, "campaign-trailer.toml", "/tmp");
+  EXPECT_EQ(spec.iteration.damage_exponent, 5.0);
+  EXPECT_NE(text.find("# damage_band = [0.8, 1.25]"), std::string::npos);
 }
