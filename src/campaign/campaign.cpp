@@ -221,8 +221,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     sysid::write_model_file(file("hinv_frf.mat"), frf_model);
     p.say(format("        FRF baseline: H1 by Welch (%d-sample segments), SVD-truncated inverse", spec.identification.frf_segment));
   }
-  for (const std::string& w : coherence_warnings(noise, noise_response, spec.identification.frf_segment,
-                                                 spec.iteration.band_low_hz, spec.iteration.band_high_hz)) {
+  const sysid::FrfEstimate coherence = noise_coherence(noise, noise_response, spec.identification.frf_segment);
+  for (const std::string& w : coherence_warnings(coherence, noise_response, spec.iteration.band_low_hz, spec.iteration.band_high_hz)) {
     p.say("        warning: " + w);
   }
 
@@ -427,7 +427,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
                     s.result.best_step().iteration, s.result.stop_reason.c_str());
   }
   p.table(table);
-  ReportInput report{.desired = desired, .linear_model = ident.model, .frf_model = spec.identification.frf ? frf_model : ident.model, .runs = {}};
+  ReportInput report{.desired = desired, .linear_model = ident.model, .frf_model = spec.identification.frf ? frf_model : ident.model, .runs = {},
+                      .coherence = &coherence};
   for (const auto& s : outcome.strategies) report.runs.push_back({s.result.strategy, &s.result});
   write_report(file("report.html"), report);
   outcome.plays_replayed = rig.replayed();

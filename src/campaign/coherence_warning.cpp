@@ -7,11 +7,15 @@
 
 namespace rigdrive::campaign {
 
-std::vector<std::string> coherence_warnings(const signal::TimeHistory& noise_drive, const signal::TimeHistory& noise_response,
-                                            Eigen::Index segment, double band_low_hz, double band_high_hz, double threshold) {
+sysid::FrfEstimate noise_coherence(const signal::TimeHistory& noise_drive, const signal::TimeHistory& noise_response,
+                                   Eigen::Index segment) {
   sysid::FrfOptions o;
   o.segment_length = std::min(segment, noise_drive.samples());
-  const sysid::FrfEstimate frf = sysid::estimate_h1(noise_drive, noise_response, o);
+  return sysid::estimate_h1(noise_drive, noise_response, o);
+}
+
+std::vector<std::string> coherence_warnings(const sysid::FrfEstimate& frf, const signal::TimeHistory& noise_response,
+                                            double band_low_hz, double band_high_hz, double threshold) {
   std::vector<std::string> out;
   for (const auto& b : sysid::low_coherence_bands(frf, threshold, band_low_hz, band_high_hz)) {
     char line[256];

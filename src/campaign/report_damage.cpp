@@ -5,6 +5,7 @@
 #include "rigdrive/signal/rainflow.hpp"
 
 #include <algorithm>
+#include <string>
 
 #include <cstdio>
 #include <sstream>
@@ -73,6 +74,21 @@ std::string damage_report_sections(const ReportInput& in) {
                                    .y_label = "cycles", .width = 440, .height = 300, .log_y = true});
   }
   html << "</div>\n";
+
+  // The noise run's multiple coherence per response: where it is low, the inverse is poor.
+  if (in.coherence && in.coherence->frequency_hz.size() > 1) {
+    const sysid::FrfEstimate& coh = *in.coherence;
+    std::vector<PlotSeries> series;
+    for (Eigen::Index j = 0; j < coh.coherence.cols(); ++j) {
+      const std::string name = j < a.channels() ? a.info(j).name : "response " + std::to_string(j + 1);
+      series.push_back({name, coh.frequency_hz.tail(coh.frequency_hz.size() - 1), coh.coherence.col(j).tail(coh.frequency_hz.size() - 1), "", false});
+    }
+    html << "<h2>Coherence of the noise run</h2><div class=\"row\">"
+         << svg_line_plot(series, {.title = "multiple coherence of each response with the drives (Welch, " +
+                                                std::to_string(coh.segments) + " segments)",
+                                   .x_label = "frequency [Hz]", .y_label = "coherence", .width = 660, .height = 300})
+         << "</div>\n";
+  }
   return html.str();
 }
 

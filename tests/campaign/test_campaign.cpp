@@ -135,4 +135,5 @@ TEST(Demo, ShortCampaignWritesEveryArtifactAndLinearIterationImproves) {
   EXPECT_NE(page.find("Pseudo-damage ratio per iteration (b = 5)"), std::string::npos);
   EXPECT_NE(page.find("up-crossings per level"), std::string::npos);
   EXPECT_NE(page.find("cycles per range bin"), std::string::npos);
+  EXPECT_NE(page.find("Coherence of the noise run"), std::string::npos);
 }

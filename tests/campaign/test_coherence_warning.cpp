@@ -36,7 +36,7 @@ NoiseRun noise_run(bool drowned) {
 
 TEST(CoherenceWarning, NamesTheChannelAndBandInsideTheControlBand) {
   const NoiseRun bad = noise_run(true);
-  const auto w = campaign::coherence_warnings(bad.drive, bad.response, 512, 0.5, 45.0);
+  const auto w = campaign::coherence_warnings(campaign::noise_coherence(bad.drive, bad.response, 512), bad.response, 0.5, 45.0);
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("coherence of RIGHT_AZ below 0.8 at"), std::string::npos) << w[0];
   double lo = 0.0, hi = 0.0;
@@ -44,7 +44,7 @@ TEST(CoherenceWarning, NamesTheChannelAndBandInsideTheControlBand) {
   EXPECT_NEAR(lo, 20.0, 1.0) << w[0];
   EXPECT_NEAR(hi, 30.0, 1.0) << w[0];
   // The same noise above the control band, and a clean run, give no warning.
-  EXPECT_TRUE(campaign::coherence_warnings(bad.drive, bad.response, 512, 0.5, 15.0).empty());
+  EXPECT_TRUE(campaign::coherence_warnings(campaign::noise_coherence(bad.drive, bad.response, 512), bad.response, 0.5, 15.0).empty());
   const NoiseRun good = noise_run(false);
-  EXPECT_TRUE(campaign::coherence_warnings(good.drive, good.response, 512, 0.5, 45.0).empty());
+  EXPECT_TRUE(campaign::coherence_warnings(campaign::noise_coherence(good.drive, good.response, 512), good.response, 0.5, 45.0).empty());
 }

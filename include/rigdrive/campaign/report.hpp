@@ -2,10 +2,11 @@
 // The campaign report: one self-contained HTML page of SVG plots a rig engineer reads at a
 // glance: the impulse responses of Hinv (paper Figs. 13-15), m_i per iteration for each
 // strategy, the pseudo-damage ratio per channel per iteration and the level crossings desired vs
-// achieved, desired vs achieved time histories (a window around the largest desired peak) and
+// achieved, the noise run's coherence, desired vs achieved time histories (a window around the largest desired peak) and
 // their PSDs.
 
 #include "rigdrive/control/iteration.hpp"
+#include "rigdrive/sysid/frf.hpp"
 #include "rigdrive/sysid/inverse_fir.hpp"
 
 #include <string>
@@ -23,6 +24,7 @@ struct ReportInput {
   const sysid::InverseFir& linear_model;
   const sysid::InverseFir& frf_model;
   std::vector<ReportRun> runs;
+  const sysid::FrfEstimate* coherence = nullptr;  // the noise run's, plotted when given
 };
 
 void write_report(const std::string& path, const ReportInput& input);
