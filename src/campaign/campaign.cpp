@@ -1,5 +1,7 @@
 #include "rigdrive/campaign/campaign.hpp"
 
+#include "coherence_warning.hpp"
+
 #include "rigdrive/campaign/daemon_rig.hpp"
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
@@ -219,6 +221,10 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     sysid::write_model_file(file("hinv_frf.mat"), frf_model);
     p.say(format("        FRF baseline: H1 by Welch (%d-sample segments), SVD-truncated inverse", spec.identification.frf_segment));
   }
+  const sysid::FrfEstimate coherence = noise_coherence(noise, noise_response, spec.identification.frf_segment);
+  for (const std::string& w : coherence_warnings(coherence, noise_response, spec.iteration.band_low_hz, spec.iteration.band_high_hz)) {
+    p.say("        warning: " + w);
+  }
 
   // The forward model H, from the same noise play, when a strategy or the limit policy solves
   // drives through it.
@@ -293,6 +299,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   control::IterationOptions it;
   it.max_iterations = spec.iteration.max_iterations;
   it.tau = spec.iteration.tau;
+  it.damage_exponent = spec.iteration.damage_exponent;
+  it.damage_band = spec.iteration.damage_band;
   it.correction_band = {.f_low_hz = spec.iteration.band_low_hz, .f_high_hz = spec.iteration.band_high_hz, .transition_hz = 0.5};
   it.check_drive = refusal;
   it.gain = spec.iteration.gain;
@@ -343,6 +351,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   std::ofstream csv(file("iterations.csv"));
   csv << "strategy,iteration,accepted,step";
   for (Eigen::Index c = 0; c < desired.channels(); ++c) csv << ",m_" << desired.info(c).name;
+  for (Eigen::Index c = 0; c < desired.channels(); ++c) csv << ",damage_" << desired.info(c).name;
   csv << "\n";
   // Columns of the progress lines and the table wide enough for the longest strategy name.
   int width = 18;
@@ -374,11 +383,12 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     StrategyOutcome so;
     so.key = key;
     so.result = control::iterate(rig, *strategy, desired, it, [&](const control::IterationStep& s) {
-      p.say(format("        %-*s iteration %2d: m_i = %s  (computed in %.1f s)%s%s", width, strategy->name().c_str(), s.iteration,
-                   m_text(s.error_ratio).c_str(), s.seconds_computing, s.accepted ? "" : ("  (" + s.note + ")").c_str(),
-                   replayed ? "  [journal]" : ""));
+      p.say(format("        %-*s iteration %2d: m_i = %s  D(b=%g) = %s  (computed in %.1f s)%s%s", width, strategy->name().c_str(),
+                   s.iteration, m_text(s.error_ratio).c_str(), it.damage_exponent, m_text(s.damage_ratio).c_str(), s.seconds_computing,
+                   s.accepted ? "" : ("  (" + s.note + ")").c_str(), replayed ? "  [journal]" : ""));
       csv << key << "," << s.iteration << "," << (s.accepted ? 1 : 0) << "," << s.step;
       for (Eigen::Index c = 0; c < s.error_ratio.size(); ++c) csv << "," << s.error_ratio[c];
+      for (Eigen::Index c = 0; c < s.damage_ratio.size(); ++c) csv << "," << s.damage_ratio[c];
       csv << "\n" << std::flush;
       if (hooks.on_iteration) hooks.on_iteration(key, s);
       rig.label_next(key + "-" + std::to_string(s.iteration + 1));
@@ -420,7 +430,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
                     s.result.best_step().iteration, s.result.stop_reason.c_str());
   }
   p.table(table);
-  ReportInput report{.desired = desired, .linear_model = ident.model, .frf_model = spec.identification.frf ? frf_model : ident.model, .runs = {}};
+  ReportInput report{.desired = desired, .linear_model = ident.model, .frf_model = spec.identification.frf ? frf_model : ident.model, .runs = {},
+                      .coherence = &coherence};
   for (const auto& s : outcome.strategies) report.runs.push_back({s.result.strategy, &s.result});
   write_report(file("report.html"), report);
   outcome.plays_replayed = rig.replayed();

@@ -1,11 +1,11 @@
 #include "rigdrive/control/iteration.hpp"
 
+#include "rigdrive/signal/damage.hpp"
 #include "rigdrive/signal/metrics.hpp"
-
-#include <functional>
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <stdexcept>
 
@@ -30,9 +30,23 @@ void check_shape(const signal::TimeHistory& th, Eigen::Index channels, Eigen::In
 
 double rms_of(const Eigen::VectorXd& m) { return m.size() ? std::sqrt(m.squaredNorm() / static_cast<double>(m.size())) : 0.0; }
 
+// Converged: every m_i <= tau, and every damage ratio in the band when one is asked for.
+bool done(const IterationStep& s, const IterationOptions& opt) {
+  if (!(s.error_ratio.array() <= opt.tau).all()) return false;
+  return !opt.damage_band ||
+         (s.damage_ratio.array() >= opt.damage_band->first && s.damage_ratio.array() <= opt.damage_band->second).all();
+}
+
 std::string finish(IterationResult& result, const IterationOptions& opt) {
-  result.converged = (result.best_step().error_ratio.array() <= opt.tau).all();
-  if (result.converged) return "every m_i <= " + std::to_string(opt.tau);
+  result.converged = done(result.best_step(), opt);
+  if (result.converged) {
+    std::string why = "every m_i <= " + std::to_string(opt.tau);
+    if (opt.damage_band) {
+      why += " and every damage ratio (b = " + std::to_string(opt.damage_exponent) + ") in [" +
+             std::to_string(opt.damage_band->first) + ", " + std::to_string(opt.damage_band->second) + "]";
+    }
+    return why;
+  }
   if (!result.stop_reason.empty()) return result.stop_reason;
   return "reached " + std::to_string(opt.max_iterations) + " iterations";
 }
@@ -49,7 +63,7 @@ void iterate_with_gains(IterationResult& result, const signal::TimeHistory& desi
   std::size_t base = 0;
   Eigen::MatrixXd base_cells = gain.cell_rms(error_of(result.steps[0]));
   for (int i = 1; i <= opt.max_iterations; ++i) {
-    if ((result.best_step().error_ratio.array() <= opt.tau).all()) break;
+    if (done(result.best_step(), opt)) break;
     const IterationStep& from = result.steps[base];
     signal::TimeHistory target = from.response;
     target.data() += gain.gained(error_of(from));
@@ -115,6 +129,9 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
   if (!(opt.tau > 0.0) || opt.max_iterations < 0 || !(opt.min_step > 0.0 && opt.min_step <= 1.0)) {
     throw std::invalid_argument("iteration: need tau > 0, max_iterations >= 0 and 0 < min_step <= 1");
   }
+  if (opt.damage_band && !(opt.damage_band->first > 0.0 && opt.damage_band->second >= opt.damage_band->first)) {
+    throw std::invalid_argument("iteration: the damage band needs 0 < low <= high");
+  }
   const double fs = rig.sample_rate();
   IterationResult result;
   result.strategy = strategy.name();
@@ -139,6 +156,8 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
     check_shape(s.response, desired.channels(), desired.samples(), fs, "the rig's response");
     s.drive = std::move(drive);
     s.error_ratio = signal::rms_error_ratio(desired, s.response);
+    s.damage_ratio = signal::damage_ratio(desired.data(), s.response.data(), {opt.damage_exponent}).row(0).transpose();
+    s.damage_exponent = opt.damage_exponent;
     s.seconds_computing = computing;
     const auto t = clock::now();
     strategy.observe(s.drive, s.response);
@@ -167,7 +186,7 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
   double step = 1.0;
   for (int i = 1; i <= opt.max_iterations; ++i) {
     const IterationStep& best = result.steps[result.best];
-    if ((best.error_ratio.array() <= opt.tau).all()) break;
+    if (done(best, opt)) break;
     const auto t = clock::now();
     const signal::TimeHistory candidate = strategy.propose(desired, best.drive, best.response);
     check_shape(candidate, rig.drive_channels(), desired.samples(), fs, "the proposed drive");

@@ -95,6 +95,8 @@ struct IterationStep {
   // The iteration gain per response channel, band and time segment (control/iteration_gain.hpp);
   // unset: full steps, one step size for the whole drive.
   std::optional<control::GainSchedule> gain;
+  double damage_exponent = 5.0;  // b of the pseudo-damage ratio carried beside m_i
+  std::optional<std::pair<double, double>> damage_band;  // damage_band = [low, high]: also needed to converge
 };
 
 // The forward model and its drive solve. Unset taps and gamma follow [identification]: K =
