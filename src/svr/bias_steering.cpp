@@ -63,7 +63,7 @@ Eigen::VectorXd BiasSteering::gap_minimising_bias(const Eigen::VectorXd& start) 
 // For the rows farthest from b, the nearest points of S_i and each S_j are found by alternating
 // projections (linear convergence for polyhedra; 30 rounds are enough to tell a violation of half
 // the tolerance), and the pair is judged by its first-order violation along the line between
-// them, as the step will take it. (Seen: two sets 2.8e-4 apart at a gap of 3.4e-4, tol 1e-4.)
+// them, as the step will take it.
 void BiasSteering::select_by_set_distance(const Eigen::VectorXd& b, WorkingPair& pair) {
   SmoState& s = state_;
   const Index d = s.d;

@@ -3,7 +3,7 @@
 // (bias_set.hpp) is an upper bound on how far the dual is from optimal for every b, and the
 // certificate is only as good as the b it is measured from. For p = 2 the mean of the free rows'
 // points is good enough; for p = 1 and infinity the sets S_i are faces and boxes, and the
-// per-output averages of Smo::bias() can sit up to twice as far from the worst set as the best b
+// per-output averages (first_order.hpp) can sit up to twice as far from the worst set as the best b
 // does (for points: the mean of a cloud against the centre of its smallest enclosing ball).
 //
 // h(b) = max_i dist(b, S_i) is convex (a maximum of distances to convex sets) and 1-Lipschitz, in

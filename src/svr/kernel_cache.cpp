@@ -46,8 +46,8 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
   ++misses_;
   const auto s = static_cast<std::size_t>(slot);
   float* out = storage_[s].data();
-  // One matrix-vector product for the dot products, then the kernel of each: ~4x faster than a
-  // kernel call per entry (bench_svr_smo), and the kernel rows are most of a large training.
+  // One matrix-vector product for the dot products, then the kernel of each: much faster than a
+  // kernel call per entry, and the kernel rows are most of a large training.
   const Eigen::Map<const RowMajor> X(x_, l_, n_);
   const Eigen::Map<const Eigen::VectorXd> xi(x_ + i * n_, n_);
   const double aa = square_[static_cast<std::size_t>(i)];
@@ -66,11 +66,10 @@ const float* KernelRowCache::row(Eigen::Index i, const std::vector<Eigen::Index>
       dots_.noalias() = packed_ * xi;
     }
     if (kernel_.type == KernelType::rbf) {
-      // The exp in single precision: double exp was a third of a row's cost (perf, l = 10000),
-      // and the rows are most of a large training. Under SSE2 (Debian's amd64 baseline) Eigen
-      // evaluates it with glibc's scalar expf, not packets, and that is still the fastest of
-      // the ways measured (0.123 against 0.147 ms per row). The row is stored in single
-      // precision anyway: the exponent t <= 0 rounded to float moves e^t by at most
+      // The exp in single precision: double exp was a third of a row's cost. Under SSE2
+      // (Debian's amd64 baseline) Eigen evaluates it with glibc's scalar expf, not packets, and
+      // that is still the fastest of the ways measured (docs/performance.md). The row is stored
+      // in single precision anyway: the exponent t <= 0 rounded to float moves e^t by at most
       // |t| e^t 2^-24 <= 2.2e-8, less than storing e^t near 1 does.
       exponent_ = (squares + aa - 2.0 * dots_.array()).max(0.0) * -kernel_.gamma;
       single_ = exponent_.cast<float>().exp();

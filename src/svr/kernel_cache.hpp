@@ -40,7 +40,7 @@ class KernelRowCache {
   void add_products(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols,
                     const double* weights, Eigen::Index d, double* out) const;
 
-  // K(rows, cols) in double, |rows| x |cols| (the bias phase's Newton finish: a few thousand).
+  // K(rows, cols) in double, |rows| x |cols| (Newton's finish: a few thousand).
   Eigen::MatrixXd block(const std::vector<Eigen::Index>& rows, const std::vector<Eigen::Index>& cols) const;
 
   Eigen::Index slots() const { return static_cast<Eigen::Index>(slot_row_.size()); }

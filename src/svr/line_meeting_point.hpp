@@ -1,5 +1,5 @@
 #pragma once
-// The bias estimate of the SMO bias phase (p = 2) when no row is free. Each row on its ball fixes
+// The bias estimate of the SMO's sphere selection (p = 2) when no row is free. Each row on its ball fixes
 // b only to a ray w_i - s n_i (bias_set.hpp), and at the optimum every such ray passes through
 // the one b; the point nearest to their lines in least squares,
 //   minimize  sum_i || (I - n_i n_i^T) (b - w_i) ||^2,

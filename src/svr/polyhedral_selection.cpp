@@ -35,8 +35,7 @@ Rescue PolyhedralSelection::on_crawl(std::int64_t crawl, std::int64_t /*iteratio
   return rescue();
 }
 
-// Every pair the averages offer refuses (seen: l = 1000, 40 inputs, d = 2, at a gap of 0.37 after
-// 1190 steps): the gap-minimising b takes over, as on a crawl.
+// Every pair the averages offer refuses, or they crawl: the gap-minimising b takes over.
 Rescue PolyhedralSelection::rescue() {
   if (steering_ == Steering::by_gap_minimum) return Rescue::none;
   steering_ = Steering::by_gap_minimum;

@@ -1,6 +1,6 @@
 #pragma once
 // Newton's method on the optimality conditions of the p = 2 dual, for a given active structure:
-// the bias phase's finish where its steps only crawl (the linear kernel with d = 2, where two rows
+// the final phase's finish (newton_finish.hpp) where its steps only crawl (the linear kernel with d = 2, where two rows
 // on their balls cannot both stay there while they turn: for d = 2 a fixed sum G_i + G_j leaves
 // them two points, so every turn passes through a free row).
 //

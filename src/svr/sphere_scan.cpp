@@ -27,7 +27,7 @@ inline double set_distance2(const double* b, const double* g, const double* G, d
   double along = 0;  // (b - w) . G
   for (Index k = 0; k < d; ++k) along += (b[k] + g[k] + f * G[k]) * G[k];
   // On the ball b's foot on the ray is at s = -along / ||G||. Free and bounded rows lie mixed
-  // (85 % bounded at l = 10000, d = 2): selects, not branches.
+  // (most rows bounded): selects, not branches.
   const double f2 = f + (bound ? std::max(0.0, -along) * inv * inv : 0.0);
   const double free_row = bound ? 0.0 : 1.0;
   double dist2 = 0;

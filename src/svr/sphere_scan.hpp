@@ -2,9 +2,8 @@
 // The measurements the sphere selection (p = 2) steers by: each row's distance from b to its
 // optimality set, the farthest row, and the mean of the free rows' points (the next b), taken
 // while a step updates the gradient: one pass over the rows per step instead of three. That pass
-// is the solver's inner loop for d > 1 (perf, l = 10000, d = 2: more than the kernel rows), so for
-// d = 2, 3, 4 it runs with d fixed at compile time, without divisions or branches. Private to the
-// SMO solver.
+// is the solver's inner loop for d > 1 (docs/performance.md), so for d = 2, 3, 4 it runs with d
+// fixed at compile time, without divisions or branches. Private to the SMO solver.
 
 #include "smo_state.hpp"
 

@@ -1,11 +1,10 @@
 #pragma once
-// The directions a row on its ball can move in, for the polyhedral dual norms. The solver's bias
+// The directions a row on its ball can move in, for the polyhedral dual norms. The solver's final
 // phase steers the worst row along pi_i - b (bias_set.hpp); on the ball that direction is tangent
 // only up to the rounding of pi_i, and a stray component of 1e-16 / dist(b, S_i) where G_i sits on
 // its face is already 1e-12 at a distance of 1e-4: the first-order test (1e-12) then calls the
-// move infeasible and the row finds no partner. (When pi_i came from a golden-section search the
-// stray part was 1e-8, and p = 1 stopped at 1.05 x the tolerance with a partner violating by 2 x.)
-// Private to the solver; p = 2 has its own (Smo::tangent_to_ball).
+// move infeasible and the row finds no partner. Private to the solver; p = 2 has its own
+// (SphereSelection::make_tangent).
 
 #include "rigdrive/svr/norm.hpp"
 

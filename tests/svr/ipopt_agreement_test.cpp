@@ -78,8 +78,8 @@ INSTANTIATE_TEST_SUITE_P(EuclideanLoss, SvrIpoptAgreement,
 // The polyhedral losses p = 1 and infinity, d = 2, 3, three data sets each. Their optimality sets
 // are faces and boxes, where the per-output averages of bias() give no partner guarantee; the
 // solver certifies them with exact projections on the sets, the gap-minimising b and, failing
-// a partner from there, the pair whose sets lie farthest apart (smo.cpp). Before: 10 of these 12
-// stopped at 1.07 .. 1.44 x the tolerance, and p = infinity, d = 3, seed 26 at 58 x.
+// a partner from there, the pair whose sets lie farthest apart (polyhedral_selection.hpp). Without
+// them most of these stopped just above the tolerance, and p = infinity, d = 3, seed 26 far above.
 INSTANTIATE_TEST_SUITE_P(PolyhedralLoss, SvrIpoptAgreement,
                          ::testing::Combine(::testing::Values(LossNorm::one, LossNorm::infinity),
                                             ::testing::Values(2, 3), ::testing::Values(24u, 25u, 26u)));
@@ -112,7 +112,7 @@ INSTANTIATE_TEST_SUITE_P(LowRankKernels, SvrIpoptOtherKernels,
 // The linear kernel with d > 1 (a linear fit of a nonlinear function: every row on its ball or
 // at zero, at times none free). d = 3, seeds 5 and 6 stopped by the stall guard at a gap of 1.5
 // and 0.69 at tol 1e-4, steered from the b the last free row had left; steered from where the
-// bound rows' rays meet, improved to the gap-minimising b (smo.cpp, select_without_free_rows),
+// bound rows' rays meet, improved to the gap-minimising b (sphere_selection.cpp, select_without_free_rows),
 // they converge. d = 2, seed 5 stalled even so, at a gap of 0.08 .. 0.17: at its optimum 118 rows
 // are on their balls, 2 at zero and none free, and for d = 2 two rows on their balls cannot turn
 // together, so pair steps chase one row in and out of its ball. Newton's method on the optimality

@@ -1,64 +1,20 @@
 #pragma once
-// Sequential minimal optimization for the vector-valued SVR dual (dual.hpp).
+// Sequential minimal optimization for the vector-valued SVR dual (dual.hpp), LIBSVM's solver
+// for every d: the gradient g = K G - y kept up to date, a working pair chosen by a second-order
+// rule, shrinking, an LRU cache of kernel rows sized in MB, and a stopping rule stated as an
+// optimality gap. Each step moves one pair, G_i += delta, G_j -= delta with delta in R^d (so
+// sum_i G_i = 0 holds), to the exact minimum of its d-dimensional subproblem.
 //
-// Each step moves one pair: G_i += delta, G_j -= delta with delta in R^d, which keeps
-// sum G_i = 0, and solves that d-dimensional subproblem (a quadratic plus two eps-norm terms under
-// two norm balls) to tolerance. What LIBSVM does for d = 1 is here for every d: the gradient
-// g = K G - y kept up to date, second-order working-set selection (Fan, Chen and Lin 2005),
-// shrinking with a final un-shrink and re-check (d = 1, and the coordinate phase of p = 1 and
-// infinity: for p = 2 a row on its ball is never settled, see below), an LRU cache of kernel rows sized in MB, and a
-// stopping rule stated as an optimality gap. For d = 1 the gap is exactly LIBSVM's
-// m(alpha) - M(alpha), so the same tolerance means the same thing.
+// For d = 1 it is LIBSVM's algorithm and its gap LIBSVM's m(alpha) - M(alpha): the same tolerance
+// means the same thing. For d > 1 no per-direction test sees every violation (the rows' optimality
+// sets can meet pairwise without a common point), so the pairs are steered by a bias estimate b
+// and the gap is 2 max_i dist(b, S_i), zero exactly at an optimum (src/svr/bias_steering.hpp).
+// p = 2 converges by a proved partner bound; p = 1 and infinity are tested against Ipopt. A final
+// phase that crawls stops after 20 l + 1000 steps without a 0.1 % gain, converged = false (the
+// linear kernel with d = 2 and more than 1000 rows, beyond Newton's finish).
 //
-// For d > 1 the working set is steered by the bias. With b an estimate (the mean of the free
-// rows' points), the row farthest from b in the sense of its optimality set S_i is the first of
-// the pair; the true optimality gap is 2 max_i dist(b, S_i) (the sets can meet pairwise without a
-// common point, which no per-direction test sees). For p = 2 the sets have closed forms (a ball,
-// a point, a ray), the partner is the row whose set is farthest from S_i for its curvature,
-// dist(S_i, S_j)^2 / eta (LIBSVM's rule for d = 1), and the distances are measured inside the
-// gradient update, one pass per step. For p = 1 and infinity a coordinate phase (LIBSVM's rule on
-// each output) comes first and the final phase projects every row on its set (closed forms, also
-// on the ball). There the sets are faces and boxes, and the per-output averages of bias() can sit
-// twice as far from the worst set as need be, so b is the one that minimises the gap (an
-// ellipsoid method in d variables, src/svr/gap_bias.hpp): from the start of the final phase for
-// p = infinity, when bias() finds no pair or stalls for p = 1. When the worst rows have no
-// partner along their own steepest directions, the pair whose sets lie farthest apart is taken
-// (alternating projections). The step itself is never restricted to a direction.
-//
-// The bias phase keeps rows exact: rows within 1e-12 C of zero are zero and rows within 1e-9 C of
-// the ball are on it (rounding residues there made spurious optimality sets and stalled it), a
-// pair of rows on their balls gets the gain of the step their lens allows, and a pair whose step
-// cannot move is set aside for the next one. For p = 2 the worst row always has a partner
-// violating by at least its distance, so the gap does reach the tolerance (tested against Ipopt
-// for d = 2, 3, 4 with the RBF and polynomial kernels).
-//
-// Speed (bench_svr_smo, l = 10000, 40 inputs, CPU time in one run): d = 1 2.0x LIBSVM; one
-// VV-SVR 1.8x two LIBSVM models for d = 2 (1.5x .. 2.0x across runs) and 2.5x four for d = 4
-// (2.5x .. 3.0x). For
-// d = 2 a VV-SVR with p = 2 still needs 1.4 times the iterations of the two models together
-// (d = 4: 0.6 times), because a row on its ball is settled only once its Gamma is parallel to its
-// residual, where for d = 1 it is simply set aside (shrunk); each of its steps is cheaper.
-//
-// For p = 1 and infinity no partner bound is proved; tested against Ipopt for d = 2, 3 on three
-// data sets each (before the gap-minimising b they stopped at 1.1 .. 1.4 x the tolerance, one at
-// 58 x).
-//
-// Where no row is free (p = 2; the linear kernel, every row on its ball) b is taken where the
-// bound rows' rays meet and improved to the gap-minimising b once the scan's pair is weak (tested
-// against Ipopt for d = 2, 3 with the linear kernel).
-//
-// Where p = 2 pair steps crawl (no 0.1 % gain of the gap in 2 l + 100 steps), the bias phase tries
-// Newton's method on the optimality conditions of the structure its steps have reached (which
-// rows are on their balls, free or zero: sphere_newton.hpp), dense in the bound rows' angles and
-// the free rows' entries, for up to 1000 such unknowns. The linear kernel with d = 2 needs it:
-// two rows on their balls cannot turn together, so pair steps chase a row in and out of its ball
-// (one data set of 120 stalled at a gap of 0.08 .. 0.17, l = 1000 ones at 2e-3 .. 1e-2; Newton
-// takes them to 1e-9 .. 1e-10 in two or three iterations). A finish that fails leaves the state
-// as it was.
-//
-// KNOWN LIMITATION (d > 1): beyond those 1000 unknowns (the linear kernel, d = 2, l > 1000) a
-// crawl is stopped by the stall guard (no 0.1 % gain in 20 l + 1000 steps), converged = false
-// (none of the sets tried, l = 3000 included, was).
+// The pieces, in src/svr: smo.cpp (the run), smo_state, working_set (coordinate_, sphere_ and
+// polyhedral_selection), smo_step, shrinking, newton_finish. Speed: docs/performance.md.
 
 #include "rigdrive/svr/dual.hpp"
 
