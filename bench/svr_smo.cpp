@@ -1,26 +1,14 @@
 // Our SMO beside LIBSVM in the same run, same data, kernel, C, eps, tolerance and cache:
 // l samples (default 10000) of 40 inputs, RBF gamma 0.025, C 1, eps 0.1, tol 1e-3, 100 MB cache,
-// on a smooth nonlinear vector function with noise.
-//   d = 1:   one epsilon-SVR each; the goal is at least LIBSVM's speed.
-//   d = 2,4: one VV-SVR (p = 2) against d separate LIBSVM models; the goal is >= 1.5x faster
-//            with comparable test error (one VV-SVR shares every kernel evaluation).
+// on a smooth nonlinear vector function with noise. Every row prints our figure, LIBSVM's and
+// the goal it is held to (docs/performance.md says what each figure is):
+//   d = 1:   one epsilon-SVR each; goal: LIBSVM's dual objective, at least its speed.
+//   d = 2,4: one VV-SVR (p = 2) against d separate LIBSVM models; goal: >= 1.5x faster with
+//            comparable test error (one VV-SVR shares every kernel evaluation).
 // Usage: bench_svr_smo [--quick] [--warm] [l] [d...]     e.g. bench_svr_smo 10000 1 2 4
-//   --quick  l = 2000 (about half a minute on an idle core; the full l = 10000 takes many minutes)
+//   --quick  l = 2000 (about half a minute on an idle core; l = 10000 takes a few minutes)
 //   --warm   also a warm-start row per d: train on 0.9 l, then on l cold and warm from that dual
 //            (what observe-adapt does when a record is added)
-// Measured 2026-12-16 (evening), l = 10000, `bench_svr_smo 10000 1 2 4`, CPU time, after the
-// p = 2 pair step became exact (svr/pair_plane.hpp):
-//   d = 1: ours 4.57 s vs LIBSVM 9.32 s (2.04x), dual objective as LIBSVM's, 9175 SVs each;
-//   d = 2: 17.37 s vs 31.91 s for two models (1.84x, idle machine; 1.74x in another run, 1.50x
-//          with a build running), test MSE 0.655 vs 0.667; 48348 iterations (49877 with the
-//          splitting iteration) vs 35481 for the two models;
-//   d = 4: 14.55 s vs 36.96 s for four models (2.54x; 2.58x in another run), MSE 0.678 vs 0.708.
-// The morning's runs: 1.91x, 2.02x (1.65x), 2.96x; before 2026-12-14: 2.07x, 0.78x, 1.36x. What
-// changed then, by perf: the partner search pruned by dist(S_i, b) + dist(b, S_j) (half the
-// solver's time at l = 4000), the step's gradient update and scan as one loop with d fixed at
-// compile time and no divisions or branches, and a missed kernel row's exp in float (66 % of the
-// rows asked for at l = 10000, d = 2 miss the 100 MB cache: the worst row is a different bounded
-// row each time).
 #include "rigdrive/svr/train.hpp"
 
 #include <libsvm/svm.h>
@@ -157,9 +145,10 @@ int main(int argc, char** argv) {
   std::printf("# l = %ld, %d inputs, RBF gamma 0.025, C 1, eps 0.1, tol 1e-3, cache 100 MB, shrinking on\n",
               static_cast<long>(l), kInputs);
   std::printf("# test MSE on 2000 noiseless samples, per output averaged\n");
-  std::printf("# ratio = libsvm / ours (> 1: ours faster), wall clock and CPU time of this process\n");
-  std::printf("%3s %9s %9s %7s %9s %9s %7s %10s %10s %10s %8s\n", "d", "ours_s", "libsvm_s", "ratio", "ours_cpu",
-              "lib_cpu", "cpu_rat", "ours_mse", "libsvm_mse", "ours_iter", "ours_sv");
+  std::printf("# ratio = libsvm / ours (> 1: ours faster), wall clock and CPU time of this process;\n");
+  std::printf("# goal: the CPU-time ratio to reach (d = 1: 1, d > 1: 1.5), met or missed\n");
+  std::printf("%3s %9s %9s %7s %9s %9s %7s %11s %10s %10s %10s %10s %8s\n", "d", "ours_s", "libsvm_s", "ratio",
+              "ours_cpu", "lib_cpu", "cpu_rat", "goal", "ours_mse", "libsvm_mse", "ours_iter", "lib_iter", "ours_sv");
   for (const Eigen::Index d : outputs) {
     const Data train_set = make(l, d, 0.2, 1);
     const Data test_set = make(2000, d, 0.0, 2);
@@ -179,17 +168,21 @@ int main(int argc, char** argv) {
     long nsv0 = 0, lib_iter = 0;
     const Eigen::MatrixXd lp = run_libsvm(zx, train_set.y, zt, lib_s, lib_cpu, obj0, nsv0, lib_iter);
     const double lib_mse = (lp - test_set.y).array().square().mean();
-    std::printf("%3ld %9.2f %9.2f %7.2f %9.2f %9.2f %7.2f %10.5f %10.5f %10ld %8ld\n", static_cast<long>(d), rep.seconds,
-                lib_s, lib_s / rep.seconds, ours_cpu, lib_cpu, lib_cpu / ours_cpu, ours_mse, lib_mse,
-                static_cast<long>(rep.iterations),
-                static_cast<long>(rep.support_vectors));
+    const double goal = d == 1 ? 1.0 : 1.5;
+    const double cpu_ratio = lib_cpu / ours_cpu;
+    char goal_text[32];
+    std::snprintf(goal_text, sizeof goal_text, "%.1f %s", goal, cpu_ratio >= goal ? "met" : "missed");
+    std::printf("%3ld %9.2f %9.2f %7.2f %9.2f %9.2f %7.2f %11s %10.5f %10.5f %10ld %10ld %8ld\n", static_cast<long>(d),
+                rep.seconds, lib_s, lib_s / rep.seconds, ours_cpu, lib_cpu, cpu_ratio, goal_text, ours_mse, lib_mse,
+                static_cast<long>(rep.iterations), lib_iter, static_cast<long>(rep.support_vectors));
     if (d == 1)
       std::printf("#   d = 1 dual objective: ours %.6f libsvm %.6f (SV %ld vs %ld), converged %d\n", rep.dual_objective,
                   obj0, static_cast<long>(rep.support_vectors), nsv0, rep.converged ? 1 : 0);
     else
-      std::printf("#   converged %d, final gap %.3g, final-phase iterations %lld; libsvm iterations (all %ld models) %ld\n",
+      std::printf("#   converged %d, final gap %.3g, final-phase iterations %lld, Newton finishes %lld; lib_iter: all %ld "
+                  "models together\n",
                   rep.converged ? 1 : 0, rep.gap, static_cast<long long>(rep.final_phase_iterations),
-                  static_cast<long>(d), lib_iter);
+                  static_cast<long long>(rep.newton_finishes), static_cast<long>(d));
     if (warm_rows) {
       // Standardization fixed (raw inputs are unit variance already) so both runs see one kernel.
       TrainOptions w = o;
