@@ -38,7 +38,8 @@ rigdrive::cli::Runner setup(CLI::App& app) {
       "loss and the campaign resumes at the first play it does not have, with nothing played twice. "
       "[rig] kind = \"offline\" runs against an in-process plant of rigdrive-sim as fast as the CPU allows; "
       "kind = \"daemon\" plays every drive on the rig through rigdrived, which checks it against the actuator "
-      "limits before arming. A target at another sample rate than the rig's is resampled (target.resample = "
+      "limits before arming; kind = \"fmu\" plays each drive through a vehicle model exported as an FMI 2.0 "
+      "co-simulation FMU (fmu = \"vehicle.fmu\"; `rigdrive fmu info` lists its variables). A target at another sample rate than the rig's is resampled (target.resample = "
       "false refuses it instead).");
   return [args, run]() -> int {
     if (!run->parsed()) return 2;

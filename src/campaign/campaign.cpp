@@ -1,6 +1,7 @@
 #include "rigdrive/campaign/campaign.hpp"
 
 #include "rigdrive/campaign/daemon_rig.hpp"
+#include "rigdrive/campaign/fmu_rig.hpp"
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
 #include "rigdrive/campaign/report.hpp"
@@ -35,6 +36,7 @@ namespace fs = std::filesystem;
 
 std::unique_ptr<control::Rig> make_rig(const RigSpec& spec) {
   if (spec.kind == RigKind::daemon) return std::make_unique<DaemonRig>(spec.socket);
+  if (spec.kind == RigKind::fmu) return std::make_unique<FmuRig>(spec.fmu, spec.fmu_setup);
   sim::SimConfig config;
   if (!spec.sim_config.empty()) config = sim::load_sim_config(spec.sim_config.string());
   return std::make_unique<OfflineRig>(sim::make_plant(config, spec.sim_config.empty() ? spec.plant : ""));

@@ -73,6 +73,36 @@ void read_road(const config::TomlReader& r, const toml::table& t, RoadSpec& road
   road.seed = static_cast<std::uint64_t>(seed);
 }
 
+// The keys of kind = "fmu"; each is refused for the other kinds.
+void read_fmu_rig(const config::TomlReader& r, const toml::table& t, const fs::path& base_dir, RigSpec& rig) {
+  const bool is_fmu = rig.kind == RigKind::fmu;
+  for (const char* key : {"fmu", "inputs", "outputs", "sample_rate_hz", "steps_per_tick", "parameters"}) {
+    if (!is_fmu && t.contains(key)) r.fail(t.get(key), std::string("rig.") + key, "is for kind = \"fmu\"");
+  }
+  if (!is_fmu) return;
+  for (const char* key : {"sim_config", "plant", "socket"}) {
+    if (t.contains(key)) r.fail(t.get(key), std::string("rig.") + key, "is not for kind = \"fmu\"");
+  }
+  std::string file;
+  r.text(t, "rig.", "fmu", file);
+  if (file.empty()) r.fail(&t, "rig.fmu", "kind = \"fmu\" needs the FMU file: fmu = \"vehicle.fmu\"");
+  rig.fmu = resolve(base_dir, file);
+  fmu::PlayerSetup& s = rig.fmu_setup;
+  r.texts(t, "rig.", "inputs", s.inputs);
+  r.texts(t, "rig.", "outputs", s.outputs);
+  r.positive(t, "rig.", "sample_rate_hz", s.sample_rate_hz);
+  r.integer(t, "rig.", "steps_per_tick", 1, 10000, s.steps_per_tick);
+  if (const toml::table* p = r.table(t, "rig.", "parameters")) {
+    for (const auto& [key, node] : *p) {
+      const std::string name(key.str());
+      double value = 0;
+      if (!node.is_number()) r.fail(&node, "rig.parameters." + name, "must be a number (the parameter's start value)");
+      r.number(*p, "rig.parameters.", name, value);
+      s.parameters.emplace_back(name, value);
+    }
+  }
+}
+
 }  // namespace
 
 CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string& origin, const fs::path& base_dir) {
@@ -92,10 +122,12 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
   c.directory = resolve(base_dir, directory.empty() ? c.name : directory);
 
   if (const toml::table* t = r.table(root, "", "rig")) {
-    r.only(*t, "rig.", {"kind", "sim_config", "plant", "socket"});
+    r.only(*t, "rig.", {"kind", "sim_config", "plant", "socket", "fmu", "inputs", "outputs", "sample_rate_hz",
+                        "steps_per_tick", "parameters"});
     std::string kind = "offline";
-    r.choice(*t, "rig.", "kind", {"offline", "daemon"}, kind);
-    c.rig.kind = kind == "offline" ? RigKind::offline : RigKind::daemon;
+    r.choice(*t, "rig.", "kind", {"offline", "daemon", "fmu"}, kind);
+    c.rig.kind = kind == "offline" ? RigKind::offline : kind == "daemon" ? RigKind::daemon : RigKind::fmu;
+    read_fmu_rig(r, *t, base_dir, c.rig);
     std::string sim;
     r.text(*t, "rig.", "sim_config", sim);
     c.rig.sim_config = resolve(base_dir, sim);

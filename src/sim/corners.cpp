@@ -165,13 +165,15 @@ void CornersVehicle::derivative(const double* s, double* ds, bool count_liftoff,
   }
 }
 
+void CornersVehicle::sample(std::span<double> positions_m, std::span<double> responses) {
+  derivative(state_.data(), scratch_ds_.data(), false, responses.data());
+  for (int i = 0; i < n_; ++i) positions_m[i] = state_[i];
+}
+
 void CornersVehicle::step(std::span<const double> setpoints_m, std::span<double> positions_m,
                           std::span<double> responses) {
-  derivative(state_.data(), scratch_ds_.data(), false, responses.data());
-  for (int i = 0; i < n_; ++i) {
-    positions_m[i] = state_[i];
-    target_[i] = setpoints_m[i];
-  }
+  sample(positions_m, responses);
+  for (int i = 0; i < n_; ++i) target_[i] = setpoints_m[i];
   const double h = 1.0 / (p_.sample_rate_hz * p_.substeps);
   for (int k = 0; k < p_.substeps; ++k) {
     detail::rk4_step(state_, h, buffers_->rk4, [this](const double* s, double* d, bool first) {

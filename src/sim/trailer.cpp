@@ -127,13 +127,17 @@ void TrailerAxle::derivative(const double* s, double* ds, bool count_liftoff, do
   }
 }
 
-void TrailerAxle::step(std::span<const double> setpoints_m, std::span<double> positions_m,
-                       std::span<double> responses) {
-  // Sample: positions and spindle accelerations now, with the target held until this instant.
+void TrailerAxle::sample(std::span<double> positions_m, std::span<double> responses) {
+  // Positions and spindle accelerations now, with the target held until this instant.
   double ds[state_size];
   derivative(state_.data(), ds, false, responses.data());
   positions_m[0] = state_[xL];
   positions_m[1] = state_[xR];
+}
+
+void TrailerAxle::step(std::span<const double> setpoints_m, std::span<double> positions_m,
+                       std::span<double> responses) {
+  sample(positions_m, responses);
   // Latch the new setpoints and integrate one period.
   target_[0] = setpoints_m[0];
   target_[1] = setpoints_m[1];

@@ -27,7 +27,7 @@
 
 namespace rigdrive::campaign {
 
-// The rig a spec names: an OfflineRig over the sim plant, or a DaemonRig.
+// The rig a spec names: an OfflineRig over the sim plant, a DaemonRig, or an FmuRig.
 std::unique_ptr<control::Rig> make_rig(const RigSpec& spec);
 
 // Makes the campaign directory ready. A directory started from another campaign file is

@@ -6,7 +6,12 @@
 //   [campaign]        name, directory (relative to the file; default: next to it, named after it)
 //   [rig]             kind = "offline" (an in-process plant of rigdrive-sim, as fast as the CPU
 //                     allows) with sim_config = "sim-trailer.toml" or plant = "trailer"|"corners";
-//                     or kind = "daemon" (the real rig, through rigdrived's control socket)
+//                     or kind = "daemon" (the real rig, through rigdrived's control socket);
+//                     or kind = "fmu" (a vehicle model exported as an FMI 2.0 co-simulation FMU,
+//                     fmu/cosim_player.hpp) with fmu = "vehicle.fmu", inputs, outputs (FMU
+//                     variable names; default all Real inputs/outputs), sample_rate_hz (default
+//                     1 / the FMU's DefaultExperiment stepSize), steps_per_tick, and
+//                     [rig.parameters] name = value, start values of the FMU's parameters
 //   [excitation]      the noise drive: the keys of `rigdrive excite`, or file = "noise.drv"
 //   [identification]  the inverse FIR: kmin, kmax, regularizer, f_low_hz, f_up_hz, gamma
 //                     (a number or "auto"), holdout; frf = true adds the FRF baseline
@@ -30,6 +35,7 @@
 
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/regressor.hpp"
+#include "rigdrive/fmu/player_setup.hpp"
 #include "rigdrive/signal/excitation.hpp"
 #include "rigdrive/sysid/regularizer.hpp"
 
@@ -40,13 +46,15 @@
 
 namespace rigdrive::campaign {
 
-enum class RigKind { offline, daemon };
+enum class RigKind { offline, daemon, fmu };
 
 struct RigSpec {
   RigKind kind = RigKind::offline;
   std::filesystem::path sim_config;  // offline: a rigdrive-sim configuration (empty: defaults)
   std::string plant = "trailer";     // offline without sim_config
   std::string socket = "/run/rigdrive/control.sock";  // daemon
+  std::filesystem::path fmu;         // fmu: the .fmu file
+  fmu::PlayerSetup fmu_setup;        // fmu: channels, rate, communication steps, parameters
 };
 
 struct ExcitationStep {

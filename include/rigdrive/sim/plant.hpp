@@ -37,8 +37,13 @@ class Plant {
 
   // Writes the actuator positions [m] and responses measured now, then advances one sample
   // period with `setpoints_m` held. Spans must have actuators() and responses() elements.
+  // Equivalent to sample() followed by the advance.
   virtual void step(std::span<const double> setpoints_m, std::span<double> positions_m,
                     std::span<double> responses) = 0;
+
+  // Writes the actuator positions and responses measured now, with the last setpoints still
+  // held, and changes nothing: what step() would report first (an FMU's outputs between steps).
+  virtual void sample(std::span<double> positions_m, std::span<double> responses) = 0;
 
   // Actuator `a` (0-based) is at its stroke limit now.
   virtual bool at_stroke_limit(int a) const = 0;

@@ -50,6 +50,7 @@ class TrailerAxle final : public Plant {
   void reset() override;
   void step(std::span<const double> setpoints_m, std::span<double> positions_m,
             std::span<double> responses) override;
+  void sample(std::span<double> positions_m, std::span<double> responses) override;
   bool at_stroke_limit(int a) const override;
   long liftoff_substeps() const override { return liftoff_substeps_; }
 
