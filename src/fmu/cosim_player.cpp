@@ -88,6 +88,35 @@ std::vector<std::size_t> CosimPlayer::map_drive(const signal::TimeHistory& drive
   return map;
 }
 
+void CosimPlayer::start(Eigen::Index ticks) {
+  const double h = 1.0 / (rate_ * setup_.steps_per_tick);
+  if (instance_) {
+    instance_->clear_log();
+    instance_->reset();
+  } else {
+    instance_ = std::make_unique<Instance>(*fmu_);
+  }
+  instance_->setup_experiment(0.0, static_cast<double>(ticks * setup_.steps_per_tick) * h);
+  if (!parameters_.empty()) instance_->set_real(parameters_, parameter_values_);
+  instance_->enter_initialization_mode();
+  instance_->exit_initialization_mode();
+  steps_done_ = 0;
+}
+
+void CosimPlayer::sample(std::span<double> responses) {
+  if (!instance_) throw FmuError(fmu_->file().string() + ": sampled before start()");
+  instance_->get_real(outputs_, responses);
+}
+
+void CosimPlayer::advance(std::span<const double> command) {
+  if (!instance_) throw FmuError(fmu_->file().string() + ": advanced before start()");
+  instance_->set_real(inputs_, command);
+  const double h = 1.0 / (rate_ * setup_.steps_per_tick);
+  for (int k = 0; k < setup_.steps_per_tick; ++k, ++steps_done_) {
+    instance_->do_step(static_cast<double>(steps_done_) * h, h);
+  }
+}
+
 signal::TimeHistory CosimPlayer::play(const signal::TimeHistory& drive) {
   if (std::abs(drive.sample_rate() - rate_) > 1e-9 * rate_) {
     std::ostringstream s;
@@ -96,30 +125,14 @@ signal::TimeHistory CosimPlayer::play(const signal::TimeHistory& drive) {
   }
   const std::vector<std::size_t> map = map_drive(drive);
   const Eigen::Index samples = drive.samples();
-  const int n_steps = setup_.steps_per_tick;
-  const double h = 1.0 / (rate_ * n_steps);
-  if (instance_) {
-    instance_->clear_log();
-    instance_->reset();
-  } else {
-    instance_ = std::make_unique<Instance>(*fmu_);
-  }
-  instance_->setup_experiment(0.0, static_cast<double>(samples * n_steps) * h);
-  if (!parameters_.empty()) instance_->set_real(parameters_, parameter_values_);
-  instance_->enter_initialization_mode();
-  instance_->exit_initialization_mode();
-
+  start(samples);
   signal::TimeHistory response(output_info_, rate_, samples);
   std::vector<double> command(inputs_.size()), measured(outputs_.size());
   for (Eigen::Index t = 0; t < samples; ++t) {
-    instance_->get_real(outputs_, measured);
+    sample(measured);
     for (std::size_t j = 0; j < measured.size(); ++j) response(t, static_cast<Eigen::Index>(j)) = measured[j];
     for (std::size_t c = 0; c < map.size(); ++c) command[map[c]] = drive(t, static_cast<Eigen::Index>(c));
-    instance_->set_real(inputs_, command);
-    for (int k = 0; k < n_steps; ++k) {
-      const long long step_index = static_cast<long long>(t) * n_steps + k;
-      instance_->do_step(static_cast<double>(step_index) * h, h);
-    }
+    advance(command);
   }
   instance_->terminate();
   return response;

@@ -255,7 +255,8 @@ void Instance::check(const char* call, fmi2Status status) const {
 }
 
 void Instance::setup_experiment(double start_time, double stop_time) {
-  check("fmi2SetupExperiment", fmu_.functions().setup_experiment(component_, fmi2False, 0.0, start_time, fmi2True, stop_time));
+  const fmi2Boolean has_stop = stop_time > start_time ? fmi2True : fmi2False;
+  check("fmi2SetupExperiment", fmu_.functions().setup_experiment(component_, fmi2False, 0.0, start_time, has_stop, stop_time));
 }
 
 void Instance::enter_initialization_mode() {

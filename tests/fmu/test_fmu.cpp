@@ -184,9 +184,10 @@ TEST(CosimPlayer, BadFmusAreRefusedWithTheirReason) {
   EXPECT_NE(opened("trailer_model_exchange").find("no co-simulation interface (Model Exchange only)"), std::string::npos);
   EXPECT_NE(opened("trailer_no_binary").find("no linux64 binary binaries/linux64/rigdrive_trailer.so in the FMU (it carries no binaries at all)"),
             std::string::npos);
-  EXPECT_NE(opened("trailer_mistyped").find("variable \"ACT_R\" (wanted as input) is Integer"), std::string::npos);
   PlayerSetup named;
   named.inputs = {"ACT_L", "ACT_R"};
+  EXPECT_NE(opened("trailer_mistyped", named).find("variable \"ACT_R\" (wanted as input) is Integer, rigdrive exchanges Real"),
+            std::string::npos);
   EXPECT_NE(opened("trailer_misnamed", named).find("no variable \"ACT_R\" (wanted as input); its Real inputs are: ACT_L, ACT_RIGHT"),
             std::string::npos);
   PlayerSetup output_as_input;

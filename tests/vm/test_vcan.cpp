@@ -231,6 +231,29 @@ TEST(VcanSim, LockstepTwentySecondsZeroLossesEveryTickMatched) {
   EXPECT_EQ(sim->stop(), 0);
 }
 
+// rigdrive-sim --fmu: the trailer plant packaged as an FMI 2.0 co-simulation FMU (tests/fmu)
+// served on vcan0 answers every tick as the offline trailer does.
+TEST(VcanSim, FmuServedInLockstepAnswersAsTheOfflineTrailer) {
+  auto sim = start_sim({"--fmu", std::string(RIGDRIVE_TEST_FMU_DIR) + "/trailer.fmu"});
+  SocketCanBus host = open_host();
+  PlaybackSession session(host, trailer_session(Pacing::lockstep));
+  const auto drive = noise(2048, 0.005, 3);
+  const PlaybackResult r = play_record(session, drive, 1e-6);
+  EXPECT_EQ(r.counters.complete_ticks, 2048U);
+  EXPECT_EQ(r.counters.lost_samples(), 0U);
+  EXPECT_EQ(r.fault.kind, SessionFault::none) << to_string(r.fault.kind) << " node " << int(r.fault.node);
+  signal::TimeHistory q = drive;
+  q.data() = (drive.data().array() / 1e-6).round() * 1e-6;
+  sim::TrailerAxle offline{sim::TrailerParams{}};
+  const auto expected = sim::simulate(offline, q);
+  int mismatches = 0;
+  for (Eigen::Index t = 0; t < drive.samples(); ++t) {
+    for (int j = 0; j < 2; ++j) mismatches += r.response(t, j) != static_cast<float>(expected(t, j)) ? 1 : 0;
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(sim->stop(), 0);
+}
+
 TEST(VcanSim, RealtimeRunsAndReportsItsLosses) {
   auto sim = start_sim();
   SocketCanBus host = open_host();

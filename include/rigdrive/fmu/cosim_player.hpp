@@ -31,6 +31,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,14 @@ class CosimPlayer {
 
   // The response to `drive` (its rate the rig's, one channel per input), from rest.
   signal::TimeHistory play(const signal::TimeHistory& drive);
+
+  // The same tick by tick, for a caller that is the rig's nodes itself (rigdrive-sim --fmu):
+  // start() brings the FMU to rest (instantiated or reset, initialized) for `ticks` ticks (0: no
+  // stop time); then per tick sample() the responses, and advance() with the tick's command (in
+  // the order of input_channels()). Not real-time safe: the FMU's calls may take any time.
+  void start(Eigen::Index ticks);
+  void sample(std::span<double> responses);
+  void advance(std::span<const double> command);
 
   Eigen::Index drive_channels() const { return static_cast<Eigen::Index>(inputs_.size()); }
   Eigen::Index response_channels() const { return static_cast<Eigen::Index>(outputs_.size()); }
@@ -67,6 +76,7 @@ class CosimPlayer {
   std::vector<fmi2ValueReference> inputs_, outputs_, parameters_;
   std::vector<double> parameter_values_;
   std::vector<signal::ChannelInfo> input_info_, output_info_;
+  long long steps_done_ = 0;  // communication steps since start()
 };
 
 }  // namespace rigdrive::fmu

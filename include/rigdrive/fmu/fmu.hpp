@@ -83,6 +83,7 @@ class Instance {
   Instance(const Instance&) = delete;
   Instance& operator=(const Instance&) = delete;
 
+  // stop_time <= start_time: no stop time (an open-ended run).
   void setup_experiment(double start_time, double stop_time);
   void enter_initialization_mode();
   void exit_initialization_mode();
