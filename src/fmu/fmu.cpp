@@ -7,6 +7,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <memory>
 
@@ -115,6 +116,17 @@ std::string file_uri(const fs::path& dir) {
 ModelDescription read_model_description(const fs::path& fmu_file) {
   const Zip z = open_zip(fmu_file);
   return parse_model_description(description_text(z.get(), fmu_file), fmu_file.string() + "!modelDescription.xml");
+}
+
+std::vector<std::string> archive_files(const fs::path& fmu_file) {
+  const Zip z = open_zip(fmu_file);
+  std::vector<std::string> names;
+  const zip_int64_t n = zip_get_num_entries(z.get(), 0);
+  for (zip_int64_t i = 0; i < n; ++i) {
+    const char* name = zip_get_name(z.get(), static_cast<zip_uint64_t>(i), 0);
+    if (name != nullptr && *name != '\0' && name[std::strlen(name) - 1] != '/') names.emplace_back(name);
+  }
+  return names;
 }
 
 Fmu::Fmu(const fs::path& fmu_file) : file_(fmu_file) {

@@ -1,7 +1,7 @@
 # The test FMUs, built and zipped with the tests: the plants of rigdrive-sim behind the FMI 2.0
 # co-simulation entry points (plant_fmu/plant_fmu.cpp), each with its model description, and the
 # bad ones the importer must refuse with a clear error. Written to tests/fmus/<name>.fmu in the
-# build tree; RIGDRIVE_TEST_FMU_DIR tells the tests (fmu, campaign, vcan) where.
+# build tree; RIGDRIVE_TEST_FMU_DIR tells the tests (fmu, campaign, cli, vcan) where.
 set(RIGDRIVE_TEST_FMU_DIR ${PROJECT_BINARY_DIR}/tests/fmus)
 set(plant_fmu_dir ${CMAKE_CURRENT_LIST_DIR}/plant_fmu)
 file(MAKE_DIRECTORY ${RIGDRIVE_TEST_FMU_DIR})
@@ -53,7 +53,7 @@ rigdrive_test_fmu(trailer_mistyped trailer_mistyped.xml rigdrive_trailer)
 
 get_property(test_fmus GLOBAL PROPERTY RIGDRIVE_TEST_FMUS)
 add_custom_target(test_fmus DEPENDS ${test_fmus})
-foreach(t test_fmu test_campaign test_vcan)
+foreach(t test_fmu test_campaign test_cli test_vcan)
   if(TARGET ${t})
     add_dependencies(${t} test_fmus)
     target_compile_definitions(${t} PRIVATE RIGDRIVE_TEST_FMU_DIR="${RIGDRIVE_TEST_FMU_DIR}")

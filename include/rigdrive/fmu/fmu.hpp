@@ -43,6 +43,8 @@ struct Fmi2Functions {
 // Only the description, without loading the binary (what `rigdrive fmu info` shows): the zip's
 // modelDescription.xml, parsed.
 ModelDescription read_model_description(const std::filesystem::path& fmu_file);
+// The names of the files in the FMU (zip entries, directories left out).
+std::vector<std::string> archive_files(const std::filesystem::path& fmu_file);
 
 class Fmu {
  public:
