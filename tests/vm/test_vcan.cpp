@@ -126,6 +126,20 @@ signal::TimeHistory noise(Eigen::Index samples, double rms_m, unsigned seed) {
   return d;
 }
 
+// The samples of a recorded response that differ from the offline trailer's answer to the drive
+// as it went on the wire (quantized to 1 um), compared in float32 as the frames carry them.
+int ticks_unlike_the_offline_trailer(const signal::TimeHistory& drive, const PlaybackResult& r) {
+  signal::TimeHistory q = drive;
+  q.data() = (drive.data().array() / 1e-6).round() * 1e-6;
+  sim::TrailerAxle offline{sim::TrailerParams{}};
+  const auto expected = sim::simulate(offline, q);
+  int mismatches = 0;
+  for (Eigen::Index t = 0; t < drive.samples(); ++t) {
+    for (int j = 0; j < 2; ++j) mismatches += r.response(t, j) != static_cast<float>(expected(t, j)) ? 1 : 0;
+  }
+  return mismatches;
+}
+
 // What a CAN controller's driver delivers when it goes bus-off (or restarts): an error frame.
 // vcan has no controller, so the test sends the frame itself through a raw socket; the kernel
 // hands it to every socket whose CAN_RAW_ERR_FILTER asks for that error class, as it would the
@@ -219,15 +233,7 @@ TEST(VcanSim, LockstepTwentySecondsZeroLossesEveryTickMatched) {
   EXPECT_EQ(r.counters.bad_crc, 0U);
   EXPECT_EQ(r.fault.kind, SessionFault::none) << to_string(r.fault.kind) << " node " << int(r.fault.node);
   // Every tick matched: the same plant offline gives each tick's response, bit for bit in f32.
-  signal::TimeHistory q = drive;
-  q.data() = (drive.data().array() / 1e-6).round() * 1e-6;
-  sim::TrailerAxle offline{sim::TrailerParams{}};
-  const auto expected = sim::simulate(offline, q);
-  int mismatches = 0;
-  for (Eigen::Index t = 0; t < drive.samples(); ++t) {
-    for (int j = 0; j < 2; ++j) mismatches += r.response(t, j) != static_cast<float>(expected(t, j)) ? 1 : 0;
-  }
-  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(ticks_unlike_the_offline_trailer(drive, r), 0);
   EXPECT_EQ(sim->stop(), 0);
 }
 
@@ -242,15 +248,7 @@ TEST(VcanSim, FmuServedInLockstepAnswersAsTheOfflineTrailer) {
   EXPECT_EQ(r.counters.complete_ticks, 2048U);
   EXPECT_EQ(r.counters.lost_samples(), 0U);
   EXPECT_EQ(r.fault.kind, SessionFault::none) << to_string(r.fault.kind) << " node " << int(r.fault.node);
-  signal::TimeHistory q = drive;
-  q.data() = (drive.data().array() / 1e-6).round() * 1e-6;
-  sim::TrailerAxle offline{sim::TrailerParams{}};
-  const auto expected = sim::simulate(offline, q);
-  int mismatches = 0;
-  for (Eigen::Index t = 0; t < drive.samples(); ++t) {
-    for (int j = 0; j < 2; ++j) mismatches += r.response(t, j) != static_cast<float>(expected(t, j)) ? 1 : 0;
-  }
-  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(ticks_unlike_the_offline_trailer(drive, r), 0);
   EXPECT_EQ(sim->stop(), 0);
 }
 

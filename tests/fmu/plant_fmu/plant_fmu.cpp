@@ -34,7 +34,7 @@ struct Slave {
   double substeps = 10;
   double body_mass = 0;
   std::unique_ptr<rigdrive::sim::Plant> plant;  // made at fmi2ExitInitializationMode
-  std::vector<double> inputs, positions, outputs;
+  std::vector<double> inputs, positions, outputs, reported;
   long long steps = 0;
 
   void log(fmi2Status status, const std::string& message) const {
@@ -72,6 +72,7 @@ void start_values(Slave& s) {
   s.inputs.assign(actuators, 0.0);
   s.positions.assign(actuators, 0.0);
   s.outputs.assign(responses, 0.0);
+  s.reported.assign(responses, 0.0);
   s.steps = 0;
 }
 
@@ -195,8 +196,7 @@ FMU_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Bo
 #else
   (void)t;
 #endif
-  std::vector<double> reported(responses);
-  s.plant->step(s.inputs, s.positions, reported);
+  s.plant->step(s.inputs, s.positions, s.reported);  // reports the state at t, then advances
   s.plant->sample(s.positions, s.outputs);
   ++s.steps;
   return fmi2OK;
