@@ -125,16 +125,23 @@ signal::TimeHistory CosimPlayer::play(const signal::TimeHistory& drive) {
   }
   const std::vector<std::size_t> map = map_drive(drive);
   const Eigen::Index samples = drive.samples();
-  start(samples);
   signal::TimeHistory response(output_info_, rate_, samples);
   std::vector<double> command(inputs_.size()), measured(outputs_.size());
-  for (Eigen::Index t = 0; t < samples; ++t) {
-    sample(measured);
-    for (std::size_t j = 0; j < measured.size(); ++j) response(t, static_cast<Eigen::Index>(j)) = measured[j];
-    for (std::size_t c = 0; c < map.size(); ++c) command[map[c]] = drive(t, static_cast<Eigen::Index>(c));
-    advance(command);
+  try {
+    start(samples);
+    for (Eigen::Index t = 0; t < samples; ++t) {
+      sample(measured);
+      for (std::size_t j = 0; j < measured.size(); ++j) response(t, static_cast<Eigen::Index>(j)) = measured[j];
+      for (std::size_t c = 0; c < map.size(); ++c) command[map[c]] = drive(t, static_cast<Eigen::Index>(c));
+      advance(command);
+    }
+    instance_->terminate();
+  } catch (const FmuError&) {
+    // An FMU that returned fmi2Error or fmi2Fatal may only be freed: the next play instantiates
+    // a new one (the message already carries what it logged).
+    instance_.reset();
+    throw;
   }
-  instance_->terminate();
   return response;
 }
 

@@ -235,7 +235,7 @@ Instance::Instance(const Fmu& fmu, const std::string& instance_name) : fmu_(fmu)
 }
 
 Instance::~Instance() {
-  if (initialized_) fmu_.functions().terminate(component_);
+  if (initialized_ && !failed_) fmu_.functions().terminate(component_);
   fmu_.functions().free_instance(component_);
 }
 
@@ -252,6 +252,7 @@ void Instance::logger(fmi2ComponentEnvironment env, fmi2String, fmi2Status statu
 }
 
 void Instance::fail(const std::string& call, fmi2Status status) const {
+  failed_ = true;
   std::string text = fmu_.file().string() + ": " + call + " returned " + status_name(status);
   if (log_.empty()) {
     text += " (the FMU logged nothing)";

@@ -208,6 +208,10 @@ TEST(CosimPlayer, AFailedStepCarriesTheFmusLogAndAResetFailureIsNamed) {
   const std::string e = error_of([&] { failing.play(drive); });
   EXPECT_NE(e.find("fmi2DoStep at t = 0.488281 s returned fmi2Error; the FMU logged:"), std::string::npos) << e;
   EXPECT_NE(e.find("solver failure at t = 0.488281 s"), std::string::npos) << e;
+  // The failed instance is freed; a drive short of the failing step plays on a new one, from rest.
+  const TimeHistory short_drive = drive.segment(0, 90);
+  rigdrive::sim::TrailerAxle plant(rigdrive::sim::TrailerParams{});
+  EXPECT_LE(max_abs_difference(failing.play(short_drive), rigdrive::sim::simulate(plant, short_drive)), 1e-12);
 
   CosimPlayer no_reset(test_fmu("trailer_no_reset"), {});
   EXPECT_NO_THROW(no_reset.play(drive));

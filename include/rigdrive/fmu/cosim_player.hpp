@@ -17,7 +17,8 @@
 //
 // Each play starts from rest: the first play instantiates the FMU, every later one calls
 // fmi2Reset (an FMU that cannot reset is an error), then fmi2SetupExperiment(0, L T), the
-// parameters' start values, initialization, the steps, fmi2Terminate.
+// parameters' start values, initialization, the steps, fmi2Terminate. After a failed call the
+// instance is freed, and the next play instantiates the FMU anew.
 //
 // Channels. `inputs` name the FMU's Real inputs of the drive channels, `outputs` its Real
 // outputs that are the response channels (named after them, with their units); empty lists take

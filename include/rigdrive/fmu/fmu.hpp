@@ -109,6 +109,7 @@ class Instance {
   fmi2CallbackFunctions callbacks_{};
   fmi2Component component_ = nullptr;
   bool initialized_ = false;
+  mutable bool failed_ = false;  // a call failed: only fmi2FreeInstance is safe now
   std::vector<std::string> log_;
 };
 
