@@ -96,6 +96,9 @@ void read_fmu_rig(const config::TomlReader& r, const toml::table& t, const fs::p
     for (const auto& [key, node] : *p) {
       const std::string name(key.str());
       double value = 0;
+      if (node.is_table()) {
+        r.fail(&node, "rig.parameters." + name, "is a table: quote a parameter name with dots (\"" + name + ".x\" = 1.0)");
+      }
       if (!node.is_number()) r.fail(&node, "rig.parameters." + name, "must be a number (the parameter's start value)");
       r.number(*p, "rig.parameters.", name, value);
       s.parameters.emplace_back(name, value);

@@ -42,6 +42,13 @@ TEST(CampaignFmu, TheRigSectionNamesTheFmuItsChannelsAndParameters) {
   ASSERT_EQ(spec.rig.fmu_setup.parameters.size(), 2u);
   EXPECT_EQ(spec.rig.fmu_setup.parameters[0], (std::pair<std::string, double>{"body_mass", 650.0}));
 
+  const auto dotted = campaign::parse_campaign_spec(
+      "[rig]\nkind = \"fmu\"\nfmu = \"v.fmu\"\n[rig.parameters]\n\"chassis.mass\" = 1450.0\n", "c.toml", "/data");
+  ASSERT_EQ(dotted.rig.fmu_setup.parameters.size(), 1u);
+  EXPECT_EQ(dotted.rig.fmu_setup.parameters[0].first, "chassis.mass");
+  EXPECT_NE(error_of("[rig]\nkind = \"fmu\"\nfmu = \"v.fmu\"\n[rig.parameters]\nchassis.mass = 1450.0\n")
+                .find("key 'rig.parameters.chassis': is a table: quote a parameter name with dots"),
+            std::string::npos);
   EXPECT_NE(error_of("[rig]\nkind = \"fmu\"\n").find("key 'rig.fmu': kind = \"fmu\" needs the FMU file"), std::string::npos);
   EXPECT_NE(error_of("[rig]\nkind = \"offline\"\nsteps_per_tick = 2\n").find("c.toml:3: key 'rig.steps_per_tick': is for kind = \"fmu\""),
             std::string::npos);
