@@ -8,11 +8,15 @@
 #include "rigdrive/sim/corners.hpp"
 #include "rigdrive/sim/trailer.hpp"
 
+#include "run_program.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 namespace fs = std::filesystem;
@@ -79,6 +83,22 @@ TEST(ModelDescription, ReadsVariablesUnitsAndTheCoSimulationInterface) {
   ASSERT_NE(mass, nullptr);
   EXPECT_EQ(mass->variability, rigdrive::fmu::Variability::fixed);
   EXPECT_EQ(mass->start, 600.0);
+}
+
+TEST(ModelDescription, AgreesWithPythonsZipAndXmlReaders) {
+  for (const char* name : {"trailer", "corners", "trailer_mistyped"}) {
+    const auto py = rigdrive::test::run_program(std::string(RIGDRIVE_SYSTEM_PYTHON) + " " + RIGDRIVE_TEST_SCRIPTS_DIR +
+                                                "/list_variables.py " + test_fmu(name).string());
+    ASSERT_EQ(py.status, 0) << py.output;
+    std::ostringstream ours;
+    for (const auto& v : rigdrive::fmu::read_model_description(test_fmu(name)).variables) {
+      char start[40] = "";
+      if (v.start) std::snprintf(start, sizeof start, "%.17g", *v.start);
+      ours << v.name << '\t' << v.value_reference << '\t' << to_string(v.causality) << '\t' << to_string(v.variability)
+           << '\t' << to_string(v.type) << '\t' << start << '\n';
+    }
+    EXPECT_EQ(ours.str(), py.output) << name;
+  }
 }
 
 TEST(ModelDescription, BadTextSaysWhereAndWhat) {
