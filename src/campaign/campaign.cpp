@@ -36,7 +36,7 @@ namespace fs = std::filesystem;
 
 std::unique_ptr<control::Rig> make_rig(const RigSpec& spec) {
   if (spec.kind == RigKind::daemon) return std::make_unique<DaemonRig>(spec.socket);
-  if (spec.kind == RigKind::fmu) return std::make_unique<FmuRig>(spec.fmu, spec.fmu_setup);
+  if (spec.kind == RigKind::fmu) return std::make_unique<FmuRig>(spec.fmu, spec.fmu_setup, spec.fmu_names_drive, spec.fmu_names_target);
   sim::SimConfig config;
   if (!spec.sim_config.empty()) config = sim::load_sim_config(spec.sim_config.string());
   return std::make_unique<OfflineRig>(sim::make_plant(config, spec.sim_config.empty() ? spec.plant : ""));

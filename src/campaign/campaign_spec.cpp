@@ -315,6 +315,10 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     r.only(*t, "lcm.", {"url"});
     r.text(*t, "lcm.", "url", c.lcm_url);
   }
+  if (c.rig.kind == RigKind::fmu) {
+    c.rig.fmu_names_drive = c.excitation.file;
+    c.rig.fmu_names_target = c.target.file;
+  }
   return c;
 }
 

@@ -8,6 +8,7 @@
 #include "rigdrive/campaign/fmu_rig.hpp"
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/io/atomic_file.hpp"
+#include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/excitation.hpp"
 #include "rigdrive/sim/trailer.hpp"
 
@@ -76,6 +77,29 @@ TEST(CampaignFmu, TheFmuRigPlaysTheOfflineTrailersResponses) {
   EXPECT_EQ(got.info(0).name, "SPINDLE_L_AZ");
   EXPECT_GT(expected.data().cwiseAbs().maxCoeff(), 1.0);
   EXPECT_LE((got.data() - expected.data()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(CampaignFmu, TargetAndNoiseFilesNamedAfterTheFmusVariablesChooseTheChannels) {
+  const fs::path dir = fresh_dir("fmu-names");
+  const auto write = [&](const std::string& file, std::vector<signal::ChannelInfo> names) {
+    io::Rpc3WriteOptions o;
+    o.floating_point = true;
+    io::write_rpc3((dir / file).string(), signal::TimeHistory(std::move(names), 204.8, Eigen::MatrixXd::Zero(2048, 2)), o);
+  };
+  write("target.rsp", {{"SPINDLE_R_AZ", "m/s^2"}, {"SPINDLE_L_AZ", "m/s^2"}});
+  write("noise.drv", {{"ACT_R", "m"}, {"ACT_L", "m"}});
+  write("other.rsp", {{"LF_Z", "m/s^2"}, {"SPINDLE_L_AZ", "m/s^2"}});
+  const auto rig_of = [&](const std::string& text) {
+    const auto prepared = prepare_campaign_in(dir, text);
+    return dynamic_cast<const campaign::FmuRig&>(*prepared.rig).player().output_channels()[0].name + " " +
+           dynamic_cast<const campaign::FmuRig&>(*prepared.rig).player().input_channels()[0].name;
+  };
+  EXPECT_EQ(rig_of(fmu_rig() + "[excitation]\nfile = \"noise.drv\"\n[target]\nfile = \"target.rsp\"\n"), "SPINDLE_R_AZ ACT_R");
+  // A name that is not an output of the FMU: all its outputs, in its order.
+  EXPECT_EQ(rig_of(fmu_rig() + "[target]\nfile = \"other.rsp\"\n"), "SPINDLE_L_AZ ACT_L");
+  // Named in [rig]: those, whatever the files say.
+  EXPECT_EQ(rig_of(fmu_rig("outputs = [\"SPINDLE_L_AZ\", \"SPINDLE_R_AZ\"]\n") + "[target]\nfile = \"target.rsp\"\n"),
+            "SPINDLE_L_AZ ACT_L");
 }
 
 TEST(CampaignFmu, ACampaignOnTheFmuComesOutAsOnTheOfflineRigAndResumesFromItsJournal) {

@@ -11,7 +11,9 @@
 //                     fmu/cosim_player.hpp) with fmu = "vehicle.fmu", inputs, outputs (FMU
 //                     variable names; default all Real inputs/outputs), sample_rate_hz (default
 //                     1 / the FMU's DefaultExperiment stepSize), steps_per_tick, and
-//                     [rig.parameters] name = value, start values of the FMU's parameters
+//                     [rig.parameters] name = value, start values of the FMU's parameters;
+//                     without inputs (outputs), an excitation (target) file whose channels are
+//                     named after the FMU's inputs (outputs) chooses them
 //   [excitation]      the noise drive: the keys of `rigdrive excite`, or file = "noise.drv"
 //   [identification]  the inverse FIR: kmin, kmax, regularizer, f_low_hz, f_up_hz, gamma
 //                     (a number or "auto"), holdout; frf = true adds the FRF baseline
@@ -55,6 +57,9 @@ struct RigSpec {
   std::string socket = "/run/rigdrive/control.sock";  // daemon
   std::filesystem::path fmu;         // fmu: the .fmu file
   fmu::PlayerSetup fmu_setup;        // fmu: channels, rate, communication steps, parameters
+  // fmu without inputs (outputs): the noise drive (target) file whose channel names, when all
+  // name the FMU's Real inputs (outputs), choose them in the file's order. Set by the reader.
+  std::filesystem::path fmu_names_drive, fmu_names_target;
 };
 
 struct ExcitationStep {

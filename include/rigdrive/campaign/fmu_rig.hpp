@@ -11,9 +11,13 @@
 
 namespace rigdrive::campaign {
 
+// Empty setup.inputs (outputs) default to the channel names of `names_drive` (`names_target`),
+// RPC III files, when every one of them is a Real input (output) of the FMU; otherwise to all
+// of them (fmu/cosim_player.hpp). So a target recorded on the vehicle picks its channels by name.
 class FmuRig final : public control::Rig {
  public:
-  FmuRig(const std::filesystem::path& fmu_file, fmu::PlayerSetup setup);
+  FmuRig(const std::filesystem::path& fmu_file, fmu::PlayerSetup setup, const std::filesystem::path& names_drive = {},
+         const std::filesystem::path& names_target = {});
   signal::TimeHistory play(const signal::TimeHistory& drive) override;
   Eigen::Index drive_channels() const override { return player_.drive_channels(); }
   Eigen::Index response_channels() const override { return player_.response_channels(); }
