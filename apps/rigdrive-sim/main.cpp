@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <ctime>
 #include <exception>
+#include <filesystem>
 #include <stdexcept>
 #include <thread>
 
@@ -102,7 +103,7 @@ int main(int argc, char** argv) {
         fmu_setup.parameters.emplace_back(p.substr(0, eq), value);
       }
       auto fmu_plant = std::make_unique<rigdrive::sim_app::FmuPlant>(fmu_file, fmu_setup);
-      plant_name = fmu_plant->describe();
+      plant_name = "FMU " + std::filesystem::path(fmu_file).filename().string();
       plant = std::move(fmu_plant);
     } else {
       plant = rigdrive::sim::make_plant(config, plant_kind);
