@@ -4,7 +4,6 @@
 # build tree; RIGDRIVE_TEST_FMU_DIR tells the tests (fmu, campaign, cli, vcan) where.
 set(RIGDRIVE_TEST_FMU_DIR ${PROJECT_BINARY_DIR}/tests/fmus)
 set(plant_fmu_dir ${CMAKE_CURRENT_LIST_DIR}/plant_fmu)
-file(MAKE_DIRECTORY ${RIGDRIVE_TEST_FMU_DIR})
 
 # A shared library binaries/linux64/<identifier>.so from plant_fmu.cpp, with `defines`.
 function(rigdrive_fmu_binary identifier)
@@ -32,7 +31,7 @@ function(rigdrive_test_fmu name xml identifier)
   endif()
   add_custom_command(OUTPUT ${fmu} ${commands}
     COMMAND ${CMAKE_COMMAND} -E chdir ${stage} ${CMAKE_COMMAND} -E tar cf ${fmu} --format=zip ${entries}
-    WORKING_DIRECTORY ${RIGDRIVE_TEST_FMU_DIR} DEPENDS ${depends} VERBATIM
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DEPENDS ${depends} VERBATIM
     COMMENT "Packaging the test FMU ${name}.fmu")
   set_property(GLOBAL APPEND PROPERTY RIGDRIVE_TEST_FMUS ${fmu})
 endfunction()
