@@ -3,8 +3,6 @@
 # cross-checks, integration runs) in tests/<part>/tests.cmake, included after the executable exists.
 include(GoogleTest)
 set(RIGDRIVE_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
-# ../shared/data holds files written by other tools; CI and every session have it beside the repo.
-get_filename_component(RIGDRIVE_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data ABSOLUTE)
 find_program(RIGDRIVE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 
 file(GLOB test_parts LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
@@ -25,7 +23,6 @@ foreach(part_dir IN LISTS test_parts)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/src)
     target_compile_definitions(${target} PRIVATE
       RIGDRIVE_TEST_DATA_DIR="${RIGDRIVE_TEST_DATA_DIR}"
-      RIGDRIVE_SHARED_DATA_DIR="${RIGDRIVE_SHARED_DATA_DIR}"
       RIGDRIVE_SYSTEM_PYTHON="${RIGDRIVE_SYSTEM_PYTHON}"
       RIGDRIVE_TEST_SCRIPTS_DIR="${part_dir}"
       RIGDRIVE_BINARY_DIR="${PROJECT_BINARY_DIR}"

@@ -13,6 +13,7 @@
 #include "rigdrive/limits/forward_model.hpp"
 #include "rigdrive/limits/forward_model_file.hpp"
 #include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -179,17 +180,19 @@ int run_solve(const DriveArgs& a) {
     std::printf("forward FIR from %s: %ld drives -> %ld responses, lags 0..%d\n", a.forward_model.c_str(),
                 static_cast<long>(model.drives()), static_cast<long>(model.responses()), model.max_lag());
   }
-  const TimeHistory target = read_history(a.target);
+  TimeHistory target = read_history(a.target);
   if (target.channels() != model.responses()) {
     throw std::invalid_argument(a.target + ": the target has " + std::to_string(target.channels()) + " channels (" +
                                 channel_list(target.channel_infos()) + "), " + model_name + " has " +
                                 std::to_string(model.responses()) + " responses (" +
                                 channel_list(model.response_channels()) + "): give one target channel per response, in that order");
   }
-  if (std::abs(target.sample_rate() - model.sample_rate()) > 1e-9 * model.sample_rate()) {
-    throw std::invalid_argument(a.target + ": sampled at " + std::to_string(target.sample_rate()) + " Hz, " + model_name +
-                                " at " + std::to_string(model.sample_rate()) + " Hz: resample the target first");
+  if (!rigdrive::signal::same_rate(target, model.sample_rate())) {
+    throw std::invalid_argument(a.target + ": sampled at " +
+                                rigdrive::signal::describe_rates(target, model.sample_rate(), "the rate of " + model_name) +
+                                ": resample the target first");
   }
+  target.set_sample_rate(model.sample_rate());
 
   const std::vector<limits::ActuatorLimits> lim = actuator_limits(a, model);
   if (lim.empty() && a.mode != "none") {

@@ -17,6 +17,7 @@
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/filter.hpp"
 #include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 #include "rigdrive/sim/sim_config.hpp"
 #include "rigdrive/sysid/frf.hpp"
 #include "rigdrive/sysid/identify.hpp"
@@ -129,11 +130,13 @@ signal::TimeHistory load_target(const TargetStep& t, control::Rig& rig, Progress
                              " channels, the rig records " + std::to_string(rig.response_channels()) +
                              " responses; give a target with one channel per response, in the rig's order");
   }
-  if (std::abs(target.sample_rate() - rig.sample_rate()) > 1e-9 * rig.sample_rate()) {
+  if (signal::same_rate(target, rig.sample_rate())) {
+    target.set_sample_rate(rig.sample_rate());  // the rig's rate, to the digits of the file's DELTA_T
+  } else {
     if (!t.resample) {
-      throw std::runtime_error(t.file.string() + ": the target is sampled at " + format("%g", target.sample_rate()) +
-                               " Hz, the rig runs at " + format("%g", rig.sample_rate()) +
-                               " Hz, and target.resample = false: resample it, or allow resampling");
+      throw std::runtime_error(t.file.string() + ": the target is sampled at " +
+                               signal::describe_rates(target, rig.sample_rate(), "the rig's rate") +
+                               ", and target.resample = false: resample it, or allow resampling");
     }
     const double from = target.sample_rate();
     target = signal::resample(target, rig.sample_rate());
@@ -166,10 +169,12 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
       throw std::runtime_error(spec.excitation.file.string() + ": " + std::to_string(noise.channels()) +
                                " channels, the rig has " + std::to_string(rig.drive_channels()) + " actuators");
     }
-    if (std::abs(noise.sample_rate() - rig.sample_rate()) > 1e-9 * rig.sample_rate()) {
-      throw std::runtime_error(spec.excitation.file.string() + ": sampled at " + format("%g", noise.sample_rate()) +
-                               " Hz, the rig runs at " + format("%g", rig.sample_rate()) + " Hz (a drive is never resampled silently)");
+    if (!signal::same_rate(noise, rig.sample_rate())) {
+      throw std::runtime_error(spec.excitation.file.string() + ": sampled at " +
+                               signal::describe_rates(noise, rig.sample_rate(), "the rig's rate") +
+                               " (a drive is never resampled silently)");
     }
+    noise.set_sample_rate(rig.sample_rate());
   } else {
     signal::ExcitationSpec s = spec.excitation.spec;
     s.channels = rig.drive_channels();

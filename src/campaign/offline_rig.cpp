@@ -1,4 +1,5 @@
 #include "rigdrive/campaign/offline_rig.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 
 #include <stdexcept>
 
@@ -13,9 +14,9 @@ signal::TimeHistory OfflineRig::play(const signal::TimeHistory& drive) {
     throw std::invalid_argument("offline rig: the drive has " + std::to_string(drive.channels()) +
                                 " channels, the rig has " + std::to_string(plant_->actuators()) + " actuators");
   }
-  if (drive.sample_rate() != plant_->sample_rate()) {
-    throw std::invalid_argument("offline rig: the drive is at " + std::to_string(drive.sample_rate()) +
-                                " Hz, the rig runs at " + std::to_string(plant_->sample_rate()) + " Hz");
+  if (!signal::same_rate(drive, plant_->sample_rate())) {
+    throw std::invalid_argument("offline rig: the drive runs at " +
+                                signal::describe_rates(drive, plant_->sample_rate(), "the rig's rate"));
   }
   signal::TimeHistory response = sim::simulate(*plant_, drive);  // resets the plant to rest first
   liftoff_last_ = plant_->liftoff_substeps();

@@ -1,6 +1,7 @@
 #include "rigdrive/campaign/play_journal.hpp"
 
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -137,9 +138,9 @@ signal::TimeHistory JournaledRig::play(const signal::TimeHistory& drive_in) {
     ++next_;
     ++replayed_;
     signal::TimeHistory response = io::read_rpc3((directory_ / e.response_file).string()).history;
-    if (std::abs(response.sample_rate() - drive.sample_rate()) > 1e-6 * drive.sample_rate()) {
-      throw JournalMismatch(e.response_file + ": recorded at " + std::to_string(response.sample_rate()) +
-                            " Hz, the drive at " + std::to_string(drive.sample_rate()) + " Hz");
+    if (!signal::same_rate(response, drive)) {
+      throw JournalMismatch(e.response_file + ": recorded at " +
+                            signal::describe_rates(response, drive.sample_rate(), "the drive's rate"));
     }
     // DELTA_T is text in the file: take the rate itself from the drive, as the rig played it.
     return signal::TimeHistory(response.channel_infos(), drive.sample_rate(), response.data());

@@ -1,6 +1,7 @@
 #include "rigdrive/daemon/drive_check.hpp"
 
 #include "rigdrive/can/bus_load.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -11,11 +12,12 @@ namespace rigdrive::daemon {
 
 std::string DriveRefusal::message() const {
   std::ostringstream out;
-  out.precision(6);
   out << "drive refused: ";
   if (!channel.empty()) out << "channel " << channel << ", ";
   if (sample >= 0) out << "sample " << sample << ", ";
-  out << "limit " << limit << ": value " << value << " against limit " << limit_value;
+  // To the digits that tell them apart: never "204.8 against 204.8".
+  const auto [v, l] = signal::texts_apart(value, limit_value);
+  out << "limit " << limit << ": value " << v << " against limit " << l;
   return out.str();
 }
 
@@ -65,8 +67,8 @@ std::optional<DriveRefusal> check_ramp(const ActuatorConfig& a, double from, dou
 
 std::optional<DriveRefusal> check_drive(const signal::TimeHistory& drive, const RigConfig& rig) {
   if (drive.samples() < 1) return DriveRefusal{"", -1, "samples", 0.0, 1.0};
-  if (std::fabs(drive.sample_rate() - rig.sample_rate_hz) > 1e-9 * rig.sample_rate_hz) {
-    return DriveRefusal{"", -1, "sample_rate_hz (drive rate vs rig rate)", drive.sample_rate(), rig.sample_rate_hz};
+  if (!signal::same_rate(drive, rig.sample_rate_hz)) {
+    return DriveRefusal{"", -1, "sample_rate_hz (drive rate vs rig rate, Hz)", drive.sample_rate(), rig.sample_rate_hz};
   }
   {
     can::BusLoadConfig bl;

@@ -9,6 +9,7 @@
 #include "rigdrive/io/file_error.hpp"
 #include "rpc3_format.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -18,6 +19,7 @@
 namespace rigdrive::io {
 namespace {
 
+using detail::last_digit_unit;
 using detail::parse_double;
 using detail::parse_integer;
 using detail::trim;
@@ -198,6 +200,9 @@ class Reader {
            "' is below 1e-9 s, a sample rate above 1 GHz");
     }
     delta_t_ = *dt;
+    // The text is the time step rounded to its digits: half a unit in its last digit (a hair
+    // more, for the binary arithmetic on it) is how well the file knows its rate.
+    if (const auto unit = last_digit_unit(*dt_text)) delta_t_precision_ = std::min(0.5, 0.5 * *unit / *dt * (1.0 + 1e-6));
   }
 
   void read_data() {
@@ -304,6 +309,7 @@ class Reader {
       }
     }
     file_.history = signal::TimeHistory(std::move(infos), 1.0 / delta_t_, std::move(data));
+    file_.history.set_rate_precision(delta_t_precision_);
   }
 
   double optional_number(const std::string& key) const {
@@ -323,6 +329,7 @@ class Reader {
   Rpc3File file_;
   std::vector<std::size_t> record_of_;  // file record index of each header entry
   double delta_t_ = 1.0;
+  double delta_t_precision_ = 0.0;  // relative, from the digits of DELTA_T's text
 };
 
 }  // namespace

@@ -26,17 +26,6 @@ namespace {
 
 [[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("Rpc3StreamWriter: " + what); }
 
-// DELTA_T with as many digits as it needs to read back exactly (1/204.8 s = 4.8828125E-03).
-std::string exact_delta_t(double x) {
-  char buf[64];
-  for (int digits = 6; digits < 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*E", digits, x);
-    if (detail::parse_double(buf) == x) return buf;
-  }
-  std::snprintf(buf, sizeof buf, "%.16E", x);
-  return buf;
-}
-
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -123,7 +112,7 @@ Rpc3StreamWriter::Rpc3StreamWriter(std::string path, std::vector<signal::Channel
   add("NUM_PARAMS", "0");
   add("FILE_TYPE", "TIME_HISTORY");
   add("TIME_TYPE", options_.time_type == Rpc3TimeType::Drive ? "DRIVE" : "RESPONSE");
-  add("DELTA_T", exact_delta_t(1.0 / sample_rate_hz_));
+  add("DELTA_T", detail::delta_t_text(sample_rate_hz_));
   add("CHANNELS", std::to_string(n));
   const std::string date = options_.date ? *options_.date : utc_now();
   if (!date.empty()) add("DATE", date);

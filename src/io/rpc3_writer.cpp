@@ -32,16 +32,6 @@ std::string e_format(double x, int digits) {
   return buf;
 }
 
-// Seven significant digits are what MTS and nCode write; DELTA_T gets as many as it needs to
-// read back exactly (1/204.8 s = 4.8828125E-03 must not become 204.80001 Hz).
-std::string exact_e_format(double x) {
-  for (int digits = 6; digits < 17; ++digits) {
-    const std::string s = e_format(x, digits);
-    if (parse_double(s) == x) return s;
-  }
-  return e_format(x, 16);
-}
-
 // SCALE for a channel whose largest magnitude is `peak`: the scale as written in the header (so
 // quantizing with it matches what any reader reconstructs), never so small that peak / scale
 // exceeds INT_FULL_SCALE.
@@ -171,7 +161,7 @@ std::vector<std::uint8_t> encode_rpc3(const signal::TimeHistory& th, const Rpc3W
   h.add("NUM_PARAMS", "0");
   h.add("FILE_TYPE", "TIME_HISTORY");
   h.add("TIME_TYPE", o.time_type == Rpc3TimeType::Drive ? "DRIVE" : "RESPONSE");
-  h.add("DELTA_T", exact_e_format(th.delta_t()));
+  h.add("DELTA_T", detail::delta_t_text(th.sample_rate()));
   h.add("CHANNELS", std::to_string(channels));
   const std::string date = o.date ? *o.date : utc_now();
   if (!date.empty()) h.add("DATE", date);

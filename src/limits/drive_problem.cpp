@@ -1,6 +1,7 @@
 #include "drive_problem.hpp"
 
 #include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,9 +38,8 @@ DriveProblem make_problem(const ForwardModel& model, const signal::TimeHistory& 
         std::to_string(model.responses()) + " responses");
   }
   if (target.samples() < 2) bad("the target has " + std::to_string(target.samples()) + " samples, at least 2 needed");
-  if (std::abs(target.sample_rate() - model.sample_rate()) > 1e-9 * model.sample_rate()) {
-    bad("the target's sample rate " + std::to_string(target.sample_rate()) + " Hz differs from the model's " +
-        std::to_string(model.sample_rate()) + " Hz");
+  if (!signal::same_rate(target, model.sample_rate())) {
+    bad("the target runs at " + signal::describe_rates(target, model.sample_rate(), "the model's rate"));
   }
   for (Eigen::Index c = 0; c < target.channels(); ++c) {
     for (Eigen::Index k = 0; k < target.samples(); ++k) {

@@ -30,6 +30,19 @@ TimeHistory::TimeHistory(std::vector<ChannelInfo> channels, double sample_rate_h
   }
 }
 
+void TimeHistory::set_rate_precision(double relative) {
+  if (!(relative >= 0.0) || !(relative < 1.0)) {
+    throw std::invalid_argument("time history: rate precision must be in [0, 1), got " + std::to_string(relative));
+  }
+  rate_precision_ = relative;
+}
+
+void TimeHistory::set_sample_rate(double sample_rate_hz) {
+  check_rate(sample_rate_hz);
+  sample_rate_hz_ = sample_rate_hz;
+  rate_precision_ = 0.0;
+}
+
 Eigen::Index TimeHistory::find_channel(const std::string& name) const {
   for (std::size_t i = 0; i < channels_.size(); ++i) {
     if (channels_[i].name == name) return static_cast<Eigen::Index>(i);
@@ -42,7 +55,9 @@ TimeHistory TimeHistory::segment(Eigen::Index first, Eigen::Index count) const {
     throw std::out_of_range("time history: segment [" + std::to_string(first) + ", " +
                             std::to_string(first + count) + ") outside 0.." + std::to_string(samples()));
   }
-  return TimeHistory(channels_, sample_rate_hz_, Eigen::MatrixXd(data_.middleRows(first, count)));
+  TimeHistory out(channels_, sample_rate_hz_, Eigen::MatrixXd(data_.middleRows(first, count)));
+  out.rate_precision_ = rate_precision_;
+  return out;
 }
 
 TimeHistory TimeHistory::select_channels(const std::vector<Eigen::Index>& which) const {
@@ -57,7 +72,9 @@ TimeHistory TimeHistory::select_channels(const std::vector<Eigen::Index>& which)
     infos.push_back(channels_[static_cast<std::size_t>(c)]);
     picked.col(static_cast<Eigen::Index>(k)) = data_.col(c);
   }
-  return TimeHistory(std::move(infos), sample_rate_hz_, std::move(picked));
+  TimeHistory out(std::move(infos), sample_rate_hz_, std::move(picked));
+  out.rate_precision_ = rate_precision_;
+  return out;
 }
 
 std::vector<ChannelInfo> numbered_channels(Eigen::Index count, const std::string& unit, const std::string& prefix) {

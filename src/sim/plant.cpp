@@ -1,4 +1,5 @@
 #include "rigdrive/sim/plant.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -11,9 +12,9 @@ signal::TimeHistory simulate(Plant& plant, const signal::TimeHistory& drive) {
                                 " channels, the plant " + std::to_string(plant.actuators()) +
                                 " actuators");
   }
-  if (std::abs(drive.sample_rate() - plant.sample_rate()) > 1e-9 * plant.sample_rate()) {
-    throw std::invalid_argument("simulate: the drive's rate " + std::to_string(drive.sample_rate()) +
-                                " Hz differs from the plant's " + std::to_string(plant.sample_rate()) + " Hz");
+  if (!signal::same_rate(drive, plant.sample_rate())) {
+    throw std::invalid_argument("simulate: the drive runs at " +
+                                signal::describe_rates(drive, plant.sample_rate(), "the plant's rate"));
   }
   plant.reset();
   signal::TimeHistory response(plant.response_channels(), plant.sample_rate(), drive.samples());

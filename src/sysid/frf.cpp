@@ -1,6 +1,7 @@
 #include "rigdrive/sysid/frf.hpp"
 
 #include "rigdrive/signal/fft.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -19,8 +20,9 @@ namespace {
 
 FrfEstimate estimate_h1(const signal::TimeHistory& drive, const signal::TimeHistory& response, const FrfOptions& o) {
   if (drive.samples() != response.samples()) bad("drive and response lengths differ");
-  if (std::abs(drive.sample_rate() - response.sample_rate()) > 1e-9 * drive.sample_rate()) {
-    bad("drive and response sample rates differ");
+  if (!signal::same_rate(drive, response)) {
+    bad("drive and response sample rates differ: the drive runs at " +
+        signal::describe_rates(drive, response.sample_rate(), "the response's"));
   }
   if (!(o.overlap >= 0.0 && o.overlap < 1.0)) bad("overlap must lie in [0, 1)");
   const Eigen::Index len = o.segment_length, n = drive.channels(), m = response.channels();

@@ -1,6 +1,7 @@
 #include "rigdrive/sysid/identify.hpp"
 
 #include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 #include "rigdrive/sysid/cholesky.hpp"
 #include "rigdrive/sysid/gcv.hpp"
 
@@ -40,9 +41,9 @@ void validate(const signal::TimeHistory& drive, const signal::TimeHistory& respo
     bad("drive and response lengths differ: " + std::to_string(drive.samples()) + " vs " +
         std::to_string(response.samples()) + " samples");
   }
-  if (std::abs(drive.sample_rate() - response.sample_rate()) > 1e-9 * drive.sample_rate()) {
-    bad("drive and response sample rates differ: " + std::to_string(drive.sample_rate()) + " vs " +
-        std::to_string(response.sample_rate()) + " Hz");
+  if (!signal::same_rate(drive, response)) {
+    bad("drive and response sample rates differ: the drive runs at " +
+        signal::describe_rates(drive, response.sample_rate(), "the response's"));
   }
   if (o.kmin > o.kmax) bad("kmin (" + std::to_string(o.kmin) + ") is above kmax (" + std::to_string(o.kmax) + ")");
   if (!(o.holdout_fraction >= 0.0 && o.holdout_fraction < 0.9)) {

@@ -1,6 +1,7 @@
 #include "rigdrive/sysid/inverse_fir.hpp"
 
 #include "rigdrive/signal/fft.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -76,9 +77,9 @@ Eigen::MatrixXd InverseFir::apply(const Eigen::Ref<const Eigen::MatrixXd>& a) co
 }
 
 signal::TimeHistory InverseFir::apply(const signal::TimeHistory& response) const {
-  if (std::abs(response.sample_rate() - sample_rate_hz_) > 1e-9 * sample_rate_hz_) {
-    throw std::invalid_argument("inverse FIR: response sampled at " + std::to_string(response.sample_rate()) +
-                                " Hz, the model at " + std::to_string(sample_rate_hz_) + " Hz");
+  if (!signal::same_rate(response, sample_rate_hz_)) {
+    throw std::invalid_argument("inverse FIR: the response runs at " +
+                                signal::describe_rates(response, sample_rate_hz_, "the model's rate"));
   }
   std::vector<signal::ChannelInfo> names = drive_channels_;
   if (static_cast<Eigen::Index>(names.size()) != drives()) names = signal::numbered_channels(drives());

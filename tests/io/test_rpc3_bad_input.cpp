@@ -3,6 +3,7 @@
 // check the latter; these tests pin the messages).
 
 #include "io_test_support.hpp"
+#include "rpc3_records.hpp"
 #include "rigdrive/io/file_error.hpp"
 #include "rigdrive/io/rpc3.hpp"
 
@@ -23,26 +24,8 @@ std::vector<std::uint8_t> good_file() {
   return encode_rpc3(test::test_history(3, 5 * 256), o);  // 5 frames: 3 groups, last one padded
 }
 
-// Index of the record with this key in an encoded file.
-std::size_t record_of(const std::vector<std::uint8_t>& b, const std::string& key) {
-  for (std::size_t i = 0; (i + 1) * 128 <= b.size(); ++i) {
-    if (std::strncmp(reinterpret_cast<const char*>(b.data() + i * 128), key.c_str(), 32) == 0) return i;
-  }
-  ADD_FAILURE() << "no record " << key;
-  return 0;
-}
-
-void set_value(std::vector<std::uint8_t>& b, const std::string& key, const std::string& value) {
-  const std::size_t r = record_of(b, key);
-  std::memset(b.data() + r * 128 + 32, 0, 96);
-  std::memcpy(b.data() + r * 128 + 32, value.data(), value.size());
-}
-
-void set_key(std::vector<std::uint8_t>& b, const std::string& key, const std::string& new_key) {
-  const std::size_t r = record_of(b, key);
-  std::memset(b.data() + r * 128, 0, 32);
-  std::memcpy(b.data() + r * 128, new_key.data(), new_key.size());
-}
+using rigdrive::test::rpc3_set_key;
+using rigdrive::test::rpc3_set_value;
 
 // The FileError message for reading `b`, or "" if it read.
 std::string error_of(const std::vector<std::uint8_t>& b) {
@@ -85,86 +68,86 @@ TEST(Rpc3BadInput, HeaderCountsDisagreeWithSize) {
   b.resize(b.size() + 6, 0);  // a few stray bytes, not a 512-byte record fill
   EXPECT_ERROR_MENTIONS(b, "disagree", "CHANNELS=3");
   b = good_file();
-  set_value(b, "FRAMES", "4");  // 2 whole groups expected, 3 present
+  rpc3_set_value(b, "FRAMES", "4");  // 2 whole groups expected, 3 present
   EXPECT_ERROR_MENTIONS(b, "disagree", "FRAMES=4");
   b = good_file();
-  set_value(b, "FRAMES", "9");
+  rpc3_set_value(b, "FRAMES", "9");
   EXPECT_ERROR_MENTIONS(b, "truncated", "FRAMES=9");
   b = good_file();
-  set_value(b, "CHANNELS", "4");
+  rpc3_set_value(b, "CHANNELS", "4");
   EXPECT_ERROR_MENTIONS(b, "CHANNELS=4");
 }
 
 TEST(Rpc3BadInput, UnknownFormatAndDataType) {
   auto b = good_file();
-  set_value(b, "FORMAT", "BINARY_VAX");
+  rpc3_set_value(b, "FORMAT", "BINARY_VAX");
   EXPECT_ERROR_MENTIONS(b, "unknown FORMAT 'BINARY_VAX'", "record 0");
-  set_value(b, "FORMAT", "ASCII");
+  rpc3_set_value(b, "FORMAT", "ASCII");
   EXPECT_ERROR_MENTIONS(b, "ASCII", "not supported");
   b = good_file();
-  set_value(b, "DATA_TYPE", "DOUBLE");
+  rpc3_set_value(b, "DATA_TYPE", "DOUBLE");
   EXPECT_ERROR_MENTIONS(b, "unknown DATA_TYPE 'DOUBLE'", "record");
   b = good_file();
-  set_value(b, "FILE_TYPE", "MATRIX");
+  rpc3_set_value(b, "FILE_TYPE", "MATRIX");
   EXPECT_ERROR_MENTIONS(b, "FILE_TYPE=MATRIX");
 }
 
 TEST(Rpc3BadInput, MissingRequiredKey) {
   for (const char* key : {"CHANNELS", "DELTA_T", "PTS_PER_FRAME", "PTS_PER_GROUP", "FRAMES"}) {
     auto b = good_file();
-    set_key(b, key, "RENAMED");
+    rpc3_set_key(b, key, "RENAMED");
     EXPECT_ERROR_MENTIONS(b, "required key", key);
   }
   auto b = good_file();
-  set_key(b, "FORMAT", "FORMATS");
+  rpc3_set_key(b, "FORMAT", "FORMATS");
   EXPECT_ERROR_MENTIONS(b, "not an RPC III file", "FORMAT");
   b = good_file();
-  set_key(b, "NUM_PARAMS", "X");
+  rpc3_set_key(b, "NUM_PARAMS", "X");
   EXPECT_ERROR_MENTIONS(b, "record 2", "NUM_PARAMS");
 }
 
 TEST(Rpc3BadInput, AbsurdSizesAreRejectedBeforeAllocating) {
   auto b = good_file();
-  set_value(b, "CHANNELS", "1000000000");
+  rpc3_set_value(b, "CHANNELS", "1000000000");
   EXPECT_ERROR_MENTIONS(b, "CHANNELS", "1000000000", "outside");
   b = good_file();
-  set_value(b, "CHANNELS", "1e9");
+  rpc3_set_value(b, "CHANNELS", "1e9");
   EXPECT_ERROR_MENTIONS(b, "CHANNELS", "outside");
   b = good_file();
-  set_value(b, "PTS_PER_GROUP", "1099511627776");
+  rpc3_set_value(b, "PTS_PER_GROUP", "1099511627776");
   EXPECT_ERROR_MENTIONS(b, "PTS_PER_GROUP", "outside");
   b = good_file();
-  set_value(b, "PTS_PER_FRAME", "8388608");
-  set_value(b, "PTS_PER_GROUP", "16777216");
-  set_value(b, "FRAMES", "2147483647");
-  set_value(b, "CHANNELS", "4096");
+  rpc3_set_value(b, "PTS_PER_FRAME", "8388608");
+  rpc3_set_value(b, "PTS_PER_GROUP", "16777216");
+  rpc3_set_value(b, "FRAMES", "2147483647");
+  rpc3_set_value(b, "CHANNELS", "4096");
   EXPECT_ERROR_MENTIONS(b, "FRAMES=2147483647");
   b = good_file();
-  set_value(b, "NUM_HEADER_BLOCKS", "9223372036854775807");  // x 512 would overflow
+  rpc3_set_value(b, "NUM_HEADER_BLOCKS", "9223372036854775807");  // x 512 would overflow
   EXPECT_ERROR_MENTIONS(b, "NUM_HEADER_BLOCKS", "truncated header");
   b = good_file();
-  set_value(b, "NUM_PARAMS", "5000");
+  rpc3_set_value(b, "NUM_PARAMS", "5000");
   EXPECT_ERROR_MENTIONS(b, "NUM_PARAMS", "outside");
   b = good_file();
-  set_value(b, "NUM_HEADER_BLOCKS", "-3");
+  rpc3_set_value(b, "NUM_HEADER_BLOCKS", "-3");
   EXPECT_ERROR_MENTIONS(b, "NUM_HEADER_BLOCKS", "outside");
 }
 
 TEST(Rpc3BadInput, NonsenseValues) {
   auto b = good_file();
-  set_value(b, "CHANNELS", "five");
+  rpc3_set_value(b, "CHANNELS", "five");
   EXPECT_ERROR_MENTIONS(b, "CHANNELS", "'five' is not an integer", "byte offset");
   b = good_file();
-  set_value(b, "DELTA_T", "0.0");
+  rpc3_set_value(b, "DELTA_T", "0.0");
   EXPECT_ERROR_MENTIONS(b, "DELTA_T", "positive");
   b = good_file();
-  set_value(b, "DELTA_T", "fast");
+  rpc3_set_value(b, "DELTA_T", "fast");
   EXPECT_ERROR_MENTIONS(b, "DELTA_T", "'fast'");
   b = good_file();
-  set_value(b, "PTS_PER_GROUP", "700");
+  rpc3_set_value(b, "PTS_PER_GROUP", "700");
   EXPECT_ERROR_MENTIONS(b, "PTS_PER_GROUP=700", "multiple of PTS_PER_FRAME");
   b = good_file();
-  set_value(b, "SCALE.CHAN_2", "big");
+  rpc3_set_value(b, "SCALE.CHAN_2", "big");
   EXPECT_ERROR_MENTIONS(b, "SCALE.CHAN_2", "'big'");
 }
 
@@ -187,8 +170,8 @@ TEST(Rpc3BadInput, ToleratedOddities) {
   o.frames_per_group = 1;
   auto b = encode_rpc3(test::test_history(1, 12), o);
   b.resize(b.size() + 488, 0);
-  set_value(b, "DELTA_T", "4.8828125D-03");
-  set_key(b, "SCALE.CHAN_1", "SCALE_CHAN_1_X");
+  rpc3_set_value(b, "DELTA_T", "4.8828125D-03");
+  rpc3_set_key(b, "SCALE.CHAN_1", "SCALE_CHAN_1_X");
   Rpc3File f;
   ASSERT_NO_THROW(f = read_rpc3_from_memory(b, kName));
   EXPECT_DOUBLE_EQ(f.history.sample_rate(), 204.8);

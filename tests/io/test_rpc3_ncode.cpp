@@ -1,4 +1,4 @@
-// The nCode file in ../shared/data was written by a tool no one on this project wrote; its README
+// The nCode file in tests/data/rpc3 was written by a tool no one on this project wrote; its README
 // lists what a correct reader finds. Every listed value is checked here, plus nCode's own
 // statistics stored in the header (NCODE_STAT1_CHAN_n: max, min, mean, sd, rms).
 
@@ -12,14 +12,14 @@
 namespace rigdrive::io {
 namespace {
 
-const std::string kNcodeFile = std::string(RIGDRIVE_SHARED_DATA_DIR) + "/ncode-5ch-250hz.rsp";
+const std::string kNcodeFile = std::string(RIGDRIVE_TEST_DATA_DIR) + "/rpc3/ncode-5ch-250hz.rsp";
 
 struct Expected {
   const char* desc;
   const char* units;
   double max, min, mean, rms;
 };
-// From ../shared/data/README.md.
+// From tests/data/README.md.
 const Expected kExpected[5] = {
     {"FDO_54xLoc_sh", "N", 241.96, -220.723, 12.8782, 70.1318},
     {"ACC_76zGlob", "m/s^2", 115.302, 88.1331, 99.7333, 99.877},

@@ -45,7 +45,7 @@ int reference_compare(const std::string& pairs, std::string& log) {
 
 TEST(Rpc3Reference, ReadsTheNcodeFileLikeOurReader) {
   ScratchDir dir;
-  const std::string path = std::string(RIGDRIVE_SHARED_DATA_DIR) + "/ncode-5ch-250hz.rsp";
+  const std::string path = std::string(RIGDRIVE_TEST_DATA_DIR) + "/rpc3/ncode-5ch-250hz.rsp";
   dump(read_rpc3(path), dir.file("ncode"));
   std::string log;
   EXPECT_EQ(reference_compare("'" + path + "' '" + dir.file("ncode") + "'", log), 0) << log;

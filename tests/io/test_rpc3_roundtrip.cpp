@@ -190,7 +190,7 @@ TEST(Rpc3Write, RejectsUnwritableInput) {
 
 TEST(Rpc3Write, KeepsEveryForeignKeyOfTheNcodeFile) {
   ScratchDir dir;
-  const Rpc3File in = read_rpc3(std::string(RIGDRIVE_SHARED_DATA_DIR) + "/ncode-5ch-250hz.rsp");
+  const Rpc3File in = read_rpc3(std::string(RIGDRIVE_TEST_DATA_DIR) + "/rpc3/ncode-5ch-250hz.rsp");
   const std::string out_path = dir.file("copy.rsp");
   const QuantizationReport report = write_rpc3(out_path, in);
   const Rpc3File out = read_rpc3(out_path);

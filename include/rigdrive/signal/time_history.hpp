@@ -31,6 +31,14 @@ class TimeHistory {
   double sample_rate() const { return sample_rate_hz_; }
   double delta_t() const { return 1.0 / sample_rate_hz_; }
   double duration() const { return static_cast<double>(samples()) / sample_rate_hz_; }
+  // How well the rate is known, relative to it: 0 for a rate computed here; a rate read from a
+  // file's text (RPC III DELTA_T) is known to one unit in the text's last digit. Compare rates
+  // with signal::same_rate (sample_rate.hpp), which honours it.
+  double rate_precision() const { return rate_precision_; }
+  void set_rate_precision(double relative);
+  // Runs the samples at `sample_rate_hz` from now on, known exactly (rate_precision() 0): how a
+  // file's 204.80004 Hz becomes the rig's 204.8 once same_rate() says they are one rate.
+  void set_sample_rate(double sample_rate_hz);
 
   const ChannelInfo& info(Eigen::Index channel) const { return channels_.at(channel); }
   ChannelInfo& info(Eigen::Index channel) { return channels_.at(channel); }
@@ -56,6 +64,7 @@ class TimeHistory {
  private:
   std::vector<ChannelInfo> channels_;
   double sample_rate_hz_ = 1.0;
+  double rate_precision_ = 0.0;
   Eigen::MatrixXd data_;
 };
 
