@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes config/rig-protocol-v1.dbc, the DBC description of ../shared/PROTOCOL.md v1.
+"""Writes config/rig-protocol-v1.dbc, the DBC description of the rig CAN protocol v1 (docs/protocol.md).
 
 Run from the repository root: python3 tests/can/generate_dbc.py > config/rig-protocol-v1.dbc
 The file is committed; test_can (DbcFile.*) holds it to the codec's layout, so regenerate and

@@ -1,6 +1,6 @@
 #pragma once
-// The frames of the rig CAN protocol, version 1 (../shared/PROTOCOL.md, the contract that real
-// actuator controllers are written against): identifiers, field layouts, flag bits, and a codec.
+// The frames of the rig CAN protocol, version 1 (docs/protocol.md; the team's PROTOCOL.md is the
+// contract that real actuator controllers are written against): identifiers, field layouts, flag bits, and a codec.
 //
 // Every function here is real-time safe: no allocation, no exceptions, no locks. Decoding errors
 // are values (DecodeError) that the caller counts (DecodeCounters) and drops, because a bad frame

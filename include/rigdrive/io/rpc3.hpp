@@ -3,7 +3,7 @@
 // Simcenter and rig engineers' own tools exchange.
 //
 // Layout (MTS "RPC III file format"; confirmed against pyRPC3 and the `rpc3` module, and against
-// a real nCode file in ../shared/data):
+// a real nCode file in tests/data):
 //   header  NUM_HEADER_BLOCKS blocks of 512 bytes = 4 records of 128 bytes each; a record is a
 //           32-byte key and a 96-byte value, ASCII, NUL padded. The first three records are
 //           position-fixed: FORMAT, NUM_HEADER_BLOCKS, NUM_PARAMS. Unused records are all NUL.
@@ -19,6 +19,10 @@
 //   SAMPLES (not an MTS key; written by the `rpc3` Python module and by us when the record is not
 //           a whole number of frames) gives the true length; the reader honours it when it is
 //           not more than FRAMES * PTS_PER_FRAME.
+//   DELTA_T  the time step as text. MTS and nCode write 7 significant digits (4.882812E-03 for
+//           204.8 Hz): the reader gives the history 1 / DELTA_T and, as its rate_precision(), half
+//           a unit in the text's last digit (signal/sample_rate.hpp compares rates with it). The
+//           writer gives the digits the rate needs to read back exactly, at least 7.
 //   HALF_FRAMES and REPEATS are playback hints for RPC software; they are kept and written back
 //           but do not change how many samples the data holds.
 //
