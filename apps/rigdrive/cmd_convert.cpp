@@ -3,6 +3,7 @@
 // quantization report of whatever RPC III file it writes.
 
 #include "command.hpp"
+#include "output_path.hpp"
 
 #include "rigdrive/io/csv.hpp"
 #include "rigdrive/io/rpc3.hpp"
@@ -42,6 +43,7 @@ struct ConvertArgs {
 };
 
 int run_convert(const ConvertArgs& a) {
+  rigdrive::cli::check_output(a.out, {a.in});
   using namespace rigdrive::io;
   const Kind in_kind = kind_of(a.in);
   const Kind out_kind = kind_of(a.out);

@@ -3,6 +3,7 @@
 // Shows a progress bar, and with a target the live RMS error ratio is printed at the end.
 
 #include "command.hpp"
+#include "output_path.hpp"
 
 #include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/io/atomic_file.hpp"
@@ -23,6 +24,7 @@ struct PlayOptions {
 };
 
 int run_play(const PlayOptions& o) {
+  rigdrive::cli::check_output(o.output, {o.drive, o.target});
   const std::string bytes = rigdrive::io::read_file_bytes(o.drive);
   rigdrive::io::read_rpc3(o.drive);  // refuse an unreadable drive here, with the file's name
   rigdrive::daemon::ControlClient client(o.socket);

@@ -3,6 +3,7 @@
 // limits (Ipopt), or clipped as rig tools do.
 
 #include "command.hpp"
+#include "output_path.hpp"
 #include "drive_summary.hpp"
 
 #include "rigdrive/daemon/config_file.hpp"
@@ -146,6 +147,7 @@ int keep_unconstrained(const DriveArgs& a, const std::string& why, const limits:
 }
 
 int run_identify(const DriveArgs& a) {
+  rigdrive::cli::check_output(a.output, {a.noise_drive, a.noise_response});
   const limits::ForwardIdentification id = identify(a);
   limits::write_forward_model_file(a.output, id.model, &id.fit);
   std::printf("wrote %s (drives %s; responses %s)\n", a.output.c_str(), channel_list(id.model.drive_channels()).c_str(),
@@ -154,6 +156,7 @@ int run_identify(const DriveArgs& a) {
 }
 
 int run_solve(const DriveArgs& a) {
+  rigdrive::cli::check_output(a.output, {a.noise_drive, a.noise_response, a.forward_model, a.target, a.rig});
   if (a.mode != "optimize" && a.mode != "clip" && a.mode != "refuse" && a.mode != "none") {
     throw std::invalid_argument("--limits '" + a.mode + "': expected optimize, clip, refuse or none");
   }

@@ -2,7 +2,9 @@
 
 #include "command.hpp"
 #include "drive_summary.hpp"
+#include "output_path.hpp"
 
+#include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/excitation.hpp"
 
@@ -64,6 +66,8 @@ rigdrive::cli::Runner setup(CLI::App& app) {
   app.add_option("--names", args->names, "comma-separated channel names (default DRIVE1..n)");
   app.add_flag("--float", args->floating_point, "write FLOATING_POINT data instead of scaled 16-bit integers");
   return [args]() {
+    rigdrive::cli::check_output(args->output, {args->psd_table});
+    if (!args->psd_table.empty()) rigdrive::io::require_regular_file(args->psd_table);
     auto& spec = args->spec;
     std::tie(spec.f_low_hz, spec.f_high_hz) = parse_band(args->band);
     spec.shape = rigdrive::signal::parse_excitation_shape(args->shape);

@@ -2,6 +2,7 @@
 // SVR on LIBSVM-format datasets (svr/libsvm_format.hpp; d > 1 targets comma-separated), so the
 // solver can be held against LIBSVM or scikit-learn on the same file.
 #include "command.hpp"
+#include "output_path.hpp"
 
 #include "rigdrive/svr/libsvm_format.hpp"
 #include "rigdrive/svr/model_file.hpp"
@@ -29,6 +30,7 @@ struct PredictArgs {
 };
 
 int run_train(const TrainArgs& a) {
+  rigdrive::cli::check_output(a.model_out, {a.data});
   TrainOptions o;
   o.C = a.C;
   o.epsilon = a.eps;
@@ -72,6 +74,7 @@ int run_train(const TrainArgs& a) {
 }
 
 int run_predict(const PredictArgs& a) {
+  if (!a.out.empty()) rigdrive::cli::check_output(a.out, {a.model, a.data});
   const Model m = load_model(a.model);
   const LabelledSet set = read_libsvm_file(a.data, m.n_inputs());
   const Eigen::MatrixXd y = m.predict_rows(set.inputs);

@@ -5,6 +5,7 @@
 // Nothing is written when anything is wrong with the input.
 
 #include "command.hpp"
+#include "output_path.hpp"
 
 #include "rigdrive/io/csv.hpp"
 #include "rigdrive/io/rpc3.hpp"
@@ -128,6 +129,7 @@ int run_frf(const SysidArgs& a, const rigdrive::signal::TimeHistory& drive,
 }
 
 int run_sysid(const SysidArgs& a) {
+  rigdrive::cli::check_output(a.out, {a.drive, a.response});
   using namespace rigdrive::sysid;
   if (a.method == "frf") {
     const auto drive = read_history(a.drive);

@@ -9,6 +9,7 @@
 // before the training starts, and -o is written atomically: nothing half-written, ever.
 
 #include "command.hpp"
+#include "output_path.hpp"
 
 #include "rigdrive/control/composite_file.hpp"
 #include "rigdrive/io/csv.hpp"
@@ -196,6 +197,7 @@ void print_fit_table(const TimeHistory& drive, const rigdrive::control::PsiFit& 
 }
 
 int run_train(const TrainArgs& a) {
+  rigdrive::cli::check_output(a.out, {a.drive, a.response});  // -o may be --model itself: psi added to it
   using namespace rigdrive;
   control::NonlinearOptions o = training_options(a);
   const control::CompositeModelFile in = control::read_composite_file(a.model);

@@ -130,6 +130,10 @@ signal::TimeHistory load_target(const TargetStep& t, control::Rig& rig, Progress
                              " channels, the rig records " + std::to_string(rig.response_channels()) +
                              " responses; give a target with one channel per response, in the rig's order");
   }
+  if (target.samples() < 2) {
+    throw std::runtime_error(t.file.string() + ": the target holds " + std::to_string(target.samples()) +
+                             " sample(s); a desired response needs at least 2 to be iterated on");
+  }
   if (signal::same_rate(target, rig.sample_rate())) {
     target.set_sample_rate(rig.sample_rate());  // the rig's rate, to the digits of the file's DELTA_T
   } else {

@@ -1,5 +1,6 @@
 #include "rigdrive/campaign/campaign_spec.hpp"
 
+#include "rigdrive/io/atomic_file.hpp"
 #include "../config/toml_reader.hpp"
 
 #include <algorithm>
@@ -284,6 +285,7 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
 }
 
 CampaignSpec load_campaign_spec(const fs::path& path) {
+  io::require_regular_file(path.string());
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path.string() + ": cannot open the campaign file");
   std::stringstream buffer;

@@ -1,5 +1,7 @@
 #include "toml_reader.hpp"
 
+#include "rigdrive/io/atomic_file.hpp"
+
 #include <fstream>
 #include <sstream>
 
@@ -140,6 +142,7 @@ toml::table parse_toml(const std::string& text, const std::string& origin) {
 }
 
 toml::table load_toml(const std::string& path) {
+  io::require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw ConfigFileError(path + ": cannot open the file");
   std::stringstream buffer;

@@ -1,5 +1,6 @@
 #include "rigdrive/daemon/config_file.hpp"
 
+#include "rigdrive/io/atomic_file.hpp"
 #include "../config/toml_reader.hpp"
 
 #include <fstream>
@@ -129,6 +130,7 @@ RigConfig parse_rig_config(const std::string& toml_text, const std::string& orig
 }
 
 RigConfig load_rig_config(const std::string& path) {
+  io::require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the configuration file");
   std::stringstream buffer;

@@ -72,13 +72,33 @@ void write_file_atomically(const std::string& path, std::span<const std::uint8_t
   }
 }
 
+namespace {
+
+const char* file_kind(mode_t mode) {
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISCHR(mode) || S_ISBLK(mode)) return "a device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+}  // namespace
+
+void require_regular_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    throw FileError(path, std::string("is ") + file_kind(st.st_mode) + ", not a regular file: give the file itself");
+  }
+}
+
 std::string read_file_bytes(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; the check below refuses it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw FileError(path, "cannot open for reading: " + system_reason());
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    throw FileError(path, "not a regular file");
+    throw FileError(path, std::string("is ") + file_kind(st.st_mode) + ", not a regular file: give the file itself");
   }
   // The size comes from the file system, so this allocation is as large as the file itself.
   std::string bytes(static_cast<std::size_t>(st.st_size), '\0');

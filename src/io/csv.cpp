@@ -3,6 +3,7 @@
 #include "number_text.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/file_error.hpp"
+#include "rigdrive/io/quoted.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -105,8 +106,8 @@ signal::TimeHistory parse_csv(std::string_view text, const std::string& name, co
       const auto v = parse_double(fields[i]);
       if (!v || !std::isfinite(*v)) {
         const std::string column = time_factor > 0.0 && i == 0 ? "time" : infos[i - (time_factor > 0.0 ? 1 : 0)].name;
-        fail(line_no, "column " + std::to_string(i + 1) + " (" + column + "): '" + std::string(fields[i]) +
-                          "' is not a finite number");
+        fail(line_no, "column " + std::to_string(i + 1) + " (" + quoted(column) + "): " + quoted(fields[i]) +
+                          " is not a finite number");
       }
       if (time_factor > 0.0 && i == 0) {
         times.push_back(*v * time_factor);

@@ -7,6 +7,7 @@
 #include "number_text.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/file_error.hpp"
+#include "rigdrive/io/quoted.hpp"
 #include "rpc3_format.hpp"
 
 #include <algorithm>
@@ -67,17 +68,17 @@ class Reader {
   Rpc3Record fixed_record(std::size_t index, const char* expected_key) const {
     Rpc3Record r = record_at(index);
     if (r.key != expected_key) {
-      fail(std::string("not an RPC III file: ") + where(index) + " must be " + expected_key + ", found key '" +
-           r.key + "'");
+      fail(std::string("not an RPC III file: ") + where(index) + " must be " + expected_key + ", found key " +
+           quoted(r.key));
     }
     return r;
   }
 
   long long fixed_integer(std::size_t index, const Rpc3Record& r, long long lo, long long hi) const {
     const auto v = parse_integer(r.value);
-    if (!v) fail("key " + r.key + " (" + where(index) + "): value '" + r.value + "' is not an integer");
+    if (!v) fail("key " + quoted(r.key) + " (" + where(index) + "): value " + quoted(r.value) + " is not an integer");
     if (*v < lo || *v > hi) {
-      fail("key " + r.key + " (" + where(index) + "): value " + std::to_string(*v) + " is outside [" +
+      fail("key " + quoted(r.key) + " (" + where(index) + "): value " + std::to_string(*v) + " is outside [" +
            std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return *v;
@@ -125,7 +126,7 @@ class Reader {
     const auto value = file_.header.get(key);
     if (!value) fail("required key " + key + " is missing from the header");
     const auto v = parse_integer(*value);
-    if (!v) fail("key " + key + " (" + where(record_index(key)) + "): value '" + *value + "' is not an integer");
+    if (!v) fail("key " + key + " (" + where(record_index(key)) + "): value " + quoted(*value) + " is not an integer");
     if (*v < lo || *v > hi) {
       fail("key " + key + " (" + where(record_index(key)) + "): value " + std::to_string(*v) + " is outside [" +
            std::to_string(lo) + ", " + std::to_string(hi) + "]");
@@ -139,7 +140,7 @@ class Reader {
     if (!value) return fallback;
     const auto v = parse_double(*value);
     if (!v || !std::isfinite(*v)) {
-      fail("key " + key + " (" + where(record_index(key)) + "): value '" + *value + "' is not a finite number");
+      fail("key " + key + " (" + where(record_index(key)) + "): value " + quoted(*value) + " is not a finite number");
     }
     return *v;
   }
@@ -154,11 +155,11 @@ class Reader {
     } else if (fmt == "ASCII") {
       fail("FORMAT=ASCII (record 0) is not supported; only BINARY, BINARY_IEEE_LITTLE_END, BINARY_IEEE_BIG_END");
     } else {
-      fail("unknown FORMAT '" + fmt + "' (record 0); expected BINARY, BINARY_IEEE_LITTLE_END or BINARY_IEEE_BIG_END");
+      fail("unknown FORMAT " + quoted(fmt) + " (record 0); expected BINARY, BINARY_IEEE_LITTLE_END or BINARY_IEEE_BIG_END");
     }
 
     if (const auto ft = file_.header.get("FILE_TYPE"); ft && trim(*ft) != "TIME_HISTORY") {
-      fail("FILE_TYPE=" + *ft + " (" + where(record_index("FILE_TYPE")) +
+      fail("FILE_TYPE=" + quoted(*ft) + " (" + where(record_index("FILE_TYPE")) +
            ") is not a time history; only FILE_TYPE=TIME_HISTORY is read");
     }
     if (const auto dt = file_.header.get("DATA_TYPE")) {
@@ -168,7 +169,7 @@ class Reader {
       } else if (t == "FLOATING_POINT") {
         L.data_type = Rpc3DataType::FloatingPoint;
       } else {
-        fail("unknown DATA_TYPE '" + *dt + "' (" + where(record_index("DATA_TYPE")) +
+        fail("unknown DATA_TYPE " + quoted(*dt) + " (" + where(record_index("DATA_TYPE")) +
              "); expected SHORT_INTEGER or FLOATING_POINT");
       }
     }
@@ -190,14 +191,14 @@ class Reader {
     if (!dt_text) fail("required key DELTA_T is missing from the header");
     const auto dt = parse_double(*dt_text);
     if (!dt || !std::isfinite(*dt) || *dt <= 0.0 || !std::isfinite(1.0 / *dt)) {
-      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value '" + *dt_text +
-           "' is not a positive time step in seconds");
+      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value " + quoted(*dt_text) +
+           " is not a positive time step in seconds");
     }
     // A time history holds rates up to 1 GHz (found by the fuzzer: DELTA_T=4.9E-83 passed the
     // check above and TimeHistory refused the rate with an exception the reader did not own).
     if (*dt < 1e-9) {
-      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value '" + *dt_text +
-           "' is below 1e-9 s, a sample rate above 1 GHz");
+      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value " + quoted(*dt_text) +
+           " is below 1e-9 s, a sample rate above 1 GHz");
     }
     delta_t_ = *dt;
     // The text is the time step rounded to its digits: half a unit in its last digit (a hair
@@ -263,7 +264,7 @@ class Reader {
       if (n && *n >= 0 && static_cast<std::uint64_t>(*n) <= samples) {
         samples = static_cast<std::uint64_t>(*n);
       } else {
-        file_.warnings.push_back("SAMPLES='" + *s + "' ignored: not an integer in [0, FRAMES*PTS_PER_FRAME]");
+        file_.warnings.push_back("SAMPLES=" + quoted(*s) + " ignored: not an integer in [0, FRAMES*PTS_PER_FRAME]");
       }
     }
 

@@ -3,6 +3,7 @@
 #include <unsupported/Eigen/FFT>
 
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace rigdrive::signal {
@@ -19,7 +20,8 @@ Eigen::Index fast_fft_size(Eigen::Index n) {
 }
 
 Eigen::VectorXcd rfft(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Index nfft) {
-  if (nfft < 1) throw std::invalid_argument("rfft: length must be positive");
+  // KISS FFT's half spectrum has nothing to work with below 2 points (a 1-point record crashed it).
+  if (nfft < 2) throw std::invalid_argument("rfft: a transform of " + std::to_string(nfft) + " points; at least 2 needed");
   std::vector<double> in(static_cast<std::size_t>(nfft), 0.0);
   const Eigen::Index n = std::min(nfft, x.size());
   for (Eigen::Index i = 0; i < n; ++i) in[static_cast<std::size_t>(i)] = x[i];
@@ -33,6 +35,7 @@ Eigen::VectorXcd rfft(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Index n
 }
 
 Eigen::VectorXd irfft(const Eigen::Ref<const Eigen::VectorXcd>& spectrum, Eigen::Index nfft) {
+  if (nfft < 2) throw std::invalid_argument("irfft: a transform of " + std::to_string(nfft) + " points; at least 2 needed");
   if (spectrum.size() != nfft / 2 + 1) throw std::invalid_argument("irfft: spectrum length must be nfft/2 + 1");
   std::vector<std::complex<double>> in(spectrum.data(), spectrum.data() + spectrum.size());
   Eigen::FFT<double> fft;

@@ -30,6 +30,7 @@ Eigen::MatrixXd band_pass(const Eigen::Ref<const Eigen::MatrixXd>& x, double fs,
   const Eigen::Index n = x.rows();
   Eigen::MatrixXd out(n, x.cols());
   if (n == 0) return out;
+  if (n < 2) throw std::invalid_argument("band pass: a record of 1 sample has no spectrum to filter; at least 2 needed");
   // Mirror-extend by up to a quarter record each side so the circular FFT sees no step at the ends.
   const Eigen::Index pad = std::min<Eigen::Index>(n - 1, std::max<Eigen::Index>(n / 4, 1));
   const Eigen::Index total = n + 2 * pad;

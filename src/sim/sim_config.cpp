@@ -1,5 +1,6 @@
 #include "rigdrive/sim/sim_config.hpp"
 
+#include "rigdrive/io/atomic_file.hpp"
 #include "../config/toml_reader.hpp"
 
 #include <cmath>
@@ -146,6 +147,7 @@ SimConfig parse_sim_config(const std::string& text, const std::string& origin) {
 }
 
 SimConfig load_sim_config(const std::string& path) {
+  io::require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw config::ConfigFileError("cannot open simulator configuration '" + path + "'");
   std::ostringstream text;

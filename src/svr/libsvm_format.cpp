@@ -1,5 +1,8 @@
 #include "rigdrive/svr/libsvm_format.hpp"
 
+#include "rigdrive/io/atomic_file.hpp"
+#include "rigdrive/io/quoted.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -22,8 +25,8 @@ double number(const std::string& text, const std::string& source, std::size_t li
   errno = 0;
   const double v = std::strtod(text.c_str(), &end);
   if (end != text.c_str() + text.size() || errno == ERANGE)
-    fail(source, line, std::string("malformed ") + what + " '" + text + "'");
-  if (!std::isfinite(v)) fail(source, line, std::string(what) + " '" + text + "' is NaN or Inf");
+    fail(source, line, std::string("malformed ") + what + " " + io::quoted(text));
+  if (!std::isfinite(v)) fail(source, line, std::string(what) + " " + io::quoted(text) + " is NaN or Inf");
   return v;
 }
 
@@ -36,6 +39,7 @@ LabelledSet read_libsvm(std::istream& in, const std::string& source, Eigen::Inde
   std::string text;
   std::size_t line = 0;
   long max_index = 0;
+  std::size_t max_index_line = 0;
   while (std::getline(in, text)) {
     ++line;
     if (!text.empty() && text.back() == '\r') text.pop_back();
@@ -58,20 +62,26 @@ LabelledSet read_libsvm(std::istream& in, const std::string& source, Eigen::Inde
     while (fields >> field) {
       if (field[0] == '#') break;
       const std::size_t colon = field.find(':');
-      if (colon == std::string::npos) fail(source, line, "expected index:value, got '" + field + "'");
+      if (colon == std::string::npos) fail(source, line, "expected index:value, got " + io::quoted(field));
       const std::string idx = field.substr(0, colon);
       char* end = nullptr;
       const long index = std::strtol(idx.c_str(), &end, 10);
       if (idx.empty() || end != idx.c_str() + idx.size() || index < 1)
-        fail(source, line, "malformed feature index '" + idx + "' (1-based integers)");
-      if (index <= previous) fail(source, line, "feature indices must ascend ('" + field + "')");
+        fail(source, line, "malformed feature index " + io::quoted(idx) + " (1-based integers)");
+      if (index <= previous) fail(source, line, "feature indices must ascend (" + io::quoted(field) + ")");
+      if (index > max_feature_index)
+        fail(source, line, "feature index " + io::quoted(idx) + " is beyond the " + std::to_string(max_feature_index) +
+                               " inputs the SVR takes (it stores every input of every sample)");
       if (n_inputs > 0 && index > n_inputs)
         fail(source, line, "feature index " + std::to_string(index) + " exceeds the " + std::to_string(n_inputs) +
                                " inputs expected");
       previous = index;
       f.emplace_back(index, number(field.substr(colon + 1), source, line, "feature value"));
     }
-    max_index = std::max(max_index, previous);
+    if (previous > max_index) {
+      max_index = previous;
+      max_index_line = line;
+    }
     targets.push_back(std::move(t));
     features.push_back(std::move(f));
     line_of.push_back(line);
@@ -79,6 +89,12 @@ LabelledSet read_libsvm(std::istream& in, const std::string& source, Eigen::Inde
   if (targets.empty()) throw std::invalid_argument(source + ": no samples");
   const Eigen::Index n = n_inputs > 0 ? n_inputs : max_index;
   if (n == 0) throw std::invalid_argument(source + ": no features on any line");
+  if (static_cast<double>(n) * static_cast<double>(targets.size()) > max_dense_values) {
+    fail(source, max_index_line, "feature index " + std::to_string(n) + " on this line makes " +
+                                     std::to_string(targets.size()) + " samples x " + std::to_string(n) +
+                                     " inputs, more than the " + std::to_string(static_cast<long long>(max_dense_values)) +
+                                     " values the SVR stores densely");
+  }
   LabelledSet set{Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(targets.size()), n),
                   Eigen::MatrixXd(static_cast<Eigen::Index>(targets.size()), static_cast<Eigen::Index>(targets.front().size()))};
   for (std::size_t r = 0; r < targets.size(); ++r) {
@@ -90,6 +106,7 @@ LabelledSet read_libsvm(std::istream& in, const std::string& source, Eigen::Inde
 }
 
 LabelledSet read_libsvm_file(const std::string& path, Eigen::Index n_inputs) {
+  io::require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("cannot open data file '" + path + "'");
   return read_libsvm(in, path, n_inputs);

@@ -1,5 +1,7 @@
 #include "rigdrive/svr/model_file.hpp"
 
+#include "rigdrive/io/atomic_file.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -173,6 +175,7 @@ Model read_model(std::istream& in, const std::string& source) {
 }
 
 Model load_model(const std::string& path) {
+  io::require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("cannot open model file '" + path + "'");
   return read_model(in, path);

@@ -18,6 +18,7 @@ struct BandPass {
 
 // Zero-phase band-pass of every column: the record is padded (mirror) and its spectrum
 // multiplied by a gain that is 1 inside [f_low, f_high], 0 outside, with raised-cosine edges.
+// An empty record comes back empty; a record of 1 sample is refused (std::invalid_argument).
 Eigen::MatrixXd band_pass(const Eigen::Ref<const Eigen::MatrixXd>& samples_by_channel, double sample_rate_hz,
                           const BandPass& band);
 

@@ -21,6 +21,12 @@ struct LabelledSet {
   Eigen::MatrixXd targets;  // samples x d
 };
 
+// The inputs are stored densely (samples x n_inputs), as the SVR uses them: an index above
+// max_feature_index, or a file whose largest index would make more than max_dense_values
+// values, is refused naming the line, before anything that size is allocated.
+inline constexpr long max_feature_index = 100'000;
+inline constexpr double max_dense_values = 1e8;  // 800 MB of doubles
+
 // n_inputs = 0: the largest index seen. A larger index than a given n_inputs is an error.
 // Throws std::invalid_argument naming `source` and the line for any malformed line.
 LabelledSet read_libsvm(std::istream& in, const std::string& source, Eigen::Index n_inputs = 0);
