@@ -4,8 +4,10 @@
 #include "drive_summary.hpp"
 #include "output_path.hpp"
 
+#include "rigdrive/daemon/config_file.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/limits/excitation_fit.hpp"
 #include "rigdrive/signal/excitation.hpp"
 
 #include <iostream>
@@ -23,8 +25,39 @@ struct ExciteArgs {
   std::string shape = "displacement";
   std::string psd_table;
   std::string names;
+  std::string rig;
+  double share = 0.8;
   bool floating_point = false;
+  CLI::App* app = nullptr;
 };
+
+// --rig: the rig's actuators name the channels and set the rate, and the levels are the largest
+// within --share of every actuator's limits, unless given; given levels must fit the limits.
+void size_to_rig(ExciteArgs& a) {
+  const rigdrive::daemon::RigConfig rig = rigdrive::daemon::load_rig_config(a.rig);
+  ExcitationSpec& spec = a.spec;
+  if (a.app->count("--channels") && spec.channels != static_cast<Eigen::Index>(rig.actuators.size())) {
+    throw std::invalid_argument("--channels " + std::to_string(spec.channels) + ": the rig " + a.rig + " has " +
+                                std::to_string(rig.actuators.size()) + " actuators (leave --channels out with --rig)");
+  }
+  if (a.app->count("--rate") && spec.sample_rate_hz != rig.sample_rate_hz) {
+    throw std::invalid_argument("--rate: the rig " + a.rig + " runs at " + std::to_string(rig.sample_rate_hz) +
+                                " Hz (leave --rate out with --rig)");
+  }
+  spec.channels = static_cast<Eigen::Index>(rig.actuators.size());
+  spec.sample_rate_hz = rig.sample_rate_hz;
+  if (spec.names.empty()) {
+    for (const auto& act : rig.actuators) spec.names.push_back(act.name);
+  }
+  const auto lim = rigdrive::limits::limits_for_drive(rigdrive::signal::generate_excitation(spec).channel_infos(), rig);
+  if (a.app->count("--start-level") || a.app->count("--end-level")) {
+    rigdrive::limits::require_excitation_fits(spec, lim, a.share);
+    return;
+  }
+  const rigdrive::limits::FittedExcitation fit = rigdrive::limits::fit_excitation(spec, lim, a.share);
+  spec = fit.spec;
+  std::cout << "noise sized to " << a.rig << ": " << fit.describe() << "\n";
+}
 
 std::pair<double, double> parse_band(const std::string& band) {
   const auto colon = band.find(':');
@@ -65,6 +98,14 @@ rigdrive::cli::Runner setup(CLI::App& app) {
   app.add_option("--unit", s.unit, "unit of the drive channels")->capture_default_str();
   app.add_option("--names", args->names, "comma-separated channel names (default DRIVE1..n)");
   app.add_flag("--float", args->floating_point, "write FLOATING_POINT data instead of scaled 16-bit integers");
+  app.add_option("--rig", args->rig,
+                 "rig configuration (rigdrived's TOML): channels, rate and names from its actuators, and the levels "
+                 "the largest within --share of their stroke, velocity and acceleration (given levels must fit)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--share", args->share, "with --rig: the share of the binding limit the noise may use")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.0));
+  args->app = &app;
   return [args]() {
     rigdrive::cli::check_output(args->output, {args->psd_table});
     if (!args->psd_table.empty()) rigdrive::io::require_regular_file(args->psd_table);
@@ -79,6 +120,7 @@ rigdrive::cli::Runner setup(CLI::App& app) {
       std::stringstream list(args->names);
       for (std::string name; std::getline(list, name, ',');) spec.names.push_back(name);
     }
+    if (!args->rig.empty()) size_to_rig(*args);
     const auto drive = rigdrive::signal::generate_excitation(spec);
     rigdrive::io::Rpc3WriteOptions options;
     options.floating_point = args->floating_point;

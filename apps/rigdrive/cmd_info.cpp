@@ -6,6 +6,7 @@
 #include "rigdrive/io/csv.hpp"
 #include "rigdrive/io/rpc3.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -23,16 +24,42 @@ bool is_csv(const std::string& path) {
   return path.size() >= 4 && (path.compare(path.size() - 4, 4, ".csv") == 0 || path.compare(path.size() - 4, 4, ".CSV") == 0);
 }
 
+// Statistics of the finite samples; NaN and Inf (a FLOATING_POINT file or a CSV can hold them)
+// are counted and located below the table, never folded silently into a mean of nan.
 void print_channels(const rigdrive::signal::TimeHistory& th) {
   std::printf("%-4s %-24s %-10s %14s %14s %14s %14s\n", "ch", "name", "unit", "min", "max", "mean", "rms");
+  std::string bad;
   for (Eigen::Index c = 0; c < th.channels(); ++c) {
     const auto x = th.channel(c);
-    const bool empty = x.size() == 0;
-    const double n = static_cast<double>(x.size());
+    double lo = INFINITY, hi = -INFINITY, sum = 0.0, squares = 0.0;
+    long long finite = 0, nans = 0, infs = 0, first = -1;
+    for (Eigen::Index k = 0; k < x.size(); ++k) {
+      const double v = x[k];
+      if (std::isfinite(v)) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+        sum += v;
+        squares += v * v;
+        ++finite;
+        continue;
+      }
+      if (first < 0) first = static_cast<long long>(k);
+      ++(std::isnan(v) ? nans : infs);
+    }
+    const double n = static_cast<double>(finite);
     std::printf("%-4lld %-24s %-10s %14.6g %14.6g %14.6g %14.6g\n", static_cast<long long>(c + 1),
-                th.info(c).name.c_str(), th.info(c).unit.c_str(), empty ? NAN : x.minCoeff(), empty ? NAN : x.maxCoeff(),
-                empty ? NAN : x.mean(), empty ? NAN : std::sqrt(x.squaredNorm() / n));
+                th.info(c).name.c_str(), th.info(c).unit.c_str(), finite ? lo : NAN, finite ? hi : NAN,
+                finite ? sum / n : NAN, finite ? std::sqrt(squares / n) : NAN);
+    if (first >= 0) {
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "not finite  channel %lld: %lld NaN and %lld Inf samples (statistics above are of the %lld finite "
+                    "ones), the first at sample %lld (%.6g s)\n",
+                    static_cast<long long>(c + 1), nans, infs, finite, first, static_cast<double>(first) / th.sample_rate());
+      bad += line;
+    }
   }
+  std::fputs(bad.c_str(), stdout);
 }
 
 int run_info(const InfoArgs& a) {

@@ -1,6 +1,7 @@
 #include "rigdrive/campaign/campaign.hpp"
 
 #include "rigdrive/campaign/daemon_rig.hpp"
+#include "rigdrive/campaign/noise_sizing.hpp"
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
 #include "rigdrive/campaign/report.hpp"
@@ -165,6 +166,11 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   p.say(format("campaign '%s' on %s", spec.name.c_str(), rig.describe().c_str()));
   if (rig.journaled() > 0) p.say(format("the journal holds %d plays: they are answered from it, not played again", rig.journaled()));
 
+  // The actuators' limits, when the campaign names them: the noise is sized to them, and every
+  // drive is checked before it plays.
+  std::optional<daemon::RigConfig> limit_rig;
+  if (!spec.limits.rig_config.empty()) limit_rig = daemon::load_rig_config(spec.limits.rig_config.string());
+
   // 1-2. The noise drive and its response.
   signal::TimeHistory noise;
   if (!spec.excitation.file.empty()) {
@@ -183,14 +189,13 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     signal::ExcitationSpec s = spec.excitation.spec;
     s.channels = rig.drive_channels();
     s.sample_rate_hz = rig.sample_rate();
-    noise = signal::generate_excitation(s);
+    CampaignNoise sized = campaign_noise(s, spec.excitation, limit_rig);
+    noise = std::move(sized.noise);
+    if (!sized.note.empty()) p.say(sized.note);
   }
   io::write_rpc3(file("noise.drv"), noise, file_options(io::Rpc3TimeType::Drive));
   p.say(format("step 1/%d excitation: %lld samples x %lld channels, %.0f s", steps, static_cast<long long>(noise.samples()),
                static_cast<long long>(noise.channels()), noise.duration()));
-  // The actuators' limits, when the campaign names them: every drive is checked before it plays.
-  std::optional<daemon::RigConfig> limit_rig;
-  if (!spec.limits.rig_config.empty()) limit_rig = daemon::load_rig_config(spec.limits.rig_config.string());
   const auto refusal = [&](const signal::TimeHistory& d) -> std::optional<std::string> {
     if (limit_rig) {
       if (auto r = daemon::check_drive(d, *limit_rig)) return r->message();

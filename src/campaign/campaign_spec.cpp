@@ -115,7 +115,9 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
   if (const toml::table* t = r.table(root, "", "excitation")) {
     const std::string p = "excitation.";
     r.only(*t, p, {"file", "duration_s", "f_low_hz", "f_high_hz", "shape", "corner_hz", "start_level", "end_level",
-                   "taper_s", "seed"});
+                   "taper_s", "seed", "limit_share"});
+    c.excitation.levels_given = t->contains("start_level") || t->contains("end_level");
+    r.positive_at_most(*t, p, "limit_share", 1.0, c.excitation.limit_share);
     std::string file;
     r.text(*t, p, "file", file);
     c.excitation.file = resolve(base_dir, file);
@@ -221,6 +223,10 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
       std::string list;
       for (const auto& k : strategy_keys()) list += (list.empty() ? "" : ", ") + k;
       if (!known) r.fail(t->get("strategies"), p + "strategies", "unknown strategy \"" + s + "\" (known: " + list + ")");
+      // Run twice, the same strategy asks for the same drives and adds nothing but rig time.
+      if (std::count(it.strategies.begin(), it.strategies.end(), s) > 1) {
+        r.fail(t->get("strategies"), p + "strategies", "strategy \"" + s + "\" is listed twice");
+      }
     }
     r.integer(*t, p, "max_iterations", 0, 1000, it.max_iterations);
     r.positive(*t, p, "tau", it.tau);

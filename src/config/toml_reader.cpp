@@ -2,6 +2,7 @@
 
 #include "rigdrive/io/atomic_file.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -48,6 +49,18 @@ void TomlReader::positive(const toml::table& t, const std::string& prefix, const
   number(t, prefix, key, v);
   if (t.get(key) != nullptr && !(allow_zero ? v >= 0.0 : v > 0.0)) {
     fail(t.get(key), prefix + key, allow_zero ? "must be >= 0" : "must be > 0");
+  }
+  out = v;
+}
+
+void TomlReader::positive_at_most(const toml::table& t, const std::string& prefix, const std::string& key, double max,
+                                  double& out, bool allow_zero) const {
+  double v = out;
+  positive(t, prefix, key, v, allow_zero);
+  if (t.get(key) != nullptr && v > max) {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g", max);
+    fail(t.get(key), prefix + key, std::string("must be at most ") + limit);
   }
   out = v;
 }

@@ -30,6 +30,10 @@ class TomlReader {
   void number(const toml::table& t, const std::string& prefix, const std::string& key, double& out) const;
   void positive(const toml::table& t, const std::string& prefix, const std::string& key, double& out,
                 bool allow_zero = false) const;
+  // A positive number of at most `max` (a time in seconds that must fit the clocks it becomes,
+  // a rate a rig can run at): 1e300 is refused here, naming file, line and key.
+  void positive_at_most(const toml::table& t, const std::string& prefix, const std::string& key, double max,
+                        double& out, bool allow_zero = false) const;
   void integer(const toml::table& t, const std::string& prefix, const std::string& key, long long lo, long long hi,
                long long& out) const;
   void integer(const toml::table& t, const std::string& prefix, const std::string& key, int lo, int hi, int& out) const;

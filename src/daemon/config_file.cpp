@@ -11,6 +11,11 @@ namespace rigdrive::daemon {
 
 namespace {
 
+// Times become nanosecond clocks and tick counts: an hour is more than any of them needs.
+constexpr double kMaxSeconds = 3600.0;
+// Classic CAN carries a few kHz of ticks at most; a rate above this is a typo.
+constexpr double kMaxRateHz = 100000.0;
+
 RigConfig parse(const std::string& toml_text, const std::string& origin) {
   const toml::table root = config::parse_toml(toml_text, origin);
   const config::TomlReader r(origin);
@@ -24,14 +29,14 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
   if (const toml::table* t = r.table(root, "", "playback")) {
     r.only(*t, "playback.", {"sample_rate_hz", "ramp_in_s", "ramp_out_s", "max_consecutive_lost",
                              "heartbeat_timeout_s", "pacing", "lockstep_timeout_s"});
-    r.positive(*t, "playback.", "sample_rate_hz", c.sample_rate_hz);
-    r.positive(*t, "playback.", "ramp_in_s", c.ramp_in_s, true);
-    r.positive(*t, "playback.", "ramp_out_s", c.ramp_out_s);
+    r.positive_at_most(*t, "playback.", "sample_rate_hz", kMaxRateHz, c.sample_rate_hz);
+    r.positive_at_most(*t, "playback.", "ramp_in_s", kMaxSeconds, c.ramp_in_s, true);
+    r.positive_at_most(*t, "playback.", "ramp_out_s", kMaxSeconds, c.ramp_out_s);
     long long lost = c.max_consecutive_lost;
     r.integer(*t, "playback.", "max_consecutive_lost", 1, 1000, lost);
     c.max_consecutive_lost = static_cast<int>(lost);
-    r.positive(*t, "playback.", "heartbeat_timeout_s", c.heartbeat_timeout_s);
-    r.positive(*t, "playback.", "lockstep_timeout_s", c.lockstep_timeout_s);
+    r.positive_at_most(*t, "playback.", "heartbeat_timeout_s", kMaxSeconds, c.heartbeat_timeout_s);
+    r.positive_at_most(*t, "playback.", "lockstep_timeout_s", kMaxSeconds, c.lockstep_timeout_s);
     std::string pacing = "realtime";
     r.text(*t, "playback.", "pacing", pacing);
     if (pacing == "realtime") {
@@ -50,7 +55,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
     v = c.rt_cpu;
     r.integer(*t, "rt.", "cpu", -1, 1023, v);
     c.rt_cpu = static_cast<int>(v);
-    r.positive(*t, "rt.", "watchdog_stall_s", c.watchdog_stall_s);
+    r.positive_at_most(*t, "rt.", "watchdog_stall_s", kMaxSeconds, c.watchdog_stall_s);
   }
   if (const toml::table* t = r.table(root, "", "lcm")) {
     r.only(*t, "lcm.", {"url"});
@@ -64,7 +69,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
   if (const toml::table* t = r.table(root, "", "recording")) {
     r.only(*t, "recording.", {"directory", "flush_interval_s"});
     r.text(*t, "recording.", "directory", c.recording_dir);
-    r.positive(*t, "recording.", "flush_interval_s", c.recording_flush_s);
+    r.positive_at_most(*t, "recording.", "flush_interval_s", kMaxSeconds, c.recording_flush_s);
   }
   const toml::node* acts = root.get("actuator");
   if (acts == nullptr) r.fail(nullptr, "actuator", "at least one [[actuator]] is needed");

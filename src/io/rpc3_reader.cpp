@@ -15,6 +15,8 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <string_view>
+#include <unordered_map>
 #include <vector>
 
 namespace rigdrive::io {
@@ -110,6 +112,31 @@ class Reader {
       if (r.key.empty()) continue;
       record_of_.push_back(index);
       file_.header.append(std::move(r.key), std::move(r.value));
+    }
+    refuse_repeated_layout_keys();
+  }
+
+  // A key the reader interprets must be there once: with two CHANNELS records, which one the
+  // writer meant is a guess, and a wrong guess reads the data wrong. Vendor keys may repeat.
+  void refuse_repeated_layout_keys() const {
+    static constexpr std::string_view interpreted[] = {
+        "FORMAT", "NUM_HEADER_BLOCKS", "NUM_PARAMS", "FILE_TYPE", "TIME_TYPE", "DELTA_T", "CHANNELS", "PTS_PER_FRAME",
+        "PTS_PER_GROUP", "FRAMES", "DATA_TYPE", "INT_FULL_SCALE", "SAMPLES"};
+    static constexpr std::string_view per_channel[] = {"SCALE.CHAN_", "DESC.CHAN_", "UNITS.CHAN_"};
+    const auto& recs = file_.header.records();
+    std::unordered_map<std::string_view, std::size_t> seen;  // key -> its first record
+    for (std::size_t j = 0; j < recs.size(); ++j) {
+      const std::string_view key = recs[j].key;
+      bool ours = false;
+      for (const std::string_view k : interpreted) ours = ours || key == k;
+      for (const std::string_view k : per_channel) ours = ours || key.substr(0, k.size()) == k;
+      if (!ours) continue;
+      const auto [first, fresh] = seen.emplace(key, j);
+      if (!fresh) {
+        const std::size_t i = first->second;
+        fail("key " + quoted(key) + " appears twice, " + where(record_of_[i]) + " (" + quoted(recs[i].value) + ") and " +
+             where(record_of_[j]) + " (" + quoted(recs[j].value) + "): which one the writer meant is a guess");
+      }
     }
   }
 

@@ -1,6 +1,6 @@
 // A campaign takes a noise drive and a target written by another tool (DELTA_T at MTS's 7
 // digits) as the rig's rate, with resample = false, and runs at the rig's exact rate from there;
-// a target 0.1 % off is refused before any play, both rates printed so that they differ.
+// a target 0.1 % off is refused, both rates printed so that they differ; so is a 1-sample target.
 #include "campaign_test_support.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
@@ -74,4 +74,21 @@ TEST(CampaignRates, SevenDigitFilesRunAtTheRigsRateAndATenthOfAPercentOffIsRefus
     EXPECT_NE(m.find("204.595 Hz"), std::string::npos) << m;
     EXPECT_NE(m.find("the rig's rate 204.8 Hz"), std::string::npos) << m;
   }
+
+  // A 1-sample target (it once reached signal::rfft through band_pass and died with SIGSEGV).
+  write_with_delta_t(dir / "desired.rsp", target.segment(0, 1), io::Rpc3TimeType::Response, "4.8828125E-03");
+  spec = spec_in(dir, campaign_with_files());
+  campaign::prepare_campaign_directory(spec, true);
+  try {
+    campaign::run_campaign(spec, *run.rig, log);
+    FAIL() << "a 1-sample target must be refused";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("desired.rsp: the target holds 1 sample(s)"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CampaignSpec, AStrategyListedTwiceIsRefusedNamingTheKey) {
+  const std::string e = error_of(small_campaign("[target.road]\nduration_s = 6.0\n", R"(["linear", "linear"])"));
+  EXPECT_NE(e.find("iteration.strategies"), std::string::npos) << e;
+  EXPECT_NE(e.find("strategy \"linear\" is listed twice"), std::string::npos) << e;
 }

@@ -269,16 +269,22 @@ TEST(CampaignLimits, RefuseStopsBeforeAnOverLimitDrivePlaysAndClipKeepsEveryPlay
   // The noise drive stays well inside 12 mm; the road target needs more.
   const std::string target = "[target.road]\nduration_s = 6.0\nroughness_m = 0.03\n";
   const std::string base = small_campaign(target, R"(["linear"])");
-  // small_campaign's excitation: 30 s at the default levels (+-25 mm at the end): too much for
-  // 12 mm, so the noise itself is refused first, by name.
-  auto [spec, rig] = prepare_campaign_in(dir, base + limits_refuse);
+  // Noise levels given as +-25 mm at the end: too much for 12 mm, so the noise itself is refused
+  // before any play, naming the limit and the level that would fit. (Left out, the levels are
+  // sized to the limits: tests/limits/test_excitation_fit.cpp.)
+  std::string explicit_levels = base + limits_refuse;
+  explicit_levels.replace(explicit_levels.find("[excitation]\nduration_s = 30.0\n"), 31,
+                          "[excitation]\nduration_s = 30.0\nend_level = 0.025\n");
+  auto [spec, rig] = prepare_campaign_in(dir, explicit_levels);
   std::ostringstream log;
   try {
     campaign::run_campaign(spec, *rig, log);
     FAIL() << "the noise drive exceeds the 12 mm stroke and must be refused";
-  } catch (const control::DriveRefused& e) {
-    EXPECT_NE(std::string(e.what()).find("the noise drive: "), std::string::npos) << e.what();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("excitation: the noise at"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("stroke"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the largest end level within 80 % of the limits is"), std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(journal_plays(spec.directory), 0) << "nothing may play";
 

@@ -1,0 +1,27 @@
+#pragma once
+// A campaign's generated noise, sized to the actuators it plays on when their limits are known:
+// the default levels (the paper's +-5 mm rising to +-25 mm) ask a real rig for more velocity and
+// acceleration than it has, and the campaign stopped at its first play. Levels given in the
+// campaign file are kept and must fit; a refusal comes before any play and names the level
+// that would.
+
+#include "rigdrive/campaign/campaign_spec.hpp"
+#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/signal/time_history.hpp"
+
+#include <optional>
+#include <string>
+
+namespace rigdrive::campaign {
+
+struct CampaignNoise {
+  signal::TimeHistory noise;
+  std::string note;  // what was done about the limits, for the progress log ("" without limits)
+};
+
+// `spec` is the campaign's excitation with the rig's channels and rate filled in. Throws
+// std::runtime_error when given levels do not fit `limits`.
+CampaignNoise campaign_noise(signal::ExcitationSpec spec, const ExcitationStep& step,
+                             const std::optional<daemon::RigConfig>& limits);
+
+}  // namespace rigdrive::campaign
