@@ -170,6 +170,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   // drive is checked before it plays.
   std::optional<daemon::RigConfig> limit_rig;
   if (!spec.limits.rig_config.empty()) limit_rig = daemon::load_rig_config(spec.limits.rig_config.string());
+  if (!limit_rig) limit_rig = daemon_limits(real_rig);
 
   // 1-2. The noise drive and its response.
   signal::TimeHistory noise;

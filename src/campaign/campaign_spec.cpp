@@ -278,7 +278,8 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     std::string rig_config;
     r.text(*t, "limits.", "rig_config", rig_config);
     c.limits.rig_config = resolve(base_dir, rig_config);
-    if (c.limits.policy != LimitPolicy::refuse && rig_config.empty()) {
+    // rigdrived says its own limits (its `limits` request); any other rig needs them named.
+    if (c.limits.policy != LimitPolicy::refuse && rig_config.empty() && c.rig.kind != RigKind::daemon) {
       r.fail(t->get("policy"), "limits.policy", "clip and optimize need the actuators' limits: rig_config = \"rigdrive.toml\"");
     }
   }

@@ -2,6 +2,7 @@
 
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/daemon/control_client.hpp"
+#include "rigdrive/daemon/limits_reply.hpp"
 #include "rigdrive/io/rpc3.hpp"
 
 #include <sstream>
@@ -35,6 +36,13 @@ DaemonRig::DaemonRig(std::string socket_path) : socket_(std::move(socket_path)) 
   sample_rate_ = std::stod(rate);
   drive_channels_ = std::stol(actuators);
   response_channels_ = std::stol(responses);
+}
+
+std::optional<daemon::RigConfig> DaemonRig::limits() const {
+  daemon::ControlClient client(socket_);
+  const std::string reply = client.request("limits");
+  if (reply.rfind("refused unknown command", 0) == 0) return std::nullopt;
+  return daemon::parse_limits_reply(reply);
 }
 
 std::string DaemonRig::describe() const {

@@ -1,11 +1,17 @@
 #include "rigdrive/campaign/noise_sizing.hpp"
 
+#include "rigdrive/campaign/daemon_rig.hpp"
 #include "rigdrive/limits/excitation_fit.hpp"
 #include "rigdrive/signal/excitation.hpp"
 
 #include <stdexcept>
 
 namespace rigdrive::campaign {
+
+std::optional<daemon::RigConfig> daemon_limits(control::Rig& rig) {
+  if (auto* d = dynamic_cast<DaemonRig*>(&rig)) return d->limits();
+  return std::nullopt;
+}
 
 CampaignNoise campaign_noise(signal::ExcitationSpec spec, const ExcitationStep& step,
                              const std::optional<daemon::RigConfig>& limits) {

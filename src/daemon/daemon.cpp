@@ -4,6 +4,7 @@
 #include "rigdrive/can/socketcan_bus.hpp"
 #include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/daemon/limits_reply.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/recorder.hpp"
 #include "rigdrive/daemon/rt_driver.hpp"
@@ -332,6 +333,8 @@ struct Daemon::Impl {
         in >> cmd;
         if (cmd == "status") {
           ch.send_line(status_line());
+        } else if (cmd == "limits") {
+          ch.send_line(limits_reply(opt.rig));
         } else if (cmd == "stop" || cmd == "estop" || cmd == "reset" || cmd == "disarm") {
           const RequestKind kind = cmd == "stop" ? RequestKind::stop
                                    : cmd == "estop" ? RequestKind::estop
@@ -348,7 +351,7 @@ struct Daemon::Impl {
           }
           play(ch, n);
         } else {
-          ch.send_line("refused unknown command '" + cmd + "' (status, play, stop, estop, reset, disarm)");
+          ch.send_line("refused unknown command '" + cmd + "' (status, limits, play, stop, estop, reset, disarm)");
         }
       }
     } catch (const std::exception& e) {

@@ -52,7 +52,8 @@ struct RigSpec {
 struct ExcitationStep {
   std::filesystem::path file;  // an existing noise drive; empty: generate from `spec`
   signal::ExcitationSpec spec;
-  // With the actuators' limits known ([limits] rig_config), generated noise gets the largest
+  // With the actuators' limits known ([limits] rig_config, or the daemon's when the rig is
+  // rigdrived), generated noise gets the largest
   // levels within `limit_share` of every actuator's stroke, velocity and acceleration, unless
   // start_level or end_level is given: then the noise must fit the limits as given, or the
   // campaign stops before any play naming the level that would (campaign/noise_sizing.hpp).

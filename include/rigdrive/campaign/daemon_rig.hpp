@@ -4,8 +4,10 @@
 // nothing moves), plays it in real time over CAN and returns the recorded play window.
 
 #include "rigdrive/control/rig.hpp"
+#include "rigdrive/daemon/rig_config.hpp"
 
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace rigdrive::campaign {
@@ -22,6 +24,9 @@ class DaemonRig final : public control::Rig {
   // Called with (sample, samples) while a drive plays.
   std::function<void(long long, long long)> on_progress;
   long long lost_ticks_last_play() const { return lost_last_; }
+  // The limits the daemon checks every drive against (its `limits` request), or nullopt from a
+  // rigdrived too old to say them.
+  std::optional<daemon::RigConfig> limits() const;
 
  private:
   std::string socket_;

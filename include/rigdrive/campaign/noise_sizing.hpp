@@ -6,6 +6,7 @@
 // that would.
 
 #include "rigdrive/campaign/campaign_spec.hpp"
+#include "rigdrive/control/rig.hpp"
 #include "rigdrive/daemon/rig_config.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
@@ -23,5 +24,9 @@ struct CampaignNoise {
 // std::runtime_error when given levels do not fit `limits`.
 CampaignNoise campaign_noise(signal::ExcitationSpec spec, const ExcitationStep& step,
                              const std::optional<daemon::RigConfig>& limits);
+
+// The limits of the rig when it is rigdrived (campaign/daemon_rig.hpp), asked over its socket;
+// nullopt for any other rig.
+std::optional<daemon::RigConfig> daemon_limits(control::Rig& rig);
 
 }  // namespace rigdrive::campaign

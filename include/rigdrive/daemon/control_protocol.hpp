@@ -4,6 +4,7 @@
 //
 //   client                          daemon
 //   status                          status key=value ... (one line)
+//   limits                          limits rate_hz=... actuator=... (daemon/limits_reply.hpp)
 //   stop | estop | reset | disarm   ok <what> | refused <why>
 //   play <n>  + n bytes (RPC III)   refused <why>            (drive checks failed, busy, ...)
 //                                   progress <i> <n> <STATE> (every ~100 ms while playing)
