@@ -106,7 +106,7 @@ signal::TimeHistory parse_csv(std::string_view text, const std::string& name, co
       const auto v = parse_double(fields[i]);
       if (!v || !std::isfinite(*v)) {
         const std::string column = time_factor > 0.0 && i == 0 ? "time" : infos[i - (time_factor > 0.0 ? 1 : 0)].name;
-        fail(line_no, "column " + std::to_string(i + 1) + " (" + quoted(column) + "): " + quoted(fields[i]) +
+        fail(line_no, "column " + std::to_string(i + 1) + " (" + quoted_bytes(column) + "): " + quoted_bytes(fields[i]) +
                           " is not a finite number");
       }
       if (time_factor > 0.0 && i == 0) {

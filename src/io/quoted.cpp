@@ -4,7 +4,7 @@
 
 namespace rigdrive::io {
 
-std::string quoted(std::string_view bytes, std::size_t max_bytes) {
+std::string quoted_bytes(std::string_view bytes, std::size_t max_bytes) {
   std::string out = "'";
   const std::size_t n = bytes.size() < max_bytes ? bytes.size() : max_bytes;
   for (std::size_t i = 0; i < n; ++i) {

@@ -71,16 +71,16 @@ class Reader {
     Rpc3Record r = record_at(index);
     if (r.key != expected_key) {
       fail(std::string("not an RPC III file: ") + where(index) + " must be " + expected_key + ", found key " +
-           quoted(r.key));
+           quoted_bytes(r.key));
     }
     return r;
   }
 
   long long fixed_integer(std::size_t index, const Rpc3Record& r, long long lo, long long hi) const {
     const auto v = parse_integer(r.value);
-    if (!v) fail("key " + quoted(r.key) + " (" + where(index) + "): value " + quoted(r.value) + " is not an integer");
+    if (!v) fail("key " + quoted_bytes(r.key) + " (" + where(index) + "): value " + quoted_bytes(r.value) + " is not an integer");
     if (*v < lo || *v > hi) {
-      fail("key " + quoted(r.key) + " (" + where(index) + "): value " + std::to_string(*v) + " is outside [" +
+      fail("key " + quoted_bytes(r.key) + " (" + where(index) + "): value " + std::to_string(*v) + " is outside [" +
            std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return *v;
@@ -134,8 +134,8 @@ class Reader {
       const auto [first, fresh] = seen.emplace(key, j);
       if (!fresh) {
         const std::size_t i = first->second;
-        fail("key " + quoted(key) + " appears twice, " + where(record_of_[i]) + " (" + quoted(recs[i].value) + ") and " +
-             where(record_of_[j]) + " (" + quoted(recs[j].value) + "): which one the writer meant is a guess");
+        fail("key " + quoted_bytes(key) + " appears twice, " + where(record_of_[i]) + " (" + quoted_bytes(recs[i].value) + ") and " +
+             where(record_of_[j]) + " (" + quoted_bytes(recs[j].value) + "): which one the writer meant is a guess");
       }
     }
   }
@@ -153,7 +153,7 @@ class Reader {
     const auto value = file_.header.get(key);
     if (!value) fail("required key " + key + " is missing from the header");
     const auto v = parse_integer(*value);
-    if (!v) fail("key " + key + " (" + where(record_index(key)) + "): value " + quoted(*value) + " is not an integer");
+    if (!v) fail("key " + key + " (" + where(record_index(key)) + "): value " + quoted_bytes(*value) + " is not an integer");
     if (*v < lo || *v > hi) {
       fail("key " + key + " (" + where(record_index(key)) + "): value " + std::to_string(*v) + " is outside [" +
            std::to_string(lo) + ", " + std::to_string(hi) + "]");
@@ -167,7 +167,7 @@ class Reader {
     if (!value) return fallback;
     const auto v = parse_double(*value);
     if (!v || !std::isfinite(*v)) {
-      fail("key " + key + " (" + where(record_index(key)) + "): value " + quoted(*value) + " is not a finite number");
+      fail("key " + key + " (" + where(record_index(key)) + "): value " + quoted_bytes(*value) + " is not a finite number");
     }
     return *v;
   }
@@ -182,11 +182,11 @@ class Reader {
     } else if (fmt == "ASCII") {
       fail("FORMAT=ASCII (record 0) is not supported; only BINARY, BINARY_IEEE_LITTLE_END, BINARY_IEEE_BIG_END");
     } else {
-      fail("unknown FORMAT " + quoted(fmt) + " (record 0); expected BINARY, BINARY_IEEE_LITTLE_END or BINARY_IEEE_BIG_END");
+      fail("unknown FORMAT " + quoted_bytes(fmt) + " (record 0); expected BINARY, BINARY_IEEE_LITTLE_END or BINARY_IEEE_BIG_END");
     }
 
     if (const auto ft = file_.header.get("FILE_TYPE"); ft && trim(*ft) != "TIME_HISTORY") {
-      fail("FILE_TYPE=" + quoted(*ft) + " (" + where(record_index("FILE_TYPE")) +
+      fail("FILE_TYPE=" + quoted_bytes(*ft) + " (" + where(record_index("FILE_TYPE")) +
            ") is not a time history; only FILE_TYPE=TIME_HISTORY is read");
     }
     if (const auto dt = file_.header.get("DATA_TYPE")) {
@@ -196,7 +196,7 @@ class Reader {
       } else if (t == "FLOATING_POINT") {
         L.data_type = Rpc3DataType::FloatingPoint;
       } else {
-        fail("unknown DATA_TYPE " + quoted(*dt) + " (" + where(record_index("DATA_TYPE")) +
+        fail("unknown DATA_TYPE " + quoted_bytes(*dt) + " (" + where(record_index("DATA_TYPE")) +
              "); expected SHORT_INTEGER or FLOATING_POINT");
       }
     }
@@ -218,13 +218,13 @@ class Reader {
     if (!dt_text) fail("required key DELTA_T is missing from the header");
     const auto dt = parse_double(*dt_text);
     if (!dt || !std::isfinite(*dt) || *dt <= 0.0 || !std::isfinite(1.0 / *dt)) {
-      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value " + quoted(*dt_text) +
+      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value " + quoted_bytes(*dt_text) +
            " is not a positive time step in seconds");
     }
     // A time history holds rates up to 1 GHz (found by the fuzzer: DELTA_T=4.9E-83 passed the
     // check above and TimeHistory refused the rate with an exception the reader did not own).
     if (*dt < 1e-9) {
-      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value " + quoted(*dt_text) +
+      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value " + quoted_bytes(*dt_text) +
            " is below 1e-9 s, a sample rate above 1 GHz");
     }
     delta_t_ = *dt;
@@ -291,7 +291,7 @@ class Reader {
       if (n && *n >= 0 && static_cast<std::uint64_t>(*n) <= samples) {
         samples = static_cast<std::uint64_t>(*n);
       } else {
-        file_.warnings.push_back("SAMPLES=" + quoted(*s) + " ignored: not an integer in [0, FRAMES*PTS_PER_FRAME]");
+        file_.warnings.push_back("SAMPLES=" + quoted_bytes(*s) + " ignored: not an integer in [0, FRAMES*PTS_PER_FRAME]");
       }
     }
 

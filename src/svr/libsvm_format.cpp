@@ -25,8 +25,8 @@ double number(const std::string& text, const std::string& source, std::size_t li
   errno = 0;
   const double v = std::strtod(text.c_str(), &end);
   if (end != text.c_str() + text.size() || errno == ERANGE)
-    fail(source, line, std::string("malformed ") + what + " " + io::quoted(text));
-  if (!std::isfinite(v)) fail(source, line, std::string(what) + " " + io::quoted(text) + " is NaN or Inf");
+    fail(source, line, std::string("malformed ") + what + " " + io::quoted_bytes(text));
+  if (!std::isfinite(v)) fail(source, line, std::string(what) + " " + io::quoted_bytes(text) + " is NaN or Inf");
   return v;
 }
 
@@ -62,15 +62,15 @@ LabelledSet read_libsvm(std::istream& in, const std::string& source, Eigen::Inde
     while (fields >> field) {
       if (field[0] == '#') break;
       const std::size_t colon = field.find(':');
-      if (colon == std::string::npos) fail(source, line, "expected index:value, got " + io::quoted(field));
+      if (colon == std::string::npos) fail(source, line, "expected index:value, got " + io::quoted_bytes(field));
       const std::string idx = field.substr(0, colon);
       char* end = nullptr;
       const long index = std::strtol(idx.c_str(), &end, 10);
       if (idx.empty() || end != idx.c_str() + idx.size() || index < 1)
-        fail(source, line, "malformed feature index " + io::quoted(idx) + " (1-based integers)");
-      if (index <= previous) fail(source, line, "feature indices must ascend (" + io::quoted(field) + ")");
+        fail(source, line, "malformed feature index " + io::quoted_bytes(idx) + " (1-based integers)");
+      if (index <= previous) fail(source, line, "feature indices must ascend (" + io::quoted_bytes(field) + ")");
       if (index > max_feature_index)
-        fail(source, line, "feature index " + io::quoted(idx) + " is beyond the " + std::to_string(max_feature_index) +
+        fail(source, line, "feature index " + io::quoted_bytes(idx) + " is beyond the " + std::to_string(max_feature_index) +
                                " inputs the SVR takes (it stores every input of every sample)");
       if (n_inputs > 0 && index > n_inputs)
         fail(source, line, "feature index " + std::to_string(index) + " exceeds the " + std::to_string(n_inputs) +

@@ -79,3 +79,30 @@ TEST(CampaignOnTheDaemon, ADriveOverALimitIsRefusedByTheDaemonAndNothingPlays) {
     EXPECT_NE(std::string(e.what()).find("LEFT_Z"), std::string::npos) << e.what();
   }
 }
+
+TEST(CampaignOnTheDaemon, TheNoiseIsSizedToTheLimitsTheDaemonSays) {
+  // The shipped configuration (+-80 mm, 1 m/s, 100 m/s^2) and no levels in the campaign: the
+  // default noise (+-25 mm, velocity-flat) would be refused; sized to 80 % of the limits the
+  // daemon reports, it plays and the campaign runs to its end.
+  const fs::path dir = fresh_dir("sized-" + std::to_string(::getpid()));
+  daemon::Daemon d(daemon_options(dir));
+  d.start();
+  campaign::DaemonRig probe((dir / "control.sock").string());
+  const auto limits = probe.limits();
+  ASSERT_TRUE(limits.has_value());
+  EXPECT_EQ(limits->actuators.size(), 2u);
+  EXPECT_EQ(limits->actuators[0].max_velocity_m_s, 1.0);
+
+  const std::string text = "[campaign]\nname = \"sized\"\n[rig]\nkind = \"daemon\"\nsocket = \"" +
+                           (dir / "control.sock").string() +
+                           "\"\n[excitation]\nduration_s = 12.0\n[identification]\nkmin = -20\nkmax = 60\n"
+                           "[target.road]\nduration_s = 4.0\n[iteration]\nstrategies = [\"linear\"]\nmax_iterations = 1\n"
+                           "band_high_hz = 25.0\ntau = 0.001\n";
+  const auto [spec, rig] = prepare_campaign_in(dir, text);
+  std::ostringstream log;
+  const auto outcome = campaign::run_campaign(spec, *rig, log);
+  EXPECT_NE(log.str().find("noise sized to the actuators' limits: "), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("80 % of the"), std::string::npos) << log.str();
+  EXPECT_EQ(outcome.plays_played, 4) << log.str();
+  ASSERT_EQ(outcome.strategies.size(), 1u);
+}

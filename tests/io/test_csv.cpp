@@ -71,11 +71,11 @@ TEST(Csv, RateFromTimeColumnOrGiven) {
 
 TEST(Csv, ErrorsNameLineAndColumn) {
   std::string e = error_of("time_s,A,B\n0,1,2\n0.1,1,oops\n");
-  EXPECT_NE(e.find("in.csv: line 3: column 3 (B): 'oops' is not a finite number"), std::string::npos) << e;
+  EXPECT_NE(e.find("in.csv: line 3: column 3 ('B'): 'oops' is not a finite number"), std::string::npos) << e;
   e = error_of("time_s,A,B\n0,1,2\n0.1,1\n");
   EXPECT_NE(e.find("line 3: 2 fields, the header has 3"), std::string::npos) << e;
   e = error_of("time_s,A\n0,1\n0.1,nan\n");
-  EXPECT_NE(e.find("line 3: column 2 (A)"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 3: column 2 ('A')"), std::string::npos) << e;
   e = error_of("time_s,A\n0,1\n0.1,1\n0.5,1\n0.6,1\n");
   EXPECT_NE(e.find("uniform"), std::string::npos) << e;
   e = error_of("time_s,A\n");

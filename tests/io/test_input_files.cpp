@@ -36,12 +36,12 @@ std::string message_reading(const std::vector<std::uint8_t>& bytes) {
 }  // namespace
 
 TEST(InputFiles, QuotedShowsOnlyPrintableAscii) {
-  EXPECT_EQ(quoted("BINARY"), "'BINARY'");
-  EXPECT_EQ(quoted("\x1B[2J\x07"), "'\\x1B[2J\\x07'");
-  EXPECT_EQ(quoted("it's"), "'it\\x27s'");
-  EXPECT_EQ(quoted(std::string("a\0b", 3)), "'a\\x00b'");
-  EXPECT_EQ(quoted("\xC3\xA9"), "'\\xC3\\xA9'");
-  EXPECT_EQ(quoted(std::string(200, 'x'), 10), "'xxxxxxxxxx...'");
+  EXPECT_EQ(quoted_bytes("BINARY"), "'BINARY'");
+  EXPECT_EQ(quoted_bytes("\x1B[2J\x07"), "'\\x1B[2J\\x07'");
+  EXPECT_EQ(quoted_bytes("it's"), "'it\\x27s'");
+  EXPECT_EQ(quoted_bytes(std::string("a\0b", 3)), "'a\\x00b'");
+  EXPECT_EQ(quoted_bytes("\xC3\xA9"), "'\\xC3\\xA9'");
+  EXPECT_EQ(quoted_bytes(std::string(200, 'x'), 10), "'xxxxxxxxxx...'");
 }
 
 TEST(InputFiles, AFifoIsRefusedNotWaitedOn) {

@@ -89,7 +89,7 @@ TEST(Rpc3BadInput, UnknownFormatAndDataType) {
   EXPECT_ERROR_MENTIONS(b, "unknown DATA_TYPE 'DOUBLE'", "record");
   b = good_file();
   rpc3_set_value(b, "FILE_TYPE", "MATRIX");
-  EXPECT_ERROR_MENTIONS(b, "FILE_TYPE=MATRIX");
+  EXPECT_ERROR_MENTIONS(b, "FILE_TYPE='MATRIX'");
 }
 
 TEST(Rpc3BadInput, MissingRequiredKey) {

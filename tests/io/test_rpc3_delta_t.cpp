@@ -2,7 +2,7 @@
 // the rate to half a unit in the 7th digit and says so (rate_precision); the writer gives the
 // digits the rate needs to read back exactly, and keeps a 7-digit file at 7 digits.
 #include "io_test_support.hpp"
-#include "number_text.hpp"
+#include "io/number_text.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/sample_rate.hpp"
 #include "rpc3_records.hpp"

@@ -10,6 +10,6 @@
 
 namespace rigdrive::io {
 
-std::string quoted(std::string_view bytes, std::size_t max_bytes = 80);
+std::string quoted_bytes(std::string_view bytes, std::size_t max_bytes = 80);
 
 }  // namespace rigdrive::io
