@@ -4,6 +4,7 @@
 
 #include "command.hpp"
 #include "output_path.hpp"
+#include "play_sentence.hpp"
 
 #include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/io/atomic_file.hpp"
@@ -21,12 +22,13 @@ struct PlayOptions {
   std::string output;
   std::string target;
   std::string socket = rigdrive::daemon::default_socket_path;
+  bool key_value = false;
 };
 
 int run_play(const PlayOptions& o) {
   rigdrive::cli::check_output(o.output, {o.drive, o.target});
   const std::string bytes = rigdrive::io::read_file_bytes(o.drive);
-  rigdrive::io::read_rpc3(o.drive);  // refuse an unreadable drive here, with the file's name
+  const auto drive = rigdrive::io::read_rpc3(o.drive).history;  // refuse an unreadable drive here, with the file's name
   rigdrive::daemon::ControlClient client(o.socket);
   const bool tty = isatty(fileno(stderr)) != 0;
   const auto result = client.play(std::vector<std::uint8_t>(bytes.begin(), bytes.end()),
@@ -43,10 +45,10 @@ int run_play(const PlayOptions& o) {
     std::cerr << "rigdrive: " << result.reply << "\n";
     return 1;
   }
-  std::cout << result.reply << "\n";
+  if (o.key_value) std::cout << result.reply << "\n";
   if (!result.file.empty()) {
     rigdrive::io::write_file_atomically(o.output, result.file);
-    std::cout << "response written to " << o.output << "\n";
+    if (o.key_value) std::cout << "response written to " << o.output << "\n";
     if (!o.target.empty()) {
       const auto target = rigdrive::io::read_rpc3(o.target).history;
       const auto response = rigdrive::io::read_rpc3(o.output).history;
@@ -60,6 +62,11 @@ int run_play(const PlayOptions& o) {
       }
     }
   }
+  if (!o.key_value) {
+    std::cout << rigdrive::cli::play_sentence(result.reply, drive.sample_rate(), static_cast<long long>(drive.samples()),
+                                              result.file.empty() ? "" : o.output)
+              << "\n";
+  }
   return result.reply.rfind("done ok", 0) == 0 ? 0 : 1;
 }
 
@@ -69,6 +76,9 @@ rigdrive::cli::Runner setup(CLI::App& sub) {
   sub.add_option("-o,--output", o->output, "recorded response (RPC III .rsp)")->required();
   sub.add_option("--target", o->target, "desired response: print each channel's RMS error ratio");
   sub.add_option("--socket", o->socket, "rigdrived's control socket")->capture_default_str();
+  sub.add_flag("--key-value", o->key_value,
+               "end with the daemon's key=value line (done <ok|fault|stopped> lost= samples= missing= last_fault= "
+               "recording=) and the response's path, for scripts, instead of a sentence");
   return [o]() { return run_play(*o); };
 }
 
