@@ -43,12 +43,12 @@ std::string play_sentence(const std::string& done, double rate_hz, long long dri
   const long long lost = std::atoll(field(f, "lost").c_str());
   const long long missing = std::atoll(field(f, "missing").c_str());
   char at[96];
-  std::snprintf(at, sizeof at, "%.1f s into the drive (sample %lld of %lld)", rate_hz > 0 ? played / rate_hz : 0.0,
+  std::snprintf(at, sizeof at, "%.1f s into the drive (sample %lld of %lld)", rate_hz > 0 ? static_cast<double>(played) / rate_hz : 0.0,
                 played, drive_samples);
   std::string s;
   if (outcome == "ok") {
     char len[64];
-    std::snprintf(len, sizeof len, "%.1f s", rate_hz > 0 ? drive_samples / rate_hz : 0.0);
+    std::snprintf(len, sizeof len, "%.1f s", rate_hz > 0 ? static_cast<double>(drive_samples) / rate_hz : 0.0);
     s = "The drive played to its end (" + std::string(len) + ") and the rig ramped back to its hold position";
     s += lost > 0 ? "; " + std::to_string(lost) + " ticks were lost on the bus." : ", with no tick lost.";
   } else if (outcome == "fault") {
