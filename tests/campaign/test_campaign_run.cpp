@@ -281,8 +281,10 @@ TEST(CampaignLimits, RefuseStopsBeforeAnOverLimitDrivePlaysAndClipKeepsEveryPlay
     campaign::run_campaign(spec, *rig, log);
     FAIL() << "the noise drive exceeds the 12 mm stroke and must be refused";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("excitation: the noise at"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("stroke"), std::string::npos) << e.what();
+    // The binding limit is named with its actuator (at 25 mm of velocity-flat noise, the 1 m/s).
+    EXPECT_NE(std::string(e.what()).find("excitation: the noise at +-0.005 rising to +-0.025 m asks"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("_Z ("), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("the largest end level within 80 % of the limits is"), std::string::npos)
         << e.what();
   }

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -59,7 +60,7 @@ TEST_F(ProbingCli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
   const std::string drive = in_work("x.drv");
   write_drive(drive);
   const auto before = fs::file_size(drive);
-  for (const std::string args : {"sysid --drive " + drive + " --response " + drive + " --kmin 0 --kmax 2 -o " + drive,
+  for (const std::string& args : {"sysid --drive " + drive + " --response " + drive + " --kmin 0 --kmax 2 -o " + drive,
                                  "convert " + drive + " " + drive, "play " + drive + " -o " + drive + " --socket " + in_work("none.sock")}) {
     const auto r = rigdrive_cli(args);
     EXPECT_NE(r.status, 0) << args;
@@ -86,7 +87,7 @@ TEST_F(ProbingCli, AnOutputInAMissingDirectoryIsRefusedBeforeThePlay) {
 TEST_F(ProbingCli, AFifoIsRefusedNotWaitedOn) {
   const std::string fifo = in_work("pipe.drv");
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  for (const std::string args : {"info " + fifo, "svr train " + fifo + " -o " + in_work("m.txt")}) {
+  for (const std::string& args : {"info " + fifo, "svr train " + fifo + " -o " + in_work("m.txt")}) {
     const auto r = rigdrive_cli(args);
     EXPECT_NE(r.status, 124) << args << ": timed out waiting on the FIFO";
     EXPECT_NE(r.status, 0) << args;
@@ -107,4 +108,34 @@ TEST_F(ProbingCli, InfoCountsAndLocatesNanAndInf) {
   EXPECT_EQ(r.output.find("channel 1:"), std::string::npos) << r.output;
   // The statistics of channel 2 are those of its finite samples: min -0.126 (sample 63), not nan.
   EXPECT_NE(r.output.find("-0.126"), std::string::npos) << r.output;
+}
+
+TEST_F(ProbingCli, ExciteSizesTheNoiseToTheRigAndRefusesALevelThatDoesNotFit) {
+  const std::string rig = std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml";
+  const std::string out = in_work("sized.drv");
+  auto r = rigdrive_cli("excite -o " + out + " --rig " + rig + " --shape velocity --duration 30 --float");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("noise sized to " + rig + ": "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("80 % of the"), std::string::npos) << r.output;
+  const auto d = rigdrive::io::read_rpc3(out).history;
+  ASSERT_EQ(d.channels(), 2);
+  EXPECT_EQ(d.info(0).name, "LEFT_Z");
+  EXPECT_EQ(d.sample_rate(), 204.8);
+  // The shipped rig: +-80 mm, 1 m/s, 100 m/s^2; the file's samples use at most 80 % of any
+  // (float32 rounding aside), and some limit very nearly 80 %.
+  double worst = 0.0;
+  const double fs = d.sample_rate();
+  for (Eigen::Index c = 0; c < 2; ++c) {
+    for (Eigen::Index k = 2; k < d.samples(); ++k) {
+      worst = std::max({worst, std::abs(d(k, c)) / 0.08, std::abs(d(k, c) - d(k - 1, c)) * fs / 1.0,
+                        std::abs(d(k, c) - 2 * d(k - 1, c) + d(k - 2, c)) * fs * fs / 100.0});
+    }
+  }
+  EXPECT_NEAR(worst, 0.8, 1e-4);
+
+  const std::string refused = in_work("refused.drv");
+  r = rigdrive_cli("excite -o " + refused + " --rig " + rig + " --shape velocity --duration 30 --end-level 0.025");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("the largest end level within 80 % of the limits is "), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(refused));
 }
