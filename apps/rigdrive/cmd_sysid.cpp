@@ -6,6 +6,7 @@
 
 #include "command.hpp"
 #include "history_file.hpp"
+#include "output_path.hpp"
 
 #include "rigdrive/signal/metrics.hpp"
 #include "rigdrive/sysid/coherence.hpp"
@@ -155,6 +156,7 @@ int run_frf(const SysidArgs& a, const rigdrive::signal::TimeHistory& drive,
 }
 
 int run_sysid(const SysidArgs& a) {
+  rigdrive::cli::check_output(a.out, {a.drive, a.response});
   using namespace rigdrive::sysid;
   if (a.method == "frf") {
     const auto drive = read_history(a.drive);

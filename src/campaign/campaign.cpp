@@ -4,6 +4,7 @@
 
 #include "rigdrive/campaign/daemon_rig.hpp"
 #include "rigdrive/campaign/fmu_rig.hpp"
+#include "rigdrive/campaign/noise_sizing.hpp"
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
 #include "rigdrive/campaign/report.hpp"
@@ -20,6 +21,7 @@
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/filter.hpp"
 #include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/signal/sample_rate.hpp"
 #include "rigdrive/sim/sim_config.hpp"
 #include "rigdrive/sysid/frf.hpp"
 #include "rigdrive/sysid/identify.hpp"
@@ -133,11 +135,17 @@ signal::TimeHistory load_target(const TargetStep& t, control::Rig& rig, Progress
                              " channels, the rig records " + std::to_string(rig.response_channels()) +
                              " responses; give a target with one channel per response, in the rig's order");
   }
-  if (std::abs(target.sample_rate() - rig.sample_rate()) > 1e-9 * rig.sample_rate()) {
+  if (target.samples() < 2) {
+    throw std::runtime_error(t.file.string() + ": the target holds " + std::to_string(target.samples()) +
+                             " sample(s); a desired response needs at least 2 to be iterated on");
+  }
+  if (signal::same_rate(target, rig.sample_rate())) {
+    target.set_sample_rate(rig.sample_rate());  // the rig's rate, to the digits of the file's DELTA_T
+  } else {
     if (!t.resample) {
-      throw std::runtime_error(t.file.string() + ": the target is sampled at " + format("%g", target.sample_rate()) +
-                               " Hz, the rig runs at " + format("%g", rig.sample_rate()) +
-                               " Hz, and target.resample = false: resample it, or allow resampling");
+      throw std::runtime_error(t.file.string() + ": the target is sampled at " +
+                               signal::describe_rates(target, rig.sample_rate(), "the rig's rate") +
+                               ", and target.resample = false: resample it, or allow resampling");
     }
     const double from = target.sample_rate();
     target = signal::resample(target, rig.sample_rate());
@@ -162,6 +170,12 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   p.say(format("campaign '%s' on %s", spec.name.c_str(), rig.describe().c_str()));
   if (rig.journaled() > 0) p.say(format("the journal holds %d plays: they are answered from it, not played again", rig.journaled()));
 
+  // The actuators' limits, when the campaign names them: the noise is sized to them, and every
+  // drive is checked before it plays.
+  std::optional<daemon::RigConfig> limit_rig;
+  if (!spec.limits.rig_config.empty()) limit_rig = daemon::load_rig_config(spec.limits.rig_config.string());
+  if (!limit_rig) limit_rig = daemon_limits(real_rig);
+
   // 1-2. The noise drive and its response.
   signal::TimeHistory noise;
   if (!spec.excitation.file.empty()) {
@@ -170,22 +184,23 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
       throw std::runtime_error(spec.excitation.file.string() + ": " + std::to_string(noise.channels()) +
                                " channels, the rig has " + std::to_string(rig.drive_channels()) + " actuators");
     }
-    if (std::abs(noise.sample_rate() - rig.sample_rate()) > 1e-9 * rig.sample_rate()) {
-      throw std::runtime_error(spec.excitation.file.string() + ": sampled at " + format("%g", noise.sample_rate()) +
-                               " Hz, the rig runs at " + format("%g", rig.sample_rate()) + " Hz (a drive is never resampled silently)");
+    if (!signal::same_rate(noise, rig.sample_rate())) {
+      throw std::runtime_error(spec.excitation.file.string() + ": sampled at " +
+                               signal::describe_rates(noise, rig.sample_rate(), "the rig's rate") +
+                               " (a drive is never resampled silently)");
     }
+    noise.set_sample_rate(rig.sample_rate());
   } else {
     signal::ExcitationSpec s = spec.excitation.spec;
     s.channels = rig.drive_channels();
     s.sample_rate_hz = rig.sample_rate();
-    noise = signal::generate_excitation(s);
+    CampaignNoise sized = campaign_noise(s, spec.excitation, limit_rig);
+    noise = std::move(sized.noise);
+    if (!sized.note.empty()) p.say(sized.note);
   }
   io::write_rpc3(file("noise.drv"), noise, file_options(io::Rpc3TimeType::Drive));
   p.say(format("step 1/%d excitation: %lld samples x %lld channels, %.0f s", steps, static_cast<long long>(noise.samples()),
                static_cast<long long>(noise.channels()), noise.duration()));
-  // The actuators' limits, when the campaign names them: every drive is checked before it plays.
-  std::optional<daemon::RigConfig> limit_rig;
-  if (!spec.limits.rig_config.empty()) limit_rig = daemon::load_rig_config(spec.limits.rig_config.string());
   const auto refusal = [&](const signal::TimeHistory& d) -> std::optional<std::string> {
     if (limit_rig) {
       if (auto r = daemon::check_drive(d, *limit_rig)) return r->message();

@@ -1,5 +1,6 @@
 #include "rigdrive/campaign/campaign_spec.hpp"
 
+#include "rigdrive/io/atomic_file.hpp"
 #include "../config/toml_reader.hpp"
 
 #include <algorithm>
@@ -175,7 +176,9 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
   if (const toml::table* t = r.table(root, "", "excitation")) {
     const std::string p = "excitation.";
     r.only(*t, p, {"file", "duration_s", "f_low_hz", "f_high_hz", "shape", "corner_hz", "start_level", "end_level",
-                   "taper_s", "seed"});
+                   "taper_s", "seed", "limit_share"});
+    c.excitation.levels_given = t->contains("start_level") || t->contains("end_level");
+    r.positive_at_most(*t, p, "limit_share", 1.0, c.excitation.limit_share);
     std::string file;
     r.text(*t, p, "file", file);
     c.excitation.file = resolve(base_dir, file);
@@ -284,6 +287,10 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
       std::string list;
       for (const auto& k : strategy_keys()) list += (list.empty() ? "" : ", ") + k;
       if (!known) r.fail(t->get("strategies"), p + "strategies", "unknown strategy \"" + s + "\" (known: " + list + ")");
+      // Run twice, the same strategy asks for the same drives and adds nothing but rig time.
+      if (std::count(it.strategies.begin(), it.strategies.end(), s) > 1) {
+        r.fail(t->get("strategies"), p + "strategies", "strategy \"" + s + "\" is listed twice");
+      }
     }
     r.integer(*t, p, "max_iterations", 0, 1000, it.max_iterations);
     r.positive(*t, p, "tau", it.tau);
@@ -345,7 +352,8 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     std::string rig_config;
     r.text(*t, "limits.", "rig_config", rig_config);
     c.limits.rig_config = resolve(base_dir, rig_config);
-    if (c.limits.policy != LimitPolicy::refuse && rig_config.empty()) {
+    // rigdrived says its own limits (its `limits` request); any other rig needs them named.
+    if (c.limits.policy != LimitPolicy::refuse && rig_config.empty() && c.rig.kind != RigKind::daemon) {
       r.fail(t->get("policy"), "limits.policy", "clip and optimize need the actuators' limits: rig_config = \"rigdrive.toml\"");
     }
   }
@@ -362,6 +370,7 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
 }
 
 CampaignSpec load_campaign_spec(const fs::path& path) {
+  io::require_regular_file(path.string());
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path.string() + ": cannot open the campaign file");
   std::stringstream buffer;

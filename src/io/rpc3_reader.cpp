@@ -7,17 +7,22 @@
 #include "number_text.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/file_error.hpp"
+#include "rigdrive/io/quoted.hpp"
 #include "rpc3_format.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <string>
+#include <string_view>
+#include <unordered_map>
 #include <vector>
 
 namespace rigdrive::io {
 namespace {
 
+using detail::last_digit_unit;
 using detail::parse_double;
 using detail::parse_integer;
 using detail::trim;
@@ -65,17 +70,17 @@ class Reader {
   Rpc3Record fixed_record(std::size_t index, const char* expected_key) const {
     Rpc3Record r = record_at(index);
     if (r.key != expected_key) {
-      fail(std::string("not an RPC III file: ") + where(index) + " must be " + expected_key + ", found key '" +
-           r.key + "'");
+      fail(std::string("not an RPC III file: ") + where(index) + " must be " + expected_key + ", found key " +
+           quoted_bytes(r.key));
     }
     return r;
   }
 
   long long fixed_integer(std::size_t index, const Rpc3Record& r, long long lo, long long hi) const {
     const auto v = parse_integer(r.value);
-    if (!v) fail("key " + r.key + " (" + where(index) + "): value '" + r.value + "' is not an integer");
+    if (!v) fail("key " + quoted_bytes(r.key) + " (" + where(index) + "): value " + quoted_bytes(r.value) + " is not an integer");
     if (*v < lo || *v > hi) {
-      fail("key " + r.key + " (" + where(index) + "): value " + std::to_string(*v) + " is outside [" +
+      fail("key " + quoted_bytes(r.key) + " (" + where(index) + "): value " + std::to_string(*v) + " is outside [" +
            std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return *v;
@@ -108,6 +113,31 @@ class Reader {
       record_of_.push_back(index);
       file_.header.append(std::move(r.key), std::move(r.value));
     }
+    refuse_repeated_layout_keys();
+  }
+
+  // A key the reader interprets must be there once: with two CHANNELS records, which one the
+  // writer meant is a guess, and a wrong guess reads the data wrong. Vendor keys may repeat.
+  void refuse_repeated_layout_keys() const {
+    static constexpr std::string_view interpreted[] = {
+        "FORMAT", "NUM_HEADER_BLOCKS", "NUM_PARAMS", "FILE_TYPE", "TIME_TYPE", "DELTA_T", "CHANNELS", "PTS_PER_FRAME",
+        "PTS_PER_GROUP", "FRAMES", "DATA_TYPE", "INT_FULL_SCALE", "SAMPLES"};
+    static constexpr std::string_view per_channel[] = {"SCALE.CHAN_", "DESC.CHAN_", "UNITS.CHAN_"};
+    const auto& recs = file_.header.records();
+    std::unordered_map<std::string_view, std::size_t> seen;  // key -> its first record
+    for (std::size_t j = 0; j < recs.size(); ++j) {
+      const std::string_view key = recs[j].key;
+      bool ours = false;
+      for (const std::string_view k : interpreted) ours = ours || key == k;
+      for (const std::string_view k : per_channel) ours = ours || key.substr(0, k.size()) == k;
+      if (!ours) continue;
+      const auto [first, fresh] = seen.emplace(key, j);
+      if (!fresh) {
+        const std::size_t i = first->second;
+        fail("key " + quoted_bytes(key) + " appears twice, " + where(record_of_[i]) + " (" + quoted_bytes(recs[i].value) + ") and " +
+             where(record_of_[j]) + " (" + quoted_bytes(recs[j].value) + "): which one the writer meant is a guess");
+      }
+    }
   }
 
   // The record index of the first record with this key, for error messages.
@@ -123,7 +153,7 @@ class Reader {
     const auto value = file_.header.get(key);
     if (!value) fail("required key " + key + " is missing from the header");
     const auto v = parse_integer(*value);
-    if (!v) fail("key " + key + " (" + where(record_index(key)) + "): value '" + *value + "' is not an integer");
+    if (!v) fail("key " + key + " (" + where(record_index(key)) + "): value " + quoted_bytes(*value) + " is not an integer");
     if (*v < lo || *v > hi) {
       fail("key " + key + " (" + where(record_index(key)) + "): value " + std::to_string(*v) + " is outside [" +
            std::to_string(lo) + ", " + std::to_string(hi) + "]");
@@ -137,7 +167,7 @@ class Reader {
     if (!value) return fallback;
     const auto v = parse_double(*value);
     if (!v || !std::isfinite(*v)) {
-      fail("key " + key + " (" + where(record_index(key)) + "): value '" + *value + "' is not a finite number");
+      fail("key " + key + " (" + where(record_index(key)) + "): value " + quoted_bytes(*value) + " is not a finite number");
     }
     return *v;
   }
@@ -152,11 +182,11 @@ class Reader {
     } else if (fmt == "ASCII") {
       fail("FORMAT=ASCII (record 0) is not supported; only BINARY, BINARY_IEEE_LITTLE_END, BINARY_IEEE_BIG_END");
     } else {
-      fail("unknown FORMAT '" + fmt + "' (record 0); expected BINARY, BINARY_IEEE_LITTLE_END or BINARY_IEEE_BIG_END");
+      fail("unknown FORMAT " + quoted_bytes(fmt) + " (record 0); expected BINARY, BINARY_IEEE_LITTLE_END or BINARY_IEEE_BIG_END");
     }
 
     if (const auto ft = file_.header.get("FILE_TYPE"); ft && trim(*ft) != "TIME_HISTORY") {
-      fail("FILE_TYPE=" + *ft + " (" + where(record_index("FILE_TYPE")) +
+      fail("FILE_TYPE=" + quoted_bytes(*ft) + " (" + where(record_index("FILE_TYPE")) +
            ") is not a time history; only FILE_TYPE=TIME_HISTORY is read");
     }
     if (const auto dt = file_.header.get("DATA_TYPE")) {
@@ -166,7 +196,7 @@ class Reader {
       } else if (t == "FLOATING_POINT") {
         L.data_type = Rpc3DataType::FloatingPoint;
       } else {
-        fail("unknown DATA_TYPE '" + *dt + "' (" + where(record_index("DATA_TYPE")) +
+        fail("unknown DATA_TYPE " + quoted_bytes(*dt) + " (" + where(record_index("DATA_TYPE")) +
              "); expected SHORT_INTEGER or FLOATING_POINT");
       }
     }
@@ -188,16 +218,19 @@ class Reader {
     if (!dt_text) fail("required key DELTA_T is missing from the header");
     const auto dt = parse_double(*dt_text);
     if (!dt || !std::isfinite(*dt) || *dt <= 0.0 || !std::isfinite(1.0 / *dt)) {
-      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value '" + *dt_text +
-           "' is not a positive time step in seconds");
+      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value " + quoted_bytes(*dt_text) +
+           " is not a positive time step in seconds");
     }
     // A time history holds rates up to 1 GHz (found by the fuzzer: DELTA_T=4.9E-83 passed the
     // check above and TimeHistory refused the rate with an exception the reader did not own).
     if (*dt < 1e-9) {
-      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value '" + *dt_text +
-           "' is below 1e-9 s, a sample rate above 1 GHz");
+      fail("key DELTA_T (" + where(record_index("DELTA_T")) + "): value " + quoted_bytes(*dt_text) +
+           " is below 1e-9 s, a sample rate above 1 GHz");
     }
     delta_t_ = *dt;
+    // The text is the time step rounded to its digits: half a unit in its last digit (a hair
+    // more, for the binary arithmetic on it) is how well the file knows its rate.
+    if (const auto unit = last_digit_unit(*dt_text)) delta_t_precision_ = std::min(0.5, 0.5 * *unit / *dt * (1.0 + 1e-6));
   }
 
   void read_data() {
@@ -258,7 +291,7 @@ class Reader {
       if (n && *n >= 0 && static_cast<std::uint64_t>(*n) <= samples) {
         samples = static_cast<std::uint64_t>(*n);
       } else {
-        file_.warnings.push_back("SAMPLES='" + *s + "' ignored: not an integer in [0, FRAMES*PTS_PER_FRAME]");
+        file_.warnings.push_back("SAMPLES=" + quoted_bytes(*s) + " ignored: not an integer in [0, FRAMES*PTS_PER_FRAME]");
       }
     }
 
@@ -304,6 +337,7 @@ class Reader {
       }
     }
     file_.history = signal::TimeHistory(std::move(infos), 1.0 / delta_t_, std::move(data));
+    file_.history.set_rate_precision(delta_t_precision_);
   }
 
   double optional_number(const std::string& key) const {
@@ -323,6 +357,7 @@ class Reader {
   Rpc3File file_;
   std::vector<std::size_t> record_of_;  // file record index of each header entry
   double delta_t_ = 1.0;
+  double delta_t_precision_ = 0.0;  // relative, from the digits of DELTA_T's text
 };
 
 }  // namespace
