@@ -1,8 +1,11 @@
 // `rigdrive status | stop | estop | reset`: one request to rigdrived over its control socket.
+// Exit 0 only on the RT loop's word that it was done ("ok ..."); a refusal or a timeout (no
+// answer from the real-time loop) exits 1 with the daemon's line.
 
 #include "command.hpp"
 
 #include "rigdrive/daemon/control_client.hpp"
+#include "rigdrive/daemon/control_messages.hpp"
 
 #include <iostream>
 #include <memory>
@@ -10,27 +13,30 @@
 namespace {
 
 using rigdrive::daemon::ControlClient;
+using rigdrive::daemon::ReplyWord;
+using rigdrive::daemon::Verb;
 
-rigdrive::cli::Setup simple(const char* request) {
-  return [request](CLI::App& sub) -> rigdrive::cli::Runner {
+rigdrive::cli::Setup simple(Verb verb) {
+  return [verb](CLI::App& sub) -> rigdrive::cli::Runner {
     auto socket = std::make_shared<std::string>(rigdrive::daemon::default_socket_path);
     sub.add_option("--socket", *socket, "rigdrived's control socket")->capture_default_str();
-    return [socket, request]() {
+    return [socket, verb]() {
       ControlClient client(*socket);
-      const std::string reply = client.request(request);
-      if (reply.rfind("status ", 0) == 0) {
+      const std::string reply = client.request(rigdrive::daemon::format_request({verb, 0}));
+      const ReplyWord word = rigdrive::daemon::reply_word(reply);
+      if (verb == Verb::status && word == ReplyWord::status) {
         for (const auto& [k, v] : rigdrive::daemon::parse_fields(reply)) std::cout << k << ": " << v << "\n";
         return 0;
       }
       std::cout << reply << "\n";
-      return reply.rfind("ok", 0) == 0 ? 0 : 1;
+      return word == ReplyWord::ok ? 0 : 1;
     };
   };
 }
 
 }  // namespace
 
-RIGDRIVE_SUBCOMMAND("status", "Show rigdrived's state, counters and RT timing", simple("status"));
-RIGDRIVE_SUBCOMMAND("stop", "Stop the playback: ramp out to hold, then disable", simple("stop"));
-RIGDRIVE_SUBCOMMAND("estop", "Emergency stop: the nodes perform their fault reaction at once", simple("estop"));
-RIGDRIVE_SUBCOMMAND("reset", "Acknowledge a latched FAULT (back to IDLE)", simple("reset"));
+RIGDRIVE_SUBCOMMAND("status", "Show rigdrived's state, counters and RT timing", simple(Verb::status));
+RIGDRIVE_SUBCOMMAND("stop", "Stop the playback: ramp out to hold, then disable", simple(Verb::stop));
+RIGDRIVE_SUBCOMMAND("estop", "Emergency stop: the nodes perform their fault reaction at once", simple(Verb::estop));
+RIGDRIVE_SUBCOMMAND("reset", "Acknowledge a latched FAULT (back to IDLE)", simple(Verb::reset));

@@ -50,8 +50,10 @@ int main(int argc, char** argv) {
     struct sigaction sa {};
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
-    sigaction(SIGTERM, &sa, nullptr);
-    sigaction(SIGINT, &sa, nullptr);
+    // Every signal that would otherwise end the process mid-play ramps out instead: SIGHUP (a
+    // closed terminal, or a reload by habit; the configuration is read only at start), SIGINT
+    // (Ctrl-C), SIGQUIT (Ctrl-\, which would also dump core), SIGTERM (systemctl stop).
+    for (const int sig : {SIGTERM, SIGINT, SIGHUP, SIGQUIT}) sigaction(sig, &sa, nullptr);
     std::signal(SIGPIPE, SIG_IGN);
     daemon.start();
     const int rc = daemon.run();

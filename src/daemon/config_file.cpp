@@ -22,10 +22,11 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
   }
   if (const toml::table* t = r.table(root, "", "playback")) {
     r.only(*t, "playback.", {"sample_rate_hz", "ramp_in_s", "ramp_out_s", "max_consecutive_lost",
-                             "heartbeat_timeout_s", "pacing", "lockstep_timeout_s"});
+                             "heartbeat_timeout_s", "pacing", "lockstep_timeout_s", "max_drive_s"});
     r.positive(*t, "playback.", "sample_rate_hz", c.sample_rate_hz);
     r.positive(*t, "playback.", "ramp_in_s", c.ramp_in_s, true);
     r.positive(*t, "playback.", "ramp_out_s", c.ramp_out_s);
+    r.positive(*t, "playback.", "max_drive_s", c.max_drive_s);
     long long lost = c.max_consecutive_lost;
     r.integer(*t, "playback.", "max_consecutive_lost", 1, 1000, lost);
     c.max_consecutive_lost = static_cast<int>(lost);

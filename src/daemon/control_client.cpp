@@ -1,5 +1,7 @@
 #include "rigdrive/daemon/control_client.hpp"
 
+#include "rigdrive/daemon/control_messages.hpp"
+
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -45,7 +47,7 @@ std::optional<std::string> send_or_refusal(LineChannel& channel, Send send) {
       reply = channel.read_line();
     } catch (const std::exception&) {
     }
-    if (reply && reply->rfind("refused", 0) == 0) return reply;
+    if (reply && reply_word(*reply) == ReplyWord::refused) return reply;
     throw;
   }
 }
@@ -63,7 +65,7 @@ ControlClient::PlayResult ControlClient::play(const std::vector<std::uint8_t>& d
                                               const std::function<void(long long, long long, const std::string&)>& progress) {
   PlayResult result;
   if (auto refused = send_or_refusal(*channel_, [&] {
-        channel_->send_line("play " + std::to_string(drive_rpc3.size()));
+        channel_->send_line(format_request({Verb::play, drive_rpc3.size()}));
         channel_->send_blob(drive_rpc3);
       })) {
     result.refused = true;
@@ -76,19 +78,21 @@ ControlClient::PlayResult ControlClient::play(const std::vector<std::uint8_t>& d
     std::istringstream in(*line);
     std::string word;
     in >> word;
-    if (word == "refused") {
+    const ReplyWord w = reply_word(*line);
+    if (w == ReplyWord::refused || w == ReplyWord::timeout) {
+      // Not played: refused, or the RT loop said nothing in time.
       result.refused = true;
       result.reply = *line;
       return result;
     }
-    if (word == "progress") {
+    if (w == ReplyWord::progress) {
       long long i = 0, n = 0;
       std::string state;
       in >> i >> n >> state;
       if (progress) progress(i, n, state);
-    } else if (word == "done") {
+    } else if (w == ReplyWord::done) {
       result.reply = *line;
-    } else if (word == "file") {
+    } else if (w == ReplyWord::file) {
       std::size_t n = 0;
       in >> n;
       result.file = channel_->read_blob(n);

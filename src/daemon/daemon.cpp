@@ -2,35 +2,35 @@
 
 #include "rigdrive/can/in_process_bus.hpp"
 #include "rigdrive/can/socketcan_bus.hpp"
+#include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/daemon/control_protocol.hpp"
+#include "rigdrive/daemon/control_server.hpp"
 #include "rigdrive/daemon/drive_check.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/recorder.hpp"
+#include "rigdrive/daemon/request_board.hpp"
 #include "rigdrive/daemon/rt_driver.hpp"
 #include "rigdrive/daemon/systemd_notify.hpp"
 #include "rigdrive/daemon/telemetry_messages.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/rt/wakeup.hpp"
 #include "rigdrive/sim/rig_nodes.hpp"
 #include "rigdrive/sim/trailer.hpp"
 #include "rigdrive/telemetry/publisher.hpp"
 
-#include <grp.h>
-#include <sys/socket.h>
-#include <sys/stat.h>
-#include <sys/un.h>
 #include <unistd.h>
 
-#include <cerrno>
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <condition_variable>
-#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
-#include <list>
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <variant>
 
 namespace rigdrive::daemon {
 
@@ -45,8 +45,19 @@ std::string shortest(double x) {
 }
 }  // namespace
 
+// Every channel a drive may carry (the actuators, and room for as many channels the rig ignores
+// as it has responses, plus two) as 4-byte values for max_drive_s, padded by 4096 samples per
+// channel (RPC III groups), plus 256 KiB of header. Computed in double: no overflow to wrap.
+std::size_t max_drive_bytes(const RigConfig& rig) {
+  const double samples = std::ceil(rig.max_drive_s * rig.sample_rate_hz) + 4096.0;
+  const double channels = static_cast<double>(rig.actuators.size() + rig.responses.size()) + 2.0;
+  const double bytes = 256.0 * 1024.0 + channels * samples * 4.0;
+  return bytes >= static_cast<double>(max_blob_bytes) ? max_blob_bytes : static_cast<std::size_t>(bytes);
+}
+
 struct Daemon::Impl {
   DaemonOptions opt;
+  std::chrono::milliseconds answer_timeout{1000};
   // Bus and rig.
   std::unique_ptr<can::InProcessBus> inproc;
   std::unique_ptr<can::Bus> host_bus;
@@ -54,12 +65,15 @@ struct Daemon::Impl {
   std::unique_ptr<sim::RigNodes> nodes;
   std::jthread nodes_thread;
   std::unique_ptr<can::PlaybackSession> session;
-  // RT side.
+  // RT side and what it hands on; the consumers sleep until the loop wakes them.
   rt::Handoff<TickRecord> records{16384};
   rt::Handoff<TickRecord> telemetry_records{16384};
   rt::Handoff<FaultEvent> faults{256};
   rt::Handoff<FaultEvent> telemetry_faults{256};
+  rt::Handoff<RequestOutcome> outcomes{256};
+  rt::Wakeup recorder_wakeup, telemetry_wakeup;
   std::unique_ptr<PlaybackEngine> engine;
+  std::unique_ptr<RequestBoard> board;
   std::unique_ptr<RtDriver> driver;
   std::unique_ptr<rt::PeriodicLoop> loop;
   // Telemetry.
@@ -69,55 +83,60 @@ struct Daemon::Impl {
   // Threads.
   std::atomic<bool> shutdown{false};
   std::atomic<bool> threads_stop{false};
-  std::thread recorder_thread, telemetry_thread, accept_thread;
-  std::mutex connections_mutex;
-  std::list<std::thread> connections;
-  int listen_fd = -1;
-  gid_t group_id = 0;
+  std::thread recorder_thread, telemetry_thread;
+  std::unique_ptr<ControlServer> server;
   // The play job: one at a time.
   std::mutex job_mutex;
   std::condition_variable job_cv;
   std::unique_ptr<Recorder> job_recorder;  // guarded by job_mutex
-  bool job_active = false;
-  long long recordings = 0;  // guarded by job_mutex
+  bool job_active = false;                 // guarded by job_mutex
+  long long recordings = 0;                // guarded by job_mutex
+  // Results still on their way to a client after the slot was freed: shutdown waits for them.
+  std::atomic<int> results_in_flight{0};
 
-  explicit Impl(DaemonOptions o) : opt(std::move(o)) {}
+  explicit Impl(DaemonOptions o) : opt(std::move(o)) {
+    // Two ticks (one to take the request, one to publish) of the slowest tick the pacing allows,
+    // with room for a loaded machine; never under a second unless the options say so.
+    const double tick_s = opt.rig.pacing == Pacing::lockstep ? opt.rig.period_s() + opt.rig.lockstep_timeout_s : opt.rig.period_s();
+    const auto derived = std::chrono::milliseconds(static_cast<long long>(std::ceil(4.0 * tick_s * 1000.0)));
+    answer_timeout = opt.answer_timeout.count() > 0 ? opt.answer_timeout : std::max(std::chrono::milliseconds(1000), derived);
+  }
 
   std::uint64_t overflows() const {
-    return records.overflows() + telemetry_records.overflows() + faults.overflows() + telemetry_faults.overflows();
+    return records.overflows() + telemetry_records.overflows() + faults.overflows() + telemetry_faults.overflows() +
+           outcomes.overflows();
   }
 
   void recorder_main() {
     while (!threads_stop.load()) {
-      bool any = false;
+      recorder_wakeup.wait_for(std::chrono::milliseconds(100));
       TickRecord r;
       while (records.pop(r)) {
-        any = true;
         std::lock_guard<std::mutex> lock(job_mutex);
         if (job_recorder && job_recorder->add(r)) job_cv.notify_all();
       }
+      RequestOutcome o;
+      while (outcomes.pop(o)) board->deliver(o);
       FaultEvent f;
       while (faults.pop(f)) {
-        any = true;
         log_line("rigdrived: " + describe(f));
         telemetry_faults.push(f);
       }
-      if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   }
 
   void telemetry_main() {
     auto next_status = std::chrono::steady_clock::now();
     while (!threads_stop.load()) {
-      bool any = false;
+      const auto until_status =
+          std::chrono::duration_cast<std::chrono::milliseconds>(next_status - std::chrono::steady_clock::now());
+      telemetry_wakeup.wait_for(std::clamp(until_status, std::chrono::milliseconds(0), std::chrono::milliseconds(100)));
       TickRecord r;
       while (telemetry_records.pop(r)) {
-        any = true;
         if (!publisher->publish(telemetry::sample_channel, encode_lcm(to_message(r)))) ++publish_failures;
       }
       FaultEvent f;
       while (telemetry_faults.pop(f)) {
-        any = true;
         if (!publisher->publish(telemetry::fault_channel, encode_lcm(to_message(f, wall_utime_us())))) ++publish_failures;
       }
       if (std::chrono::steady_clock::now() >= next_status) {
@@ -130,9 +149,11 @@ struct Daemon::Impl {
         s.memory_locked = loop->setup().memory_locked;
         if (!publisher->publish(telemetry::status_channel, encode_lcm(to_message(s, wall_utime_us())))) ++publish_failures;
       }
-      if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   }
+
+  PlaybackState state() const { return engine->status().state.load(); }
+  std::string state_name() const { return std::string(to_string(state())); }
 
   std::string status_line() const {
     const EngineStatus& e = engine->status();
@@ -152,54 +173,98 @@ struct Daemon::Impl {
     return out.str();
   }
 
-  // Waits until `pred` holds or `timeout`; polls the RT side's atomics.
+  std::string no_answer(RequestKind kind) const {
+    std::string why = "timeout no answer from the real-time loop in " + std::to_string(answer_timeout.count()) +
+                      " ms (state " + state_name() + "); the " + std::string(to_string(kind)) +
+                      " stays queued and is carried out if the loop resumes";
+    if (kind == RequestKind::estop) why += " (use the rig's hardware emergency stop)";
+    return why;
+  }
+
+  // The RT side's word on a request, or nullopt with the reply to send (queue full, timeout).
+  std::optional<RequestOutcome> ask(RequestKind kind, const LoadedDrive* drive, std::string& failure) {
+    const std::uint64_t id = board->submit(kind, drive);
+    if (id == 0) {
+      failure = "refused the real-time loop's request queue is full (state " + state_name() + ")";
+      return std::nullopt;
+    }
+    std::optional<RequestOutcome> o = board->wait(id, answer_timeout);
+    if (!o) {
+      board->forget(id);
+      failure = no_answer(kind);
+    }
+    return o;
+  }
+
+  std::string simple_request(RequestKind kind) {
+    std::string failure;
+    const std::optional<RequestOutcome> o = ask(kind, nullptr, failure);
+    if (!o) return failure;
+    const std::string verb(to_string(kind));
+    if (o->done) return "ok " + verb + " state=" + std::string(to_string(o->after));
+    return "refused " + verb + " is not allowed in state " + std::string(to_string(o->before));
+  }
+
+  // Waits until `pred` holds, `timeout` passes or the daemon's threads stop.
   template <typename Pred>
   bool wait_for(Pred pred, std::chrono::milliseconds timeout) {
     const auto give_up = std::chrono::steady_clock::now() + timeout;
     while (!pred()) {
-      if (std::chrono::steady_clock::now() >= give_up) return false;
+      if (std::chrono::steady_clock::now() >= give_up || threads_stop.load()) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     return true;
   }
 
-  bool simple_request(RequestKind kind) {
-    const std::uint64_t refused = engine->status().refused_requests.load();
-    const std::uint64_t ticks = engine->status().ticks.load();
-    if (!engine->request({kind, nullptr})) return false;
-    wait_for([&] { return engine->status().ticks.load() >= ticks + 2; }, std::chrono::milliseconds(2000));
-    return engine->status().refused_requests.load() == refused;
+  void release_job() {
+    std::lock_guard<std::mutex> lock(job_mutex);
+    job_active = false;
+    job_recorder.reset();
+    job_cv.notify_all();
   }
 
-  void play(LineChannel& ch, std::size_t drive_bytes) {
+  // Serves one `play <bytes>`; returns false when the connection must end (bytes not consumed).
+  bool play(LineChannel& ch, std::size_t drive_bytes) {
+    const std::size_t limit = max_drive_bytes(opt.rig);
+    if (drive_bytes > limit) {
+      ch.send_line("refused the drive is " + std::to_string(drive_bytes) + " bytes, more than this rig takes (" +
+                   std::to_string(limit) + " bytes: playback.max_drive_s = " + shortest(opt.rig.max_drive_s) + " s at " +
+                   shortest(opt.rig.sample_rate_hz) + " Hz)");
+      return false;
+    }
     const std::vector<std::uint8_t> blob = ch.read_blob(drive_bytes);
     signal::TimeHistory drive;
     try {
       drive = io::read_rpc3_from_memory(blob, "the drive sent over the control socket").history;
     } catch (const std::exception& e) {
       ch.send_line(std::string("refused cannot read the drive: ") + e.what());
-      return;
+      return true;
     }
     std::optional<DriveRefusal> refusal;
     try {
       refusal = check_drive(drive, opt.rig);
     } catch (const std::exception& e) {
       ch.send_line(std::string("refused ") + e.what());
-      return;
+      return true;
     }
     if (refusal) {
       ch.send_line("refused " + refusal->message());
-      return;
+      return true;
+    }
+    if (static_cast<double>(drive.samples()) > opt.rig.max_drive_s * opt.rig.sample_rate_hz + 0.5) {
+      ch.send_line("refused the drive is " + shortest(static_cast<double>(drive.samples()) / opt.rig.sample_rate_hz) +
+                   " s long, longer than playback.max_drive_s = " + shortest(opt.rig.max_drive_s) + " s");
+      return true;
     }
     if (shutdown.load()) {
       ch.send_line("refused the daemon is shutting down");
-      return;
+      return true;
     }
     {
       std::lock_guard<std::mutex> lock(job_mutex);
       if (job_active) {
         ch.send_line("refused another drive is playing");
-        return;
+        return true;
       }
       RecordingFile file;
       if (!opt.rig.recording_dir.empty()) {
@@ -210,44 +275,74 @@ struct Daemon::Impl {
         job_recorder = std::make_unique<Recorder>(opt.rig, drive.samples(), file);
       } catch (const std::exception& e) {
         ch.send_line(std::string("refused cannot record: ") + e.what());
-        return;
+        return true;
       }
       job_active = true;
     }
+    // The slot is freed on every way out; the drive outlives the engine's use of it (see below).
     struct JobEnd {
       Impl& d;
-      ~JobEnd() {
-        std::lock_guard<std::mutex> lock(d.job_mutex);
-        d.job_active = false;
-        d.job_recorder.reset();
-        d.job_cv.notify_all();
-      }
+      ~JobEnd() { d.release_job(); }
     } job_end{*this};
     const LoadedDrive loaded = load_drive(drive, opt.rig);
     const EngineStatus& st = engine->status();
-    // Two ticks after the request the RT loop has handled it, whatever it decided.
-    const std::uint64_t ticks_before = st.ticks.load();
-    const bool queued = engine->request({RequestKind::arm, &loaded});
-    wait_for([&] { return st.ticks.load() >= ticks_before + 2; }, std::chrono::milliseconds(2000));
-    if (!queued || st.state.load() != PlaybackState::armed) {
-      // Not armed: a latched FAULT (needs reset) or the RT loop is not ticking. The engine never
-      // holds the drive pointer unless armed, so returning is safe.
-      ch.send_line(std::string("refused cannot arm in state ") + std::string(to_string(st.state.load())) +
-                   (st.state.load() == PlaybackState::fault ? " (run `rigdrive reset`)" : ""));
-      return;
+    const std::uint64_t arm_id = board->submit(RequestKind::arm, &loaded);
+    if (arm_id == 0) {
+      ch.send_line("refused the real-time loop's request queue is full (state " + state_name() + ")");
+      return true;
     }
-    engine->request({RequestKind::start, nullptr});
-    // Progress while the recorder fills; the drive stays alive until the engine is back at rest.
+    std::optional<RequestOutcome> armed = board->wait(arm_id, answer_timeout);
+    if (!armed) {
+      ch.send_line(no_answer(RequestKind::arm) + "; the drive is not played");
+      // The loop may still take the arm and then holds `loaded`: wait for its word (the client
+      // has its answer), disarm if it armed. The threads stop only after the loop has.
+      while (!armed && !threads_stop.load()) armed = board->wait(arm_id, std::chrono::milliseconds(200));
+      board->forget(arm_id);
+      if (armed && armed->done) {
+        const std::uint64_t disarm_id = board->submit(RequestKind::disarm);
+        while (disarm_id != 0 && !threads_stop.load() && !board->wait(disarm_id, std::chrono::milliseconds(200))) {
+        }
+        board->forget(disarm_id);
+      }
+      return false;
+    }
+    if (!armed->done) {
+      // Not armed: a latched FAULT (needs reset), or another state. The engine never holds the
+      // drive pointer unless armed, so returning is safe.
+      const PlaybackState s = armed->before;
+      ch.send_line(std::string("refused cannot arm in state ") + std::string(to_string(s)) +
+                   (s == PlaybackState::fault ? " (run `rigdrive reset`)" : ""));
+      return true;
+    }
     bool client_gone = false;
+    std::string failure;
+    if (shutdown.load()) {
+      // SIGTERM between arm and start: the shutdown disarms; do not start behind its back.
+      ch.send_line("refused the daemon is shutting down");
+      client_gone = true;
+      board->forget(board->submit(RequestKind::disarm));
+    }
+    const std::optional<RequestOutcome> started =
+        client_gone ? std::nullopt : ask(RequestKind::start, nullptr, failure);
+    if (!client_gone && (!started || !started->done)) {
+      // No word or refused (a fault in between): make sure it does not start later, then let
+      // the recording end as the loop goes back to rest.
+      ch.send_line(started ? "refused cannot start in state " + std::string(to_string(started->before)) : failure);
+      client_gone = true;
+      board->forget(board->submit(RequestKind::stop));
+    }
+    // Progress while the recorder fills; the drive stays alive until the engine is back at rest
+    // (the recorder finishes on the first tick back in IDLE or FAULT).
     for (;;) {
       {
         std::unique_lock<std::mutex> lock(job_mutex);
         if (job_cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return job_recorder->finished(); })) break;
       }
+      if (threads_stop.load()) return false;
       if (!client_gone) {
         try {
           ch.send_line("progress " + std::to_string(st.drive_index.load()) + " " + std::to_string(loaded.samples) + " " +
-                       std::string(to_string(st.state.load())));
+                       state_name());
         } catch (const std::exception&) {
           client_gone = true;  // keep playing: the rig ramps out on its own schedule, not the client's
         }
@@ -259,7 +354,14 @@ struct Daemon::Impl {
       std::lock_guard<std::mutex> lock(job_mutex);
       rec = job_recorder->result();
     }
-    if (client_gone) return;
+    // The play has ended: the next one may start while this result travels to a slow client.
+    if (client_gone) return false;
+    ++results_in_flight;
+    struct InFlight {
+      std::atomic<int>& n;
+      ~InFlight() { --n; }
+    } in_flight{results_in_flight};
+    release_job();
     const char* outcome = rec.ended_in_fault ? "fault" : (rec.drive_completed ? "ok" : "stopped");
     std::ostringstream done;
     done << "done " << outcome << " lost=" << rec.lost_ticks << " samples=" << rec.window.samples()
@@ -286,6 +388,7 @@ struct Daemon::Impl {
     const std::vector<std::uint8_t> bytes = h.samples() > 0 ? io::encode_rpc3(h, o) : std::vector<std::uint8_t>{};
     ch.send_line("file " + std::to_string(bytes.size()));
     ch.send_blob(bytes);
+    return true;
   }
 
   // <recording_dir>/play-<UTC time>-<n>.rsp: sortable by time, unique within a daemon's life
@@ -315,89 +418,27 @@ struct Daemon::Impl {
     }
   }
 
-  void serve(int fd) {
-    LineChannel ch(fd);
-    try {
-      const PeerCredentials peer = peer_credentials(fd);
-      if (opt.socket_group_check && !peer_allowed(peer, group_id, ::geteuid())) {
-        ch.send_line("refused uid " + std::to_string(peer.uid) + " is not in the group '" + opt.rig.socket_group +
-                     "' (add the user to it: usermod -aG " + opt.rig.socket_group + " USER)");
-        log_line("rigdrived: refused a control connection from uid " + std::to_string(peer.uid) + " pid " +
-                 std::to_string(peer.pid));
-        return;
-      }
-      while (auto line = ch.read_line()) {
-        std::istringstream in(*line);
-        std::string cmd;
-        in >> cmd;
-        if (cmd == "status") {
-          ch.send_line(status_line());
-        } else if (cmd == "stop" || cmd == "estop" || cmd == "reset" || cmd == "disarm") {
-          const RequestKind kind = cmd == "stop" ? RequestKind::stop
-                                   : cmd == "estop" ? RequestKind::estop
-                                   : cmd == "reset" ? RequestKind::reset
-                                                    : RequestKind::disarm;
-          const bool ok = simple_request(kind);
-          ch.send_line(ok ? "ok " + cmd + " state=" + std::string(to_string(engine->status().state.load()))
-                          : "refused " + cmd + " is not allowed in state " + std::string(to_string(engine->status().state.load())));
-        } else if (cmd == "play") {
-          std::size_t n = 0;
-          if (!(in >> n) || n == 0) {
-            ch.send_line("refused usage: play <bytes>, then the RPC III drive");
-            continue;
-          }
-          play(ch, n);
-        } else {
-          ch.send_line("refused unknown command '" + cmd + "' (status, play, stop, estop, reset, disarm)");
-        }
-      }
-    } catch (const std::exception& e) {
-      log_line(std::string("rigdrived: control connection: ") + e.what());
-    }
-  }
-
-  void bind_socket() {
-    const std::string& path = opt.rig.socket_path;
-    if (path.size() >= sizeof(sockaddr_un{}.sun_path)) throw std::runtime_error("control socket path too long: " + path);
-    std::error_code ec;
-    std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
-    ::unlink(path.c_str());
-    listen_fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (listen_fd < 0) throw std::runtime_error(std::string("control socket: ") + std::strerror(errno));
-    sockaddr_un addr{};
-    addr.sun_family = AF_UNIX;
-    std::strncpy(addr.sun_path, path.c_str(), sizeof(addr.sun_path) - 1);
-    const mode_t old = ::umask(0117);  // 0660: owner and group only
-    const int rc = ::bind(listen_fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-    ::umask(old);
-    if (rc != 0) throw std::runtime_error("control socket: cannot bind " + path + ": " + std::strerror(errno));
-    if (opt.socket_group_check) {
-      if (const struct group* g = ::getgrnam(opt.rig.socket_group.c_str())) {
-        group_id = g->gr_gid;
-        if (::chown(path.c_str(), static_cast<uid_t>(-1), group_id) != 0) {
-          log_line("rigdrived: cannot give " + path + " to group " + opt.rig.socket_group + ": " + std::strerror(errno));
-        }
-      } else {
-        throw std::runtime_error("control socket: group '" + opt.rig.socket_group +
-                                 "' does not exist (the package creates it with sysusers; or set control.group)");
-      }
-    } else {
-      ::chmod(path.c_str(), 0666);
-    }
-    if (::listen(listen_fd, 8) != 0) throw std::runtime_error(std::string("control socket: listen: ") + std::strerror(errno));
-  }
-
-  void accept_main() {
-    while (!threads_stop.load()) {
-      const int fd = ::accept4(listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
-      if (fd < 0) {
-        if (errno == EINTR) continue;
-        if (threads_stop.load()) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  // One admitted client, until it hangs up.
+  void serve(LineChannel& ch) {
+    while (auto line = ch.read_line()) {
+      const auto parsed = parse_request(*line);
+      if (const auto* refusal = std::get_if<std::string>(&parsed)) {
+        ch.send_line(*refusal);
+        // A bad play line leaves its bytes unread: nothing after it can be read as lines.
+        if (line->rfind("play", 0) == 0) return;
         continue;
       }
-      std::lock_guard<std::mutex> lock(connections_mutex);
-      connections.emplace_back([this, fd] { serve(fd); });
+      const ControlRequest& r = std::get<ControlRequest>(parsed);
+      switch (r.verb) {
+        case Verb::status: ch.send_line(status_line()); break;
+        case Verb::play:
+          if (!play(ch, r.drive_bytes)) return;
+          break;
+        case Verb::stop: ch.send_line(simple_request(RequestKind::stop)); break;
+        case Verb::estop: ch.send_line(simple_request(RequestKind::estop)); break;
+        case Verb::reset: ch.send_line(simple_request(RequestKind::reset)); break;
+        case Verb::disarm: ch.send_line(simple_request(RequestKind::disarm)); break;
+      }
     }
   }
 };
@@ -410,20 +451,14 @@ Daemon::~Daemon() {
   if (!impl_) return;
   Impl& d = *impl_;
   d.threads_stop = true;
-  if (d.listen_fd >= 0) {
-    ::shutdown(d.listen_fd, SHUT_RDWR);
-    ::close(d.listen_fd);
-    ::unlink(d.opt.rig.socket_path.c_str());
-  }
-  if (d.accept_thread.joinable()) d.accept_thread.join();
-  {
-    std::lock_guard<std::mutex> lock(d.connections_mutex);
-    for (auto& t : d.connections) t.detach();  // blocked readers end with the process
-  }
+  // The loop first: once it is joined no drive is read any more, so the play jobs may let theirs go.
   if (d.loop) {
     d.loop->request_stop();
     d.loop->join();
   }
+  if (d.server) d.server->stop();
+  d.recorder_wakeup.signal();
+  d.telemetry_wakeup.signal();
   if (d.recorder_thread.joinable()) d.recorder_thread.join();
   if (d.telemetry_thread.joinable()) d.telemetry_thread.join();
   if (d.nodes_thread.joinable()) {
@@ -435,6 +470,16 @@ Daemon::~Daemon() {
 void Daemon::start() {
   Impl& d = *impl_;
   const RigConfig& rig = d.opt.rig;
+  // The socket first: a second daemon on a live socket must not touch the rig at all.
+  ControlServerOptions so;
+  so.socket_path = rig.socket_path;
+  so.group = rig.socket_group;
+  so.group_check = d.opt.socket_group_check;
+  so.max_clients = d.opt.max_clients;
+  so.send_stall_limit = d.opt.send_stall_limit;
+  d.server = std::make_unique<ControlServer>(so, [&d](LineChannel& ch) { d.serve(ch); }, log_line);
+  d.server->bind();
+  can::SessionConfig session = session_config(rig);
   if (d.opt.embedded_sim) {
     d.inproc = std::make_unique<can::InProcessBus>("inproc-sim");
     d.host_bus = d.inproc->open(can::host_filters());
@@ -450,14 +495,24 @@ void Daemon::start() {
     nc.scale_m = rig.actuators[0].scale_m;
     d.nodes = std::make_unique<sim::RigNodes>(std::move(plant), *d.node_bus, nc);
     d.nodes_thread = std::jthread([&d](std::stop_token s) { d.nodes->run(s); });
+    // The simulator is a thread of this process at normal priority: on a loaded machine it
+    // answers late, and in realtime pacing late is lost. Its answers are the rig's, so wait for
+    // them (lockstep window): a late tick is then an overrun, never a lost sample or a fault.
+    RigConfig waiting = rig;
+    waiting.pacing = Pacing::lockstep;
+    session = session_config(waiting);
+    if (rig.pacing == Pacing::realtime) {
+      log_line("rigdrived: --sim waits up to lockstep_timeout_s for the simulator's answers (lockstep), whatever "
+               "playback.pacing says");
+    }
   } else {
-    can::SocketCanOptions so;
-    so.interface = rig.can_interface;
-    so.filters = can::host_filters();
-    d.host_bus = std::make_unique<can::SocketCanBus>(so);
+    can::SocketCanOptions co;
+    co.interface = rig.can_interface;
+    co.filters = can::host_filters();
+    d.host_bus = std::make_unique<can::SocketCanBus>(co);
   }
   d.prepare_recording_dir();
-  d.session = std::make_unique<can::PlaybackSession>(*d.host_bus, session_config(rig));
+  d.session = std::make_unique<can::PlaybackSession>(*d.host_bus, session);
   if (d.opt.use_lcm) {
     d.publisher = std::make_unique<telemetry::LcmPublisher>(rig.lcm_url);
   } else {
@@ -465,15 +520,15 @@ void Daemon::start() {
     d.memory = mem.get();
     d.publisher = std::move(mem);
   }
-  d.engine = std::make_unique<PlaybackEngine>(rig, *d.session, &d.records, &d.telemetry_records, &d.faults);
-  d.driver = std::make_unique<RtDriver>(*d.engine);
+  d.engine = std::make_unique<PlaybackEngine>(rig, *d.session, &d.records, &d.telemetry_records, &d.faults, &d.outcomes);
+  d.board = std::make_unique<RequestBoard>(*d.engine);
+  d.driver = std::make_unique<RtDriver>(*d.engine, std::vector<rt::Wakeup*>{&d.recorder_wakeup, &d.telemetry_wakeup});
   d.loop = std::make_unique<rt::PeriodicLoop>(loop_options(rig, d.opt.lock_memory), *d.driver);
   d.recorder_thread = std::thread([&d] { d.recorder_main(); });
   d.telemetry_thread = std::thread([&d] { d.telemetry_main(); });
   d.loop->start();
   for (const std::string& m : d.loop->setup().messages) log_line("rigdrived: " + m);  // said once
-  d.bind_socket();
-  d.accept_thread = std::thread([&d] { d.accept_main(); });
+  d.server->start();
   log_line("rigdrived: ready on " + d.host_bus->name() + " at " + std::to_string(rig.sample_rate_hz) +
            " Hz, control socket " + rig.socket_path);
   systemd::notify_ready("IDLE on " + d.host_bus->name());
@@ -521,13 +576,15 @@ int Daemon::run() {
   if (d.engine->status().state.load() == PlaybackState::armed) d.engine->request({RequestKind::disarm, nullptr});
   wait_feeding([&] {
     std::lock_guard<std::mutex> lock(d.job_mutex);
-    return !d.job_active;
+    return !d.job_active && d.results_in_flight.load() == 0;
   }, std::chrono::seconds(10));
   log_line("rigdrived: stopped in state " + std::string(to_string(d.engine->status().state.load())));
   return 0;
 }
 
 std::string Daemon::status_line() const { return impl_->status_line(); }
+void Daemon::hold_rt_loop_for_test(bool held) { impl_->driver->hold_for_test(held); }
+std::size_t Daemon::control_clients() const { return impl_->server->clients(); }
 const std::string& Daemon::socket_path() const { return impl_->opt.rig.socket_path; }
 telemetry::MemoryPublisher* Daemon::memory_telemetry() { return impl_->memory; }
 

@@ -56,8 +56,14 @@ std::string describe(const FaultEvent& e) {
 
 PlaybackEngine::PlaybackEngine(const RigConfig& rig, can::PlaybackSession& session,
                                rt::Handoff<TickRecord>* recorder, rt::Handoff<TickRecord>* telemetry,
-                               rt::Handoff<FaultEvent>* faults)
-    : rig_(rig), session_(session), recorder_(recorder), telemetry_(telemetry), faults_(faults), requests_(64) {
+                               rt::Handoff<FaultEvent>* faults, rt::Handoff<RequestOutcome>* outcomes)
+    : rig_(rig),
+      session_(session),
+      recorder_(recorder),
+      telemetry_(telemetry),
+      faults_(faults),
+      outcomes_(outcomes),
+      requests_(64) {
   validate(rig_);
   n_ = static_cast<int>(rig_.actuators.size());
   m_ = static_cast<int>(rig_.responses.size());
@@ -110,11 +116,28 @@ void PlaybackEngine::start_ramp_out() noexcept {
   ramp_.start(command_m_, hold_m_, n_, rig_.ramp_ticks(rig_.ramp_out_s));
 }
 
+std::string_view to_string(RequestKind k) noexcept {
+  switch (k) {
+    case RequestKind::arm: return "arm";
+    case RequestKind::start: return "start";
+    case RequestKind::stop: return "stop";
+    case RequestKind::estop: return "estop";
+    case RequestKind::reset: return "reset";
+    case RequestKind::disarm: return "disarm";
+  }
+  return "?";
+}
+
 void PlaybackEngine::handle(const Request& r) noexcept {
+  const PlaybackState before = machine_.state();
   bool ok = false;
+  bool bad_drive = false;
   switch (r.kind) {
     case RequestKind::arm:
-      if (r.drive == nullptr || r.drive->actuators != n_ || r.drive->samples < 1) break;
+      if (r.drive == nullptr || r.drive->actuators != n_ || r.drive->samples < 1) {
+        bad_drive = true;
+        break;
+      }
       ok = machine_.apply(PlaybackEvent::arm);
       if (ok) {
         drive_ = r.drive;
@@ -151,6 +174,10 @@ void PlaybackEngine::handle(const Request& r) noexcept {
     }
     case RequestKind::reset:
       ok = machine_.apply(PlaybackEvent::reset);
+      if (ok) {
+        status_.last_fault.store(FaultCause::none, std::memory_order_relaxed);
+        status_.last_fault_tick.store(0, std::memory_order_relaxed);
+      }
       break;
     case RequestKind::disarm:
       ok = machine_.apply(PlaybackEvent::disarm);
@@ -158,6 +185,20 @@ void PlaybackEngine::handle(const Request& r) noexcept {
   }
   if (!ok) status_.refused_requests.store(status_.refused_requests.load(std::memory_order_relaxed) + 1,
                                           std::memory_order_relaxed);
+  // The state is published before the outcome, so a waiter woken by the outcome reads a state
+  // at least as new as the one the outcome names.
+  status_.state.store(machine_.state(), std::memory_order_relaxed);
+  if (outcomes_ != nullptr && r.id != 0) {
+    RequestOutcome o;
+    o.id = r.id;
+    o.kind = r.kind;
+    o.done = ok;
+    o.refusal = ok ? Refusal::none : (bad_drive ? Refusal::bad_drive : Refusal::not_allowed);
+    o.before = before;
+    o.after = machine_.state();
+    o.tick = session_.next_tick();
+    outcomes_->push(o);  // full only if nobody consumes: the waiter then times out, as it should
+  }
 }
 
 void PlaybackEngine::tick() noexcept {

@@ -4,12 +4,17 @@
 
 #include <cmath>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace rigdrive::daemon {
 
 int RigConfig::ramp_ticks(double seconds) const {
   const double ticks = std::ceil(seconds * sample_rate_hz - 1e-9);
+  if (!(ticks < 2147483647.0)) {
+    throw std::invalid_argument("rig configuration: a ramp of " + std::to_string(seconds) + " s at " +
+                                std::to_string(sample_rate_hz) + " Hz has more ticks than an int holds");
+  }
   return ticks < 1.0 ? 1 : static_cast<int>(ticks);
 }
 
@@ -26,14 +31,36 @@ void validate(const RigConfig& c) {
   require(!c.actuators.empty(), "at least one actuator is needed");
   require(c.actuators.size() <= can::max_actuators, "at most 32 actuators (PROTOCOL.md)");
   require(c.responses.size() <= can::max_response_channels, "at most 64 response channels (PROTOCOL.md)");
-  require(std::isfinite(c.ramp_in_s) && c.ramp_in_s >= 0.0, "ramp_in_s must be >= 0");
-  require(positive(c.ramp_out_s), "ramp_out_s must be > 0 (a fault must never step)");
+  namespace b = config_bounds;
+  const auto within = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  const auto s = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  require(within(c.sample_rate_hz, b::min_sample_rate_hz, b::max_sample_rate_hz),
+          "playback.sample_rate_hz must be " + s(b::min_sample_rate_hz) + " .. " + s(b::max_sample_rate_hz) + " Hz");
+  require(c.bit_rate <= b::max_bit_rate, "can.bit_rate must be at most 8e6 bit/s");
+  // A ramp is at least a few periods (shorter is a step to hold) and at most minutes.
+  const double min_ramp_s = b::min_ramp_periods / c.sample_rate_hz;
+  const std::string ramp_range = s(min_ramp_s) + " s (" + std::to_string(b::min_ramp_periods) +
+                                 " sample periods) .. " + s(b::max_ramp_s) + " s";
+  require(c.ramp_in_s == 0.0 || within(c.ramp_in_s, min_ramp_s, b::max_ramp_s),
+          "playback.ramp_in_s must be 0 or " + ramp_range + ", is " + s(c.ramp_in_s));
+  require(within(c.ramp_out_s, min_ramp_s, b::max_ramp_s),
+          "playback.ramp_out_s must be " + ramp_range + ", is " + s(c.ramp_out_s) + " (a stop or fault must never step)");
+  require(within(c.max_drive_s, b::min_drive_s, b::max_drive_s),
+          "playback.max_drive_s must be " + s(b::min_drive_s) + " .. " + s(b::max_drive_s) + " s");
   require(c.max_consecutive_lost >= 1, "max_consecutive_lost must be >= 1");
-  require(positive(c.heartbeat_timeout_s), "heartbeat_timeout_s must be > 0");
-  require(positive(c.lockstep_timeout_s), "lockstep_timeout_s must be > 0");
+  require(positive(c.heartbeat_timeout_s) && c.heartbeat_timeout_s <= b::max_timeout_s,
+          "playback.heartbeat_timeout_s must be > 0 and at most 60 s");
+  require(positive(c.lockstep_timeout_s) && c.lockstep_timeout_s <= b::max_timeout_s,
+          "playback.lockstep_timeout_s must be > 0 and at most 60 s");
   require(c.rt_priority >= 1 && c.rt_priority <= 99, "rt_priority must be 1..99");
-  require(positive(c.watchdog_stall_s), "watchdog_stall_s must be > 0");
-  require(positive(c.recording_flush_s), "recording.flush_interval_s must be > 0");
+  require(positive(c.watchdog_stall_s) && c.watchdog_stall_s <= b::max_timeout_s,
+          "rt.watchdog_stall_s must be > 0 and at most 60 s");
+  require(positive(c.recording_flush_s) && c.recording_flush_s <= b::max_flush_s,
+          "recording.flush_interval_s must be > 0 and at most 3600 s");
   std::set<int> nodes;
   std::set<std::string> names;
   for (const ActuatorConfig& a : c.actuators) {

@@ -3,7 +3,7 @@
 // refused before arming, stop mid-play, a peer outside the group refused (SO_PEERCRED), telemetry
 // carrying every tick in order, and shutdown mid-play ramping out and finishing the recording.
 
-#include "engine_rig.hpp"
+#include "daemon_fixture.hpp"
 
 #include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/daemon.hpp"
@@ -26,10 +26,6 @@ using namespace rigdrive;
 
 namespace {
 
-std::string recording_dir(const std::string& tag) {
-  return (std::filesystem::temp_directory_path() / ("rigdrive-test-rec-" + tag + "-" + std::to_string(::getpid()))).string();
-}
-
 // The recording directories of this process's daemons go when the test program ends.
 class RemoveRecordingDirs : public ::testing::Environment {
  public:
@@ -47,26 +43,9 @@ class RemoveRecordingDirs : public ::testing::Environment {
 };
 [[maybe_unused]] auto* const remove_recording_dirs = ::testing::AddGlobalTestEnvironment(new RemoveRecordingDirs);
 
-daemon::DaemonOptions options(const std::string& tag) {
-  daemon::DaemonOptions o;
-  // Lockstep: exact whatever the machine load (the realtime guarantee has its own test).
-  o.rig = test::trailer_rig(daemon::Pacing::lockstep);
-  o.rig.rt_priority = 80;
-  o.rig.socket_path = "/tmp/rigdrive-test-" + tag + "-" + std::to_string(::getpid()) + ".sock";
-  o.rig.recording_dir = recording_dir(tag);
-  o.embedded_sim = true;
-  o.use_lcm = false;
-  o.lock_memory = false;
-  o.socket_group_check = false;
-  return o;
-}
-
-std::vector<std::uint8_t> drive_bytes(const signal::TimeHistory& d) {
-  io::Rpc3WriteOptions w;
-  w.floating_point = true;
-  w.date = "";
-  return io::encode_rpc3(d, w);
-}
+using test::drive_bytes;
+using test::recording_dir;
+daemon::DaemonOptions options(const std::string& tag) { return test::daemon_options(tag); }
 
 }  // namespace
 

@@ -17,12 +17,12 @@ inline constexpr const char* default_socket_path = "/run/rigdrive/control.sock";
 class ControlClient {
  public:
   explicit ControlClient(const std::string& socket_path = default_socket_path);
-  // One request line, one reply line ("status ...", "ok ...", "refused ...").
+  // One request line, one reply line ("status ...", "ok ...", "refused ...", "timeout ...").
   std::string request(const std::string& line);
 
   struct PlayResult {
-    bool refused = false;
-    std::string reply;                // "refused ..." or the "done ..." line
+    bool refused = false;             // not played: refused, or no word from the RT loop in time
+    std::string reply;                // "refused ...", "timeout ..." or the "done ..." line
     std::vector<std::uint8_t> file;   // the recorded response, RPC III bytes
   };
   // Sends the drive file's bytes, calls `progress(index, samples, state)` for each progress line.

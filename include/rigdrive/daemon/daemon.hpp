@@ -2,15 +2,22 @@
 // rigdrived assembled: the CAN bus (SocketCAN, or an in-process bus with the simulated trailer
 // for demos and tests), the CAN session, the playback engine on the RT loop, and the non-RT
 // threads around it:
-//   recorder   consumes the RT loop's records, feeds the running play job, logs faults
-//   telemetry  consumes its own copy of the records, publishes samples, status and faults (LCM)
-//   control    accepts connections on the Unix socket (peer credentials checked), one thread each
+//   recorder   woken by the RT loop: feeds the running play job, hands the RT side's request
+//              outcomes to the waiting clients (request_board.hpp), logs faults
+//   telemetry  woken by the RT loop: publishes samples, status and faults (LCM)
+//   control    control_server.hpp: the Unix socket (claimed, never taken over), peer credentials,
+//              at most max_clients at once, each on a small thread joined when it hangs up
 //   main       watchdog (WATCHDOG=1 only while the RT loop really ticks), STATUS=, shutdown
-// Shutdown (SIGTERM, SIGINT, request_shutdown): a playback in progress ramps out first, its
-// recording is finished and sent, then the threads stop and the process exits 0.
+// Every answer to stop, estop, reset and to a play's arm comes from the RT loop's outcome for that
+// request's id; no outcome within the answer timeout is answered "timeout no answer from the
+// real-time loop in N ms (state X)", never "ok".
+// Shutdown (SIGTERM, SIGINT, SIGHUP, SIGQUIT, request_shutdown): a playback in progress ramps out
+// first, its recording is finished and sent, then the threads stop and the process exits 0.
 
 #include "rigdrive/daemon/rig_config.hpp"
 
+#include <chrono>
+#include <cstddef>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -27,7 +34,18 @@ struct DaemonOptions {
   bool lock_memory = true;    // mlockall for the RT loop
   bool use_lcm = true;        // false: telemetry kept in memory (tests, machines without multicast)
   bool socket_group_check = true;  // false: any local user (tests without the group)
+  // How long a client waits for the RT loop's word on a request; 0: four of the slowest ticks
+  // the pacing allows, at least 1 s.
+  std::chrono::milliseconds answer_timeout{0};
+  int max_clients = 16;  // control connections served at once
+  // A client that reads nothing for this long is dropped (its play goes on and is recorded).
+  std::chrono::milliseconds send_stall_limit{5000};
 };
+
+// The most bytes a `play` may announce for `rig` (playback.max_drive_s at the rig's rate, every
+// channel as 4-byte values, RPC III padding and header): a larger announcement is refused before
+// a byte of it is read.
+std::size_t max_drive_bytes(const RigConfig& rig);
 
 class Daemon {
  public:
@@ -46,6 +64,10 @@ class Daemon {
   void request_shutdown() noexcept;
 
   std::string status_line() const;
+  // Tests: the RT loop keeps its clock but skips the engine (a stalled loop, as the non-RT side
+  // sees it). Only after start().
+  void hold_rt_loop_for_test(bool held);
+  std::size_t control_clients() const;
   const std::string& socket_path() const;
   // The in-memory telemetry when use_lcm is false (nullptr otherwise).
   telemetry::MemoryPublisher* memory_telemetry();

@@ -42,9 +42,30 @@ struct LoadedDrive {
 LoadedDrive load_drive(const signal::TimeHistory& drive, const RigConfig& rig);
 
 enum class RequestKind : std::uint8_t { arm, start, stop, estop, reset, disarm };
+std::string_view to_string(RequestKind k) noexcept;
 struct Request {
   RequestKind kind = RequestKind::stop;
   const LoadedDrive* drive = nullptr;  // arm only
+  std::uint64_t id = 0;                // echoed in the outcome; 0 = nobody waits for it
+};
+
+// Why the RT side refused a request.
+enum class Refusal : std::uint8_t {
+  none,
+  not_allowed,  // the state table does not accept it in the state it was handled in
+  bad_drive,    // arm: no drive, or one that does not fit the rig
+};
+
+// The RT side's word on one request, handed to the non-RT side after the tick that handled it:
+// the only evidence that a stop or an e-stop happened.
+struct RequestOutcome {
+  std::uint64_t id = 0;
+  RequestKind kind = RequestKind::stop;
+  bool done = false;
+  Refusal refusal = Refusal::none;
+  PlaybackState before = PlaybackState::idle;  // state when the tick handled it
+  PlaybackState after = PlaybackState::idle;   // state right after
+  std::uint32_t tick = 0;                      // the session's tick that handled it
 };
 
 enum class FaultCause : std::uint8_t {
@@ -107,13 +128,16 @@ struct EngineStatus {
   std::atomic<std::uint32_t> last_fault_tick{0};
   std::atomic<std::uint64_t> refused_requests{0};  // requests the state table refused
 };
+// last_fault is the fault latched since the last reset: reset clears it to none, so a clean
+// playback after a reset reports last_fault=none.
 
 class PlaybackEngine {
  public:
   // `session` must be configured for the rig (nodes 1..N, channels 1..M). The hand-offs are
   // optional (nullptr: not handed on).
   PlaybackEngine(const RigConfig& rig, can::PlaybackSession& session, rt::Handoff<TickRecord>* recorder,
-                 rt::Handoff<TickRecord>* telemetry, rt::Handoff<FaultEvent>* faults);
+                 rt::Handoff<TickRecord>* telemetry, rt::Handoff<FaultEvent>* faults,
+                 rt::Handoff<RequestOutcome>* outcomes = nullptr);
 
   // Non-RT: queues a request for the next tick (serialised among non-RT callers by a mutex the RT
   // side never touches). False when the request queue is full.
@@ -136,6 +160,7 @@ class PlaybackEngine {
   rt::Handoff<TickRecord>* recorder_;
   rt::Handoff<TickRecord>* telemetry_;
   rt::Handoff<FaultEvent>* faults_;
+  rt::Handoff<RequestOutcome>* outcomes_;
   rt::Handoff<Request> requests_;
   std::mutex request_mutex_;  // producer side only
 

@@ -41,8 +41,9 @@ struct RigConfig {
   double sample_rate_hz = 204.8;
   std::vector<ActuatorConfig> actuators;
   std::vector<ResponseChannelConfig> responses;
-  double ramp_in_s = 1.0;          // hold -> first drive sample
-  double ramp_out_s = 1.0;         // last command -> hold, also on every fault
+  double ramp_in_s = 1.0;          // hold -> first drive sample (0, or 4 periods .. 600 s)
+  double ramp_out_s = 1.0;         // last command -> hold, also on every fault (4 periods .. 600 s)
+  double max_drive_s = 14400.0;    // longest drive the daemon takes (1 s .. 24 h): caps `play` size
   int max_consecutive_lost = 3;    // PROTOCOL.md default: the third lost sample in a row is a fault
   double heartbeat_timeout_s = 0.3;
   Pacing pacing = Pacing::realtime;
@@ -60,13 +61,28 @@ struct RigConfig {
   double recording_flush_s = 1.0;
 
   double period_s() const { return 1.0 / sample_rate_hz; }
-  // Ticks of a ramp of `seconds`, at least 1.
+  // Ticks of a ramp of `seconds`, at least 1. Throws std::invalid_argument when the count does
+  // not fit an int (validate() bounds the configured ramps far below that).
   int ramp_ticks(double seconds) const;
 };
 
 // Checks the configuration as a whole (node numbers unique and in range, limits ordered, hold
-// inside the stroke, rate positive, ...). Throws std::invalid_argument naming the actuator or
-// channel and the field.
+// inside the stroke, rate positive, ...) and bounds every duration and rate to what a rig can mean
+// (config_bounds below), so the arithmetic on them (ticks, samples, bytes) cannot overflow.
+// Throws std::invalid_argument naming the actuator or channel and the field.
 void validate(const RigConfig& config);
+
+// The bounds validate() enforces.
+namespace config_bounds {
+inline constexpr double min_sample_rate_hz = 1.0;
+inline constexpr double max_sample_rate_hz = 20000.0;
+inline constexpr int min_ramp_periods = 4;      // a ramp shorter than this is a step
+inline constexpr double max_ramp_s = 600.0;     // ten minutes
+inline constexpr double min_drive_s = 1.0;
+inline constexpr double max_drive_s = 86400.0;  // a day
+inline constexpr double max_timeout_s = 60.0;   // heartbeat, lockstep, watchdog stall
+inline constexpr double max_flush_s = 3600.0;
+inline constexpr double max_bit_rate = 8e6;     // CAN FD's data phase
+}  // namespace config_bounds
 
 }  // namespace rigdrive::daemon

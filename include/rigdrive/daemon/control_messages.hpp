@@ -1,0 +1,38 @@
+#pragma once
+// The control socket's messages, typed, for the server (daemon) and the client (CLI, campaign's
+// DaemonRig) alike: the verbs and reply words are spelled here once (control_protocol.hpp shows
+// the exchange).
+//
+// Replies begin with one word:
+//   status    the status line (key=value ...)
+//   ok        the RT loop did it: "ok <verb> state=<STATE>"
+//   refused   not done, and why: the RT loop's state table, a bad drive, a limit, busy
+//   timeout   the RT loop gave no answer within the deadline; the request may still be carried
+//             out when the loop resumes. Never taken for done.
+//   progress, done, file   a playback's progress, end and recording
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+
+namespace rigdrive::daemon {
+
+enum class Verb : std::uint8_t { status, play, stop, estop, reset, disarm };
+std::string_view to_string(Verb v) noexcept;
+std::optional<Verb> parse_verb(std::string_view word) noexcept;
+
+struct ControlRequest {
+  Verb verb = Verb::status;
+  std::size_t drive_bytes = 0;  // play only: the RPC III bytes that follow the line
+};
+// "play 1234", "stop", ... The line that asks for it.
+std::string format_request(const ControlRequest& r);
+// The request a line asks for, or the refusal to send back ("refused usage: ...").
+std::variant<ControlRequest, std::string> parse_request(const std::string& line);
+
+enum class ReplyWord : std::uint8_t { status, ok, refused, timeout, progress, done, file, unknown };
+ReplyWord reply_word(std::string_view line) noexcept;
+
+}  // namespace rigdrive::daemon

@@ -1,0 +1,78 @@
+#include "rigdrive/daemon/control_messages.hpp"
+
+#include <array>
+#include <charconv>
+#include <sstream>
+
+namespace rigdrive::daemon {
+
+namespace {
+constexpr std::array<std::pair<Verb, std::string_view>, 6> verbs{{
+    {Verb::status, "status"},
+    {Verb::play, "play"},
+    {Verb::stop, "stop"},
+    {Verb::estop, "estop"},
+    {Verb::reset, "reset"},
+    {Verb::disarm, "disarm"},
+}};
+constexpr std::array<std::pair<ReplyWord, std::string_view>, 7> reply_words{{
+    {ReplyWord::status, "status"},
+    {ReplyWord::ok, "ok"},
+    {ReplyWord::refused, "refused"},
+    {ReplyWord::timeout, "timeout"},
+    {ReplyWord::progress, "progress"},
+    {ReplyWord::done, "done"},
+    {ReplyWord::file, "file"},
+}};
+}  // namespace
+
+std::string_view to_string(Verb v) noexcept {
+  for (const auto& [verb, name] : verbs) {
+    if (verb == v) return name;
+  }
+  return "?";
+}
+
+std::optional<Verb> parse_verb(std::string_view word) noexcept {
+  for (const auto& [verb, name] : verbs) {
+    if (name == word) return verb;
+  }
+  return std::nullopt;
+}
+
+std::string format_request(const ControlRequest& r) {
+  std::string line(to_string(r.verb));
+  if (r.verb == Verb::play) line += " " + std::to_string(r.drive_bytes);
+  return line;
+}
+
+std::variant<ControlRequest, std::string> parse_request(const std::string& line) {
+  std::istringstream in(line);
+  std::string word;
+  in >> word;
+  const std::optional<Verb> verb = parse_verb(word);
+  if (!verb) return "refused unknown command '" + word + "' (status, play, stop, estop, reset, disarm)";
+  ControlRequest r;
+  r.verb = *verb;
+  if (r.verb == Verb::play) {
+    std::string bytes;
+    in >> bytes;
+    const auto [end, ec] = std::from_chars(bytes.data(), bytes.data() + bytes.size(), r.drive_bytes);
+    if (ec != std::errc{} || end != bytes.data() + bytes.size() || r.drive_bytes == 0) {
+      return std::string("refused usage: play <bytes>, then the RPC III drive");
+    }
+  }
+  std::string extra;
+  if (in >> extra) return "refused '" + word + "' takes no '" + extra + "'";
+  return r;
+}
+
+ReplyWord reply_word(std::string_view line) noexcept {
+  const std::string_view word = line.substr(0, line.find(' '));
+  for (const auto& [w, name] : reply_words) {
+    if (name == word) return w;
+  }
+  return ReplyWord::unknown;
+}
+
+}  // namespace rigdrive::daemon

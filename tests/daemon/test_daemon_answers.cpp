@@ -1,0 +1,107 @@
+// The daemon's answers are the RT loop's word: a stalled loop answers a timeout (never "ok"),
+// two clients at once each get the outcome of their own request, and reset clears last_fault.
+
+#include "daemon_fixture.hpp"
+
+#include "rigdrive/daemon/control_client.hpp"
+#include "rigdrive/daemon/control_messages.hpp"
+
+#include <gtest/gtest.h>
+
+#include <future>
+#include <thread>
+
+using namespace rigdrive;
+
+namespace {
+
+std::string ask(const daemon::Daemon& d, const std::string& line) {
+  return daemon::ControlClient(d.socket_path()).request(line);
+}
+
+}  // namespace
+
+TEST(DaemonAnswers, AStalledLoopAnswersTimeoutNotOk) {
+  daemon::DaemonOptions o = test::daemon_options("stall");
+  o.answer_timeout = std::chrono::milliseconds(300);
+  daemon::Daemon d(o);
+  d.start();
+  d.hold_rt_loop_for_test(true);
+  for (const char* verb : {"estop", "stop", "reset"}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string reply = ask(d, verb);
+    const auto waited = std::chrono::steady_clock::now() - t0;
+    EXPECT_EQ(reply.rfind("timeout no answer from the real-time loop in 300 ms (state IDLE)", 0), 0U) << reply;
+    EXPECT_EQ(daemon::reply_word(reply), daemon::ReplyWord::timeout);
+    EXPECT_GE(waited, std::chrono::milliseconds(300)) << verb;
+    EXPECT_LT(waited, std::chrono::milliseconds(2000)) << verb;
+  }
+  // A play cannot arm either; it is refused with the same words, not left hanging.
+  const auto r = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
+  EXPECT_TRUE(r.refused);
+  EXPECT_EQ(r.reply.rfind("timeout no answer from the real-time loop", 0), 0U) << r.reply;
+  // The queued requests are carried out when the loop resumes: the estop latches FAULT (the
+  // reset queued after it is taken in the same tick, in order, and clears it again only if it
+  // came after the estop: it did).
+  d.hold_rt_loop_for_test(false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::string status = ask(d, "status");
+  EXPECT_NE(status.find("state=IDLE"), std::string::npos) << status;
+  EXPECT_NE(status.find("faults=1"), std::string::npos) << "the estop was carried out: " << status;
+  // A play after the stall arms, plays and ends normally.
+  const auto after = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
+  EXPECT_EQ(after.reply.rfind("done ok", 0), 0U) << after.reply;
+}
+
+TEST(DaemonAnswers, TwoClientsAtOnceEachGetTheirOwnOutcome) {
+  daemon::DaemonOptions o = test::daemon_options("two");
+  o.answer_timeout = std::chrono::milliseconds(3000);
+  daemon::Daemon d(o);
+  d.start();
+  for (int round = 0; round < 5; ++round) {
+    // Both requests reach the RT loop in the same tick: the stop (IDLE or FAULT: refused) and the
+    // estop (always done). A refusal counter shared by both would make the estop look refused.
+    d.hold_rt_loop_for_test(true);
+    auto stop = std::async(std::launch::async, [&] { return ask(d, "stop"); });
+    auto estop = std::async(std::launch::async, [&] { return ask(d, "estop"); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    d.hold_rt_loop_for_test(false);
+    const std::string s = stop.get();
+    const std::string e = estop.get();
+    EXPECT_EQ(s.rfind("refused stop is not allowed in state ", 0), 0U) << s;
+    EXPECT_EQ(e, "ok estop state=FAULT") << e;
+    EXPECT_EQ(ask(d, "reset"), "ok reset state=IDLE");
+  }
+}
+
+TEST(DaemonAnswers, ResetClearsLastFault) {
+  daemon::Daemon d(test::daemon_options("lastfault"));
+  d.start();
+  EXPECT_EQ(ask(d, "estop"), "ok estop state=FAULT");
+  EXPECT_NE(ask(d, "status").find("last_fault=estop"), std::string::npos);
+  EXPECT_EQ(ask(d, "reset"), "ok reset state=IDLE");
+  EXPECT_NE(ask(d, "status").find("last_fault=none"), std::string::npos);
+  const auto r = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
+  EXPECT_EQ(r.reply.rfind("done ok", 0), 0U) << r.reply;
+  EXPECT_NE(r.reply.find(" last_fault=none"), std::string::npos) << r.reply;
+}
+
+TEST(ControlMessages, RequestsReadBackAndBadLinesAreRefused) {
+  for (const daemon::Verb v : {daemon::Verb::status, daemon::Verb::stop, daemon::Verb::estop, daemon::Verb::reset,
+                               daemon::Verb::disarm}) {
+    const auto parsed = daemon::parse_request(daemon::format_request({v, 0}));
+    ASSERT_TRUE(std::holds_alternative<daemon::ControlRequest>(parsed));
+    EXPECT_EQ(std::get<daemon::ControlRequest>(parsed).verb, v);
+  }
+  const auto play = daemon::parse_request("play 1234");
+  ASSERT_TRUE(std::holds_alternative<daemon::ControlRequest>(play));
+  EXPECT_EQ(std::get<daemon::ControlRequest>(play).drive_bytes, 1234U);
+  for (const char* bad : {"play", "play 0", "play -5", "play 12x", "play 99999999999999999999999", "stop now", "jump"}) {
+    const auto r = daemon::parse_request(bad);
+    ASSERT_TRUE(std::holds_alternative<std::string>(r)) << bad;
+    EXPECT_EQ(std::get<std::string>(r).rfind("refused ", 0), 0U) << bad;
+  }
+  EXPECT_EQ(daemon::reply_word("timeout no answer"), daemon::ReplyWord::timeout);
+  EXPECT_EQ(daemon::reply_word("ok"), daemon::ReplyWord::ok);
+  EXPECT_EQ(daemon::reply_word("okay"), daemon::ReplyWord::unknown);
+}
