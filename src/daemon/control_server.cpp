@@ -72,6 +72,8 @@ struct ControlServer::Client {
   static void* main(void* self) {
     auto* c = static_cast<Client*>(self);
     c->server->serve_one(*c);
+    // The peer sees the end at once; the fd itself is closed when the thread is joined.
+    ::shutdown(c->fd, SHUT_RDWR);
     c->done.store(true);
     return nullptr;
   }

@@ -293,17 +293,15 @@ struct Daemon::Impl {
     }
     std::optional<RequestOutcome> armed = board->wait(arm_id, answer_timeout);
     if (!armed) {
-      ch.send_line(no_answer(RequestKind::arm) + "; the drive is not played");
-      // The loop may still take the arm and then holds `loaded`: wait for its word (the client
-      // has its answer), disarm if it armed. The threads stop only after the loop has.
-      while (!armed && !threads_stop.load()) armed = board->wait(arm_id, std::chrono::milliseconds(200));
+      // The loop may still take the arm when it resumes: queue a disarm right behind it, so both
+      // are handled in the same tick and no command with ENABLE goes out for a play the client
+      // was told is not played. The drive may go once the loop has handled the disarm.
       board->forget(arm_id);
-      if (armed && armed->done) {
-        const std::uint64_t disarm_id = board->submit(RequestKind::disarm);
-        while (disarm_id != 0 && !threads_stop.load() && !board->wait(disarm_id, std::chrono::milliseconds(200))) {
-        }
-        board->forget(disarm_id);
+      const std::uint64_t disarm_id = board->submit(RequestKind::disarm);
+      ch.send_line(no_answer(RequestKind::arm) + "; the drive is not played (a disarm is queued behind it)");
+      while (disarm_id != 0 && !threads_stop.load() && !board->wait(disarm_id, std::chrono::milliseconds(200))) {
       }
+      board->forget(disarm_id);
       return false;
     }
     if (!armed->done) {
@@ -343,8 +341,9 @@ struct Daemon::Impl {
         try {
           ch.send_line("progress " + std::to_string(st.drive_index.load()) + " " + std::to_string(loaded.samples) + " " +
                        state_name());
-        } catch (const std::exception&) {
+        } catch (const std::exception& e) {
           client_gone = true;  // keep playing: the rig ramps out on its own schedule, not the client's
+          log_line(std::string("rigdrived: the playing client is gone (") + e.what() + "); the play goes on and is recorded");
         }
       }
     }
@@ -491,16 +490,21 @@ void Daemon::start() {
         static_cast<int>(rig.responses.size()) != plant->responses()) {
       throw std::runtime_error("--sim plays the trailer axle: the configuration must have 2 actuators and 2 responses");
     }
-    sim::NodeConfig nc;
-    nc.scale_m = rig.actuators[0].scale_m;
-    d.nodes = std::make_unique<sim::RigNodes>(std::move(plant), *d.node_bus, nc);
-    d.nodes_thread = std::jthread([&d](std::stop_token s) { d.nodes->run(s); });
     // The simulator is a thread of this process at normal priority: on a loaded machine it
     // answers late, and in realtime pacing late is lost. Its answers are the rig's, so wait for
     // them (lockstep window): a late tick is then an overrun, never a lost sample or a fault.
+    // Its heartbeats come late the same way, and a host waiting in lockstep sends none for up to
+    // lockstep_timeout_s: both heartbeat watches get that much more time plus a second.
+    const auto slack = std::chrono::nanoseconds(static_cast<std::int64_t>((rig.lockstep_timeout_s + 1.0) * 1e9));
+    sim::NodeConfig nc;
+    nc.scale_m = rig.actuators[0].scale_m;
+    nc.host_heartbeat_timeout += slack;
+    d.nodes = std::make_unique<sim::RigNodes>(std::move(plant), *d.node_bus, nc);
+    d.nodes_thread = std::jthread([&d](std::stop_token s) { d.nodes->run(s); });
     RigConfig waiting = rig;
     waiting.pacing = Pacing::lockstep;
     session = session_config(waiting);
+    session.node_heartbeat_timeout += slack;
     if (rig.pacing == Pacing::realtime) {
       log_line("rigdrived: --sim waits up to lockstep_timeout_s for the simulator's answers (lockstep), whatever "
                "playback.pacing says");

@@ -3,6 +3,7 @@
 // at least 4 periods and at most 600 s, a drive 1 s .. 24 h, timeouts at most 60 s.
 
 #include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/daemon.hpp"
 
 #include <gtest/gtest.h>

@@ -40,14 +40,14 @@ TEST(DaemonAnswers, AStalledLoopAnswersTimeoutNotOk) {
   const auto r = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
   EXPECT_TRUE(r.refused);
   EXPECT_EQ(r.reply.rfind("timeout no answer from the real-time loop", 0), 0U) << r.reply;
-  // The queued requests are carried out when the loop resumes: the estop latches FAULT (the
-  // reset queued after it is taken in the same tick, in order, and clears it again only if it
-  // came after the estop: it did).
+  // The queued requests are carried out, in order, when the loop resumes: the estop latches
+  // FAULT, the stop is refused there, the reset clears it, and the play's arm is undone in the
+  // same tick by the disarm queued behind it (the client was told it is not played).
   d.hold_rt_loop_for_test(false);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the nodes' own estop reaction: 0.5 s
   const std::string status = ask(d, "status");
   EXPECT_NE(status.find("state=IDLE"), std::string::npos) << status;
-  EXPECT_NE(status.find("faults=1"), std::string::npos) << "the estop was carried out: " << status;
+  EXPECT_NE(status.find("faults=1 "), std::string::npos) << "the estop was carried out, nothing else: " << status;
   // A play after the stall arms, plays and ends normally.
   const auto after = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
   EXPECT_EQ(after.reply.rfind("done ok", 0), 0U) << after.reply;
@@ -79,6 +79,7 @@ TEST(DaemonAnswers, ResetClearsLastFault) {
   d.start();
   EXPECT_EQ(ask(d, "estop"), "ok estop state=FAULT");
   EXPECT_NE(ask(d, "status").find("last_fault=estop"), std::string::npos);
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // the nodes' own estop reaction: 0.5 s
   EXPECT_EQ(ask(d, "reset"), "ok reset state=IDLE");
   EXPECT_NE(ask(d, "status").find("last_fault=none"), std::string::npos);
   const auto r = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));

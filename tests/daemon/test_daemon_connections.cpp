@@ -116,6 +116,7 @@ TEST(DaemonConnections, AClientThatStopsReadingDoesNotHoldThePlaySlot) {
   o.send_stall_limit = std::chrono::milliseconds(500);
   // 2048 Hz: a 6 s play window is 12288 samples x 6 channels x 4 bytes, more than a socket buffer.
   o.rig.sample_rate_hz = 2048.0;
+  o.rig.bit_rate = 4e6;  // the bus-load check: the in-process bus has no bit rate of its own
   daemon::Daemon d(o);
   d.start();
   const auto drive_at = [](double seconds) {
@@ -146,8 +147,29 @@ TEST(DaemonConnections, AClientThatStopsReadingDoesNotHoldThePlaySlot) {
   }
   ASSERT_TRUE(played);
   // The next play is taken at once, while the first client still reads nothing.
-  const auto r = daemon::ControlClient(d.socket_path()).play(drive_at(0.5));
+  // (The slot frees when the first play's recording is complete, a few ticks after IDLE shows.)
+  daemon::ControlClient::PlayResult r;
+  for (int i = 0; i < 50; ++i) {
+    r = daemon::ControlClient(d.socket_path()).play(drive_at(0.5));
+    if (r.reply != "refused another drive is playing") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   EXPECT_EQ(r.reply.rfind("done ok", 0), 0U) << r.reply;
+  // The first client gets what fitted in its socket (progress lines, perhaps the start of the
+  // result), then the end: the daemon gave up on it (send stall limit) instead of waiting.
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  std::string got;
+  char buf[65536];
+  ssize_t n = 0;
+  while ((n = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT)) > 0) got.append(buf, static_cast<std::size_t>(n));
+  EXPECT_EQ(n, 0) << "the daemon hung up (errno " << errno << ")";
+  EXPECT_EQ(got.rfind("progress ", 0), 0U) << got.substr(0, 100);
+  const auto at = got.find("\nfile ");
+  if (at != std::string::npos) {
+    const std::size_t announced = std::stoul(got.substr(at + 6));
+    const std::size_t blob_start = got.find('\n', at + 1) + 1;
+    EXPECT_LT(got.size() - blob_start, announced) << "the whole recording fitted: nothing stalled";
+  }
   ::close(fd);
 }
 

@@ -12,6 +12,7 @@
 //   progress, done, file   a playback's progress, end and recording
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
