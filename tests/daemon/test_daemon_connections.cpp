@@ -23,9 +23,11 @@ using namespace rigdrive;
 
 namespace {
 
-// A field of /proc/self/status ("Threads", "VmRSS", "VmLck"), in its unit (kB or a count).
-long proc_status(const std::string& key) {
-  std::ifstream in("/proc/self/status");
+// A field of /proc/self/status ("Threads", "VmRSS") or /proc/self/smaps_rollup ("Locked": the
+// resident pages of locked mappings; status's VmLck also counts address space merely reserved,
+// such as a new malloc arena's 64 MB, of which nothing is resident), in kB or as a count.
+long proc_status(const std::string& key, const char* file = "/proc/self/status") {
+  std::ifstream in(file);
   std::string line;
   while (std::getline(in, line)) {
     if (line.rfind(key + ":", 0) == 0) return std::stol(line.substr(key.size() + 1));
@@ -64,13 +66,15 @@ TEST(DaemonConnections, TenThousandConnectionsLeaveThreadsAndMemoryFlat) {
   };
   for (int i = 0; i < 200; ++i) status_once();
   wait_for_no_clients(d);
-  const long threads = proc_status("Threads"), rss = proc_status("VmRSS"), locked = proc_status("VmLck");
+  const char* const rollup = "/proc/self/smaps_rollup";
+  const long threads = proc_status("Threads"), rss = proc_status("VmRSS"), locked = proc_status("Locked", rollup);
+  ASSERT_GT(locked, 0) << "memory is locked";
   for (int i = 0; i < 10000; ++i) status_once();
   wait_for_no_clients(d);
   EXPECT_EQ(proc_status("Threads"), threads);
   // One leaked 512 KiB stack per 100 connections would already be 50 MB.
   EXPECT_LT(proc_status("VmRSS") - rss, 8 * 1024) << "kB";
-  EXPECT_LT(proc_status("VmLck") - locked, 8 * 1024) << "kB";
+  EXPECT_LT(proc_status("Locked", rollup) - locked, 8 * 1024) << "kB";
 }
 
 TEST(DaemonConnections, AtMostMaxClientsAtOnceAndTheNextOneIsToldWhy) {
