@@ -67,6 +67,12 @@ std::variant<ControlRequest, std::string> parse_request(const std::string& line)
   return r;
 }
 
+std::string exact_text(double x) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
 ReplyWord reply_word(std::string_view line) noexcept {
   const std::string_view word = line.substr(0, line.find(' '));
   for (const auto& [w, name] : reply_words) {

@@ -5,14 +5,12 @@
 #include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/control_server.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/daemon/play_job.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
-#include "rigdrive/daemon/recorder.hpp"
 #include "rigdrive/daemon/request_board.hpp"
 #include "rigdrive/daemon/rt_driver.hpp"
 #include "rigdrive/daemon/systemd_notify.hpp"
 #include "rigdrive/daemon/telemetry_messages.hpp"
-#include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/rt/wakeup.hpp"
 #include "rigdrive/sim/rig_nodes.hpp"
 #include "rigdrive/sim/trailer.hpp"
@@ -21,13 +19,9 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
-#include <condition_variable>
-#include <ctime>
 #include <filesystem>
 #include <iostream>
-#include <mutex>
 #include <sstream>
 #include <thread>
 #include <variant>
@@ -36,24 +30,7 @@ namespace rigdrive::daemon {
 
 namespace {
 void log_line(const std::string& s) { std::cerr << s << std::endl; }
-// The shortest text that reads back as exactly `x`: a client takes the rig's rate from the status
-// line and must not get 204.9 for 204.85.
-std::string shortest(double x) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
 }  // namespace
-
-// Every channel a drive may carry (the actuators, and room for as many channels the rig ignores
-// as it has responses, plus two) as 4-byte values for max_drive_s, padded by 4096 samples per
-// channel (RPC III groups), plus 256 KiB of header. Computed in double: no overflow to wrap.
-std::size_t max_drive_bytes(const RigConfig& rig) {
-  const double samples = std::ceil(rig.max_drive_s * rig.sample_rate_hz) + 4096.0;
-  const double channels = static_cast<double>(rig.actuators.size() + rig.responses.size()) + 2.0;
-  const double bytes = 256.0 * 1024.0 + channels * samples * 4.0;
-  return bytes >= static_cast<double>(max_blob_bytes) ? max_blob_bytes : static_cast<std::size_t>(bytes);
-}
 
 struct Daemon::Impl {
   DaemonOptions opt;
@@ -85,14 +62,7 @@ struct Daemon::Impl {
   std::atomic<bool> threads_stop{false};
   std::thread recorder_thread, telemetry_thread;
   std::unique_ptr<ControlServer> server;
-  // The play job: one at a time.
-  std::mutex job_mutex;
-  std::condition_variable job_cv;
-  std::unique_ptr<Recorder> job_recorder;  // guarded by job_mutex
-  bool job_active = false;                 // guarded by job_mutex
-  long long recordings = 0;                // guarded by job_mutex
-  // Results still on their way to a client after the slot was freed: shutdown waits for them.
-  std::atomic<int> results_in_flight{0};
+  std::unique_ptr<PlayJob> job;  // the one play slot
 
   explicit Impl(DaemonOptions o) : opt(std::move(o)) {
     // Two ticks (one to take the request, one to publish) of the slowest tick the pacing allows,
@@ -111,10 +81,7 @@ struct Daemon::Impl {
     while (!threads_stop.load()) {
       recorder_wakeup.wait_for(std::chrono::milliseconds(100));
       TickRecord r;
-      while (records.pop(r)) {
-        std::lock_guard<std::mutex> lock(job_mutex);
-        if (job_recorder && job_recorder->add(r)) job_cv.notify_all();
-      }
+      while (records.pop(r)) job->add(r);
       RequestOutcome o;
       while (outcomes.pop(o)) board->deliver(o);
       FaultEvent f;
@@ -168,239 +135,15 @@ struct Daemon::Impl {
         << " latency_p50_us=" << t.latency_p50_us << " latency_p99_us=" << t.latency_p99_us
         << " latency_max_us=" << t.latency_max_us << " fifo=" << (loop->setup().fifo ? 1 : 0)
         << " mlock=" << (loop->setup().memory_locked ? 1 : 0) << " interface=" << host_bus->name()
-        << " rate_hz=" << shortest(opt.rig.sample_rate_hz) << " actuators=" << opt.rig.actuators.size()
+        << " rate_hz=" << exact_text(opt.rig.sample_rate_hz) << " actuators=" << opt.rig.actuators.size()
         << " responses=" << opt.rig.responses.size();
     return out.str();
   }
 
-  std::string no_answer(RequestKind kind) const {
-    std::string why = "timeout no answer from the real-time loop in " + std::to_string(answer_timeout.count()) +
-                      " ms (state " + state_name() + "); the " + std::string(to_string(kind)) +
-                      " stays queued and is carried out if the loop resumes";
-    if (kind == RequestKind::estop) why += " (use the rig's hardware emergency stop)";
-    return why;
-  }
-
-  // The RT side's word on a request, or nullopt with the reply to send (queue full, timeout).
-  std::optional<RequestOutcome> ask(RequestKind kind, const LoadedDrive* drive, std::string& failure) {
-    const std::uint64_t id = board->submit(kind, drive);
-    if (id == 0) {
-      failure = "refused the real-time loop's request queue is full (state " + state_name() + ")";
-      return std::nullopt;
-    }
-    std::optional<RequestOutcome> o = board->wait(id, answer_timeout);
-    if (!o) {
-      board->forget(id);
-      failure = no_answer(kind);
-    }
-    return o;
-  }
-
   std::string simple_request(RequestKind kind) {
     std::string failure;
-    const std::optional<RequestOutcome> o = ask(kind, nullptr, failure);
-    if (!o) return failure;
-    const std::string verb(to_string(kind));
-    if (o->done) return "ok " + verb + " state=" + std::string(to_string(o->after));
-    return "refused " + verb + " is not allowed in state " + std::string(to_string(o->before));
-  }
-
-  // Waits until `pred` holds, `timeout` passes or the daemon's threads stop.
-  template <typename Pred>
-  bool wait_for(Pred pred, std::chrono::milliseconds timeout) {
-    const auto give_up = std::chrono::steady_clock::now() + timeout;
-    while (!pred()) {
-      if (std::chrono::steady_clock::now() >= give_up || threads_stop.load()) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    return true;
-  }
-
-  void release_job() {
-    std::lock_guard<std::mutex> lock(job_mutex);
-    job_active = false;
-    job_recorder.reset();
-    job_cv.notify_all();
-  }
-
-  // Serves one `play <bytes>`; returns false when the connection must end (bytes not consumed).
-  bool play(LineChannel& ch, std::size_t drive_bytes) {
-    const std::size_t limit = max_drive_bytes(opt.rig);
-    if (drive_bytes > limit) {
-      ch.send_line("refused the drive is " + std::to_string(drive_bytes) + " bytes, more than this rig takes (" +
-                   std::to_string(limit) + " bytes: playback.max_drive_s = " + shortest(opt.rig.max_drive_s) + " s at " +
-                   shortest(opt.rig.sample_rate_hz) + " Hz)");
-      return false;
-    }
-    const std::vector<std::uint8_t> blob = ch.read_blob(drive_bytes);
-    signal::TimeHistory drive;
-    try {
-      drive = io::read_rpc3_from_memory(blob, "the drive sent over the control socket").history;
-    } catch (const std::exception& e) {
-      ch.send_line(std::string("refused cannot read the drive: ") + e.what());
-      return true;
-    }
-    std::optional<DriveRefusal> refusal;
-    try {
-      refusal = check_drive(drive, opt.rig);
-    } catch (const std::exception& e) {
-      ch.send_line(std::string("refused ") + e.what());
-      return true;
-    }
-    if (refusal) {
-      ch.send_line("refused " + refusal->message());
-      return true;
-    }
-    if (static_cast<double>(drive.samples()) > opt.rig.max_drive_s * opt.rig.sample_rate_hz + 0.5) {
-      ch.send_line("refused the drive is " + shortest(static_cast<double>(drive.samples()) / opt.rig.sample_rate_hz) +
-                   " s long, longer than playback.max_drive_s = " + shortest(opt.rig.max_drive_s) + " s");
-      return true;
-    }
-    if (shutdown.load()) {
-      ch.send_line("refused the daemon is shutting down");
-      return true;
-    }
-    {
-      std::lock_guard<std::mutex> lock(job_mutex);
-      if (job_active) {
-        ch.send_line("refused another drive is playing");
-        return true;
-      }
-      RecordingFile file;
-      if (!opt.rig.recording_dir.empty()) {
-        file.path = next_recording_path();
-        file.flush_interval_s = opt.rig.recording_flush_s;
-      }
-      try {
-        job_recorder = std::make_unique<Recorder>(opt.rig, drive.samples(), file);
-      } catch (const std::exception& e) {
-        ch.send_line(std::string("refused cannot record: ") + e.what());
-        return true;
-      }
-      job_active = true;
-    }
-    // The slot is freed on every way out; the drive outlives the engine's use of it (see below).
-    struct JobEnd {
-      Impl& d;
-      ~JobEnd() { d.release_job(); }
-    } job_end{*this};
-    const LoadedDrive loaded = load_drive(drive, opt.rig);
-    const EngineStatus& st = engine->status();
-    const std::uint64_t arm_id = board->submit(RequestKind::arm, &loaded);
-    if (arm_id == 0) {
-      ch.send_line("refused the real-time loop's request queue is full (state " + state_name() + ")");
-      return true;
-    }
-    std::optional<RequestOutcome> armed = board->wait(arm_id, answer_timeout);
-    if (!armed) {
-      // The loop may still take the arm when it resumes: queue a disarm right behind it, so both
-      // are handled in the same tick and no command with ENABLE goes out for a play the client
-      // was told is not played. The drive may go once the loop has handled the disarm.
-      board->forget(arm_id);
-      const std::uint64_t disarm_id = board->submit(RequestKind::disarm);
-      ch.send_line(no_answer(RequestKind::arm) + "; the drive is not played (a disarm is queued behind it)");
-      while (disarm_id != 0 && !threads_stop.load() && !board->wait(disarm_id, std::chrono::milliseconds(200))) {
-      }
-      board->forget(disarm_id);
-      return false;
-    }
-    if (!armed->done) {
-      // Not armed: a latched FAULT (needs reset), or another state. The engine never holds the
-      // drive pointer unless armed, so returning is safe.
-      const PlaybackState s = armed->before;
-      ch.send_line(std::string("refused cannot arm in state ") + std::string(to_string(s)) +
-                   (s == PlaybackState::fault ? " (run `rigdrive reset`)" : ""));
-      return true;
-    }
-    bool client_gone = false;
-    std::string failure;
-    if (shutdown.load()) {
-      // SIGTERM between arm and start: the shutdown disarms; do not start behind its back.
-      ch.send_line("refused the daemon is shutting down");
-      client_gone = true;
-      board->forget(board->submit(RequestKind::disarm));
-    }
-    const std::optional<RequestOutcome> started =
-        client_gone ? std::nullopt : ask(RequestKind::start, nullptr, failure);
-    if (!client_gone && (!started || !started->done)) {
-      // No word or refused (a fault in between): make sure it does not start later, then let
-      // the recording end as the loop goes back to rest.
-      ch.send_line(started ? "refused cannot start in state " + std::string(to_string(started->before)) : failure);
-      client_gone = true;
-      board->forget(board->submit(RequestKind::stop));
-    }
-    // Progress while the recorder fills; the drive stays alive until the engine is back at rest
-    // (the recorder finishes on the first tick back in IDLE or FAULT).
-    for (;;) {
-      {
-        std::unique_lock<std::mutex> lock(job_mutex);
-        if (job_cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return job_recorder->finished(); })) break;
-      }
-      if (threads_stop.load()) return false;
-      if (!client_gone) {
-        try {
-          ch.send_line("progress " + std::to_string(st.drive_index.load()) + " " + std::to_string(loaded.samples) + " " +
-                       state_name());
-        } catch (const std::exception& e) {
-          client_gone = true;  // keep playing: the rig ramps out on its own schedule, not the client's
-          log_line(std::string("rigdrived: the playing client is gone (") + e.what() + "); the play goes on and is recorded");
-        }
-      }
-    }
-    wait_for([&] { return !rules(st.state.load()).nodes_enabled; }, std::chrono::milliseconds(5000));
-    Recording rec;
-    {
-      std::lock_guard<std::mutex> lock(job_mutex);
-      rec = job_recorder->result();
-    }
-    // The play has ended: the next one may start while this result travels to a slow client.
-    if (client_gone) return false;
-    ++results_in_flight;
-    struct InFlight {
-      std::atomic<int>& n;
-      ~InFlight() { --n; }
-    } in_flight{results_in_flight};
-    release_job();
-    const char* outcome = rec.ended_in_fault ? "fault" : (rec.drive_completed ? "ok" : "stopped");
-    std::ostringstream done;
-    done << "done " << outcome << " lost=" << rec.lost_ticks << " samples=" << rec.window.samples()
-         << " missing=" << rec.missing_drive_samples << " last_fault=" << to_string(st.last_fault.load());
-    // Where the full record is (or why it is not): the client shows the line as it is.
-    if (!rec.file.empty()) done << " recording=" << rec.file;
-    if (!rec.file_error.empty()) {
-      std::string why = rec.file_error;
-      for (char& c : why) {
-        if (c == '\n') c = ' ';
-      }
-      done << " recording_error=" << why;
-    }
-    ch.send_line(done.str());
-    // The client gets the play window (sample i belongs to drive sample i), or, for a playback
-    // that never reached PLAYING and was kept in memory, the ramps.
-    io::Rpc3WriteOptions o;
-    o.floating_point = true;
-    o.time_type = io::Rpc3TimeType::Response;
-    o.operation = "rigdrived";
-    o.extra = recording_records(rec);
-    o.extra.erase("RIGDRIVE_FIRST_PLAY_SAMPLE");
-    const signal::TimeHistory& h = rec.window.samples() > 0 ? rec.window : rec.full;
-    const std::vector<std::uint8_t> bytes = h.samples() > 0 ? io::encode_rpc3(h, o) : std::vector<std::uint8_t>{};
-    ch.send_line("file " + std::to_string(bytes.size()));
-    ch.send_blob(bytes);
-    return true;
-  }
-
-  // <recording_dir>/play-<UTC time>-<n>.rsp: sortable by time, unique within a daemon's life
-  // (two playbacks in one second differ by n) and across restarts (the time moves on).
-  std::string next_recording_path() {
-    const std::time_t t = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char stamp[32];
-    std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
-    return (std::filesystem::path(opt.rig.recording_dir) /
-            ("play-" + std::string(stamp) + "-" + std::to_string(++recordings) + ".rsp"))
-        .string();
+    const std::optional<RequestOutcome> o = board->ask(kind, nullptr, answer_timeout, failure);
+    return o ? reply_to(*o) : failure;
   }
 
   // At start, not at the first playback: a recording directory that cannot be written is a
@@ -431,7 +174,7 @@ struct Daemon::Impl {
       switch (r.verb) {
         case Verb::status: ch.send_line(status_line()); break;
         case Verb::play:
-          if (!play(ch, r.drive_bytes)) return;
+          if (!job->play(ch, r.drive_bytes)) return;
           break;
         case Verb::stop: ch.send_line(simple_request(RequestKind::stop)); break;
         case Verb::estop: ch.send_line(simple_request(RequestKind::estop)); break;
@@ -455,6 +198,7 @@ Daemon::~Daemon() {
     d.loop->request_stop();
     d.loop->join();
   }
+  if (d.job) d.job->abandon();
   if (d.server) d.server->stop();
   d.recorder_wakeup.signal();
   d.telemetry_wakeup.signal();
@@ -526,6 +270,7 @@ void Daemon::start() {
   }
   d.engine = std::make_unique<PlaybackEngine>(rig, *d.session, &d.records, &d.telemetry_records, &d.faults, &d.outcomes);
   d.board = std::make_unique<RequestBoard>(*d.engine);
+  d.job = std::make_unique<PlayJob>(rig, *d.board, d.engine->status(), d.answer_timeout, log_line);
   d.driver = std::make_unique<RtDriver>(*d.engine, std::vector<rt::Wakeup*>{&d.recorder_wakeup, &d.telemetry_wakeup});
   d.loop = std::make_unique<rt::PeriodicLoop>(loop_options(rig, d.opt.lock_memory), *d.driver);
   d.recorder_thread = std::thread([&d] { d.recorder_main(); });
@@ -563,6 +308,7 @@ int Daemon::run() {
                              ", faults " + std::to_string(d.engine->status().faults.load()));
     }
   }
+  d.job->refuse_new();
   systemd::notify_stopping("ramping out");
   log_line("rigdrived: stopping");
   // Waits in 20 ms slices until `done` or `timeout`, feeding the watchdog.
@@ -578,10 +324,7 @@ int Daemon::run() {
   wait_feeding([&] { return !rules(d.engine->status().state.load()).moving; },
                std::chrono::milliseconds(static_cast<long long>((d.opt.rig.ramp_out_s + 2.0) * 1000)));
   if (d.engine->status().state.load() == PlaybackState::armed) d.engine->request({RequestKind::disarm, nullptr});
-  wait_feeding([&] {
-    std::lock_guard<std::mutex> lock(d.job_mutex);
-    return !d.job_active && d.results_in_flight.load() == 0;
-  }, std::chrono::seconds(10));
+  wait_feeding([&] { return d.job->idle(); }, std::chrono::seconds(10));
   log_line("rigdrived: stopped in state " + std::string(to_string(d.engine->status().state.load())));
   return 0;
 }

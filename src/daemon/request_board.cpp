@@ -29,6 +29,37 @@ void RequestBoard::forget(std::uint64_t id) {
   awaited_.erase(id);
 }
 
+std::optional<RequestOutcome> RequestBoard::ask(RequestKind kind, const LoadedDrive* drive,
+                                                std::chrono::milliseconds timeout, std::string& failure) {
+  const std::uint64_t id = submit(kind, drive);
+  const PlaybackState now = engine_.status().state.load();
+  if (id == 0) {
+    failure = "refused the real-time loop's request queue is full (state " + std::string(to_string(now)) + ")";
+    return std::nullopt;
+  }
+  std::optional<RequestOutcome> o = wait(id, timeout);
+  if (!o) {
+    forget(id);
+    failure = no_answer(kind, timeout, engine_.status().state.load());
+  }
+  return o;
+}
+
+std::string no_answer(RequestKind kind, std::chrono::milliseconds timeout, PlaybackState state) {
+  std::string why = "timeout no answer from the real-time loop in " + std::to_string(timeout.count()) + " ms (state " +
+                    std::string(to_string(state)) + "); the " + std::string(to_string(kind)) +
+                    " stays queued and is carried out if the loop resumes";
+  if (kind == RequestKind::estop) why += " (use the rig's hardware emergency stop)";
+  return why;
+}
+
+std::string reply_to(const RequestOutcome& o) {
+  const std::string verb(to_string(o.kind));
+  if (o.done) return "ok " + verb + " state=" + std::string(to_string(o.after));
+  if (o.refusal == Refusal::bad_drive) return "refused " + verb + ": the drive does not fit the rig";
+  return "refused " + verb + " is not allowed in state " + std::string(to_string(o.before));
+}
+
 void RequestBoard::deliver(const RequestOutcome& outcome) {
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -5,13 +5,17 @@
 
 #include "engine_rig.hpp"
 
+#include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/io/rpc3.hpp"
 
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace rigdrive::test {
@@ -39,6 +43,18 @@ inline std::vector<std::uint8_t> drive_bytes(const signal::TimeHistory& d) {
   w.floating_point = true;
   w.date = "";
   return io::encode_rpc3(d, w);
+}
+
+// A client of a daemon starting in another process: connects once its socket answers (5 s at most).
+inline std::unique_ptr<daemon::ControlClient> client_when_up(const std::string& socket_path) {
+  for (int i = 0; i < 500; ++i) {
+    try {
+      return std::make_unique<daemon::ControlClient>(socket_path);
+    } catch (const std::exception&) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  return nullptr;
 }
 
 }  // namespace rigdrive::test

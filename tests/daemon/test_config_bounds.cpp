@@ -4,7 +4,7 @@
 
 #include "rigdrive/daemon/config_file.hpp"
 #include "rigdrive/daemon/control_protocol.hpp"
-#include "rigdrive/daemon/daemon.hpp"
+#include "rigdrive/daemon/play_job.hpp"
 
 #include <gtest/gtest.h>
 

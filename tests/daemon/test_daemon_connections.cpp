@@ -6,6 +6,7 @@
 
 #include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/control_server.hpp"
+#include "rigdrive/daemon/play_job.hpp"
 
 #include <gtest/gtest.h>
 

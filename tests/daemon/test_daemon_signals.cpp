@@ -71,14 +71,7 @@ Played play_and_signal(int sig) {
     ::_exit(127);
   }
   Played p;
-  std::unique_ptr<daemon::ControlClient> client;
-  for (int i = 0; i < 500 && !client; ++i) {
-    try {
-      client = std::make_unique<daemon::ControlClient>(o.rig.socket_path);
-    } catch (const std::exception&) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
+  std::unique_ptr<daemon::ControlClient> client = test::client_when_up(o.rig.socket_path);
   if (client) {
     bool sent = false;
     p.result = client->play(test::drive_bytes(test::smooth_drive(4.0)), [&](long long i, long long, const std::string&) {

@@ -227,14 +227,7 @@ TEST(DaemonSocket, KilledMidPlayLeavesAReadablePartialRecording) {
     ::_exit(2);
   }
   // Wait for the control socket, then play; kill the daemon while the drive plays.
-  std::unique_ptr<daemon::ControlClient> client;
-  for (int i = 0; i < 500 && !client; ++i) {
-    try {
-      client = std::make_unique<daemon::ControlClient>(o.rig.socket_path);
-    } catch (const std::exception&) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
+  std::unique_ptr<daemon::ControlClient> client = test::client_when_up(o.rig.socket_path);
   ASSERT_TRUE(client) << "rigdrived did not come up";
   long long progress_seen = 0;
   bool killed = false;

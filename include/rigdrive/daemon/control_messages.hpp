@@ -33,6 +33,10 @@ std::string format_request(const ControlRequest& r);
 // The request a line asks for, or the refusal to send back ("refused usage: ...").
 std::variant<ControlRequest, std::string> parse_request(const std::string& line);
 
+// The shortest text that reads back as exactly `x`: a client takes the rig's rate from the status
+// line and must not get 204.9 for 204.85.
+std::string exact_text(double x);
+
 enum class ReplyWord : std::uint8_t { status, ok, refused, timeout, progress, done, file, unknown };
 ReplyWord reply_word(std::string_view line) noexcept;
 

@@ -42,10 +42,7 @@ struct DaemonOptions {
   std::chrono::milliseconds send_stall_limit{5000};
 };
 
-// The most bytes a `play` may announce for `rig` (playback.max_drive_s at the rig's rate, every
-// channel as 4-byte values, RPC III padding and header): a larger announcement is refused before
-// a byte of it is read.
-std::size_t max_drive_bytes(const RigConfig& rig);
+
 
 class Daemon {
  public:

@@ -15,6 +15,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <string>
 
 namespace rigdrive::daemon {
 
@@ -29,6 +30,10 @@ class RequestBoard {
   std::optional<RequestOutcome> wait(std::uint64_t id, std::chrono::milliseconds timeout);
   // Stops waiting for `id`: its outcome, if it ever comes, is dropped.
   void forget(std::uint64_t id);
+  // submit + wait: the RT side's word, or nullopt with the reply to send in `failure` (queue
+  // full: "refused ..."; no word in time: no_answer()). Nothing stays awaited.
+  std::optional<RequestOutcome> ask(RequestKind kind, const LoadedDrive* drive, std::chrono::milliseconds timeout,
+                                    std::string& failure);
   void deliver(const RequestOutcome& outcome);
 
   std::size_t awaited() const;
@@ -40,5 +45,10 @@ class RequestBoard {
   std::uint64_t next_id_ = 1;                                      // guarded by mutex_
   std::map<std::uint64_t, std::optional<RequestOutcome>> awaited_;  // guarded by mutex_
 };
+
+// "timeout no answer from the real-time loop in N ms (state X); the <kind> stays queued ...".
+std::string no_answer(RequestKind kind, std::chrono::milliseconds timeout, PlaybackState state);
+// "ok <kind> state=X" or "refused <kind> is not allowed in state X".
+std::string reply_to(const RequestOutcome& outcome);
 
 }  // namespace rigdrive::daemon
