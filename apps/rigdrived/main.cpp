@@ -28,7 +28,9 @@ int main(int argc, char** argv) {
   std::string socket_override;
   std::string recording_override;
   app.add_option("-c,--config", config_path, "configuration file")->capture_default_str();
-  app.add_flag("--sim", sim, "play to the simulated trailer on an in-process bus instead of CAN (demo, tests)");
+  app.add_flag("--sim", sim,
+               "play to the simulated trailer on an in-process bus instead of CAN (demo, tests); waits for the "
+               "simulator's answers (lockstep) so that a busy machine loses no samples");
   app.add_flag("--no-lcm", no_lcm, "keep telemetry in memory instead of publishing over LCM");
   app.add_flag("--no-mlock", no_mlock, "do not lock memory (sanitizer builds)");
   app.add_flag("--any-user", any_user, "accept control connections from every local user (tests only)");

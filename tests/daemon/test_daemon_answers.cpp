@@ -8,7 +8,12 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
 #include <future>
+#include <sstream>
 #include <thread>
 
 using namespace rigdrive;
@@ -51,6 +56,36 @@ TEST(DaemonAnswers, AStalledLoopAnswersTimeoutNotOk) {
   // A play after the stall arms, plays and ends normally.
   const auto after = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
   EXPECT_EQ(after.reply.rfind("done ok", 0), 0U) << after.reply;
+}
+
+// The CLI as the operator runs it: `rigdrive estop` exits 0 on the loop's word, 1 on a timeout.
+TEST(DaemonAnswers, TheCliExitsOneWhenTheLoopDoesNotAnswer) {
+  daemon::DaemonOptions o = test::daemon_options("cli");
+  o.answer_timeout = std::chrono::milliseconds(200);
+  daemon::Daemon d(o);
+  d.start();
+  const std::string out = o.rig.recording_dir + ".out";
+  const auto run = [&](const std::string& verb) {
+    const std::string cmd = std::string(RIGDRIVE_BINARY_DIR) + "/bin/rigdrive " + verb + " --socket " + d.socket_path() +
+                            " >" + out + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    std::stringstream text;
+    text << std::ifstream(out).rdbuf();
+    return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str());
+  };
+  d.hold_rt_loop_for_test(true);
+  const auto [stalled_rc, stalled] = run("estop");
+  EXPECT_EQ(stalled_rc, 1) << stalled;
+  EXPECT_EQ(stalled.rfind("timeout no answer from the real-time loop in 200 ms (state IDLE)", 0), 0U) << stalled;
+  d.hold_rt_loop_for_test(false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the queued estop is carried out
+  const auto [refused_rc, refused] = run("stop");
+  EXPECT_EQ(refused_rc, 1) << refused;
+  EXPECT_EQ(refused, "refused stop is not allowed in state FAULT\n");
+  const auto [ok_rc, ok] = run("estop");
+  EXPECT_EQ(ok_rc, 0) << ok;
+  EXPECT_EQ(ok, "ok estop state=FAULT\n");
+  std::filesystem::remove(out);
 }
 
 TEST(DaemonAnswers, TwoClientsAtOnceEachGetTheirOwnOutcome) {

@@ -241,3 +241,22 @@ TEST(DaemonConnections, AStaleSocketIsReplacedAndOursIsRemovedOnExit) {
   EXPECT_TRUE(std::filesystem::exists(o.rig.socket_path));
   std::filesystem::remove(o.rig.socket_path);
 }
+
+// The daemon object destroyed while a drive plays (without run()'s ramp-out: an error path of
+// the program around it) ends every thread and leaves the client with a closed connection.
+TEST(DaemonConnections, DestroyedMidPlayEndsCleanly) {
+  std::future<std::string> playing;
+  {
+    daemon::Daemon d(test::daemon_options("destroy"));
+    d.start();
+    playing = std::async(std::launch::async, [path = d.socket_path()] {
+      try {
+        return daemon::ControlClient(path).play(test::drive_bytes(test::smooth_drive(4.0))).reply;
+      } catch (const std::exception& e) {
+        return std::string("error ") + e.what();
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  }
+  EXPECT_EQ(playing.get().rfind("error the daemon closed the connection", 0), 0U);
+}

@@ -4,5 +4,5 @@
 add_test(NAME daemon.realtime_zero_overruns
   COMMAND test_daemon --gtest_also_run_disabled_tests --gtest_filter=RealtimePlayback.DISABLED_ZeroOverrunsZeroLossesAt204Hz)
 set_tests_properties(daemon.realtime_zero_overruns PROPERTIES LABELS rt TIMEOUT 120)
-# The signal tests run the rigdrived binary.
-add_dependencies(test_daemon rigdrived)
+# The signal tests run the rigdrived binary, the answer tests the rigdrive CLI.
+add_dependencies(test_daemon rigdrived rigdrive-cli)
