@@ -110,10 +110,17 @@ bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
     }
     active_ = true;
   }
-  // The slot is freed on every way out; the drive outlives the engine's use of it (see below).
+  // The slot is freed once, on every way out or as soon as the recording is complete; never
+  // again later, when it may already be the next play's. The drive outlives the engine's use of
+  // it (see below).
   struct JobEnd {
     PlayJob& d;
-    ~JobEnd() { d.release(); }
+    bool released = false;
+    void now() {
+      if (!released) d.release();
+      released = true;
+    }
+    ~JobEnd() { now(); }
   } job_end{*this};
   const LoadedDrive loaded = load_drive(drive, rig_);
   const EngineStatus& st = status_;
@@ -191,7 +198,7 @@ bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
     std::atomic<int>& n;
     ~InFlight() { --n; }
   } in_flight{results_in_flight_};
-  release();
+  job_end.now();
   const char* outcome = rec.ended_in_fault ? "fault" : (rec.drive_completed ? "ok" : "stopped");
   std::ostringstream done;
   done << "done " << outcome << " lost=" << rec.lost_ticks << " samples=" << rec.window.samples()

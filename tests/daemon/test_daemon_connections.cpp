@@ -54,6 +54,28 @@ void wait_for_no_clients(const daemon::Daemon& d) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the accept loop reaps within 200 ms
 }
 
+// A drive of `seconds` at 2048 Hz (the 204.8 Hz test drive, interpolated): its play window is
+// larger than a socket buffer (6 s: 12288 samples x 6 channels x 4 bytes).
+std::vector<std::uint8_t> drive_at_2048(double seconds) {
+  signal::TimeHistory slow = test::smooth_drive(seconds);
+  signal::TimeHistory fast({{"LEFT_Z", "m"}, {"RIGHT_Z", "m"}}, 2048.0, slow.samples() * 10);
+  for (Eigen::Index k = 0; k < fast.samples(); ++k) {
+    const double x = static_cast<double>(k) / 10.0;
+    const auto i = std::min<Eigen::Index>(static_cast<Eigen::Index>(x), slow.samples() - 2);
+    const double f = x - static_cast<double>(i);
+    for (Eigen::Index c = 0; c < 2; ++c) fast(k, c) = (1 - f) * slow(i, c) + f * slow(i + 1, c);
+  }
+  return test::drive_bytes(fast);
+}
+
+daemon::DaemonOptions fast_rig(const std::string& tag) {
+  daemon::DaemonOptions o = test::daemon_options(tag);
+  o.send_stall_limit = std::chrono::milliseconds(500);
+  o.rig.sample_rate_hz = 2048.0;
+  o.rig.bit_rate = 4e6;  // the bus-load check: the in-process bus has no bit rate of its own
+  return o;
+}
+
 }  // namespace
 
 TEST(DaemonConnections, TenThousandConnectionsLeaveThreadsAndMemoryFlat) {
@@ -117,26 +139,10 @@ TEST(DaemonConnections, AnOversizedPlayIsRefusedBeforeItsBytesWithTheLimitNamed)
 }
 
 TEST(DaemonConnections, AClientThatStopsReadingDoesNotHoldThePlaySlot) {
-  daemon::DaemonOptions o = test::daemon_options("slow");
-  o.send_stall_limit = std::chrono::milliseconds(500);
-  // 2048 Hz: a 6 s play window is 12288 samples x 6 channels x 4 bytes, more than a socket buffer.
-  o.rig.sample_rate_hz = 2048.0;
-  o.rig.bit_rate = 4e6;  // the bus-load check: the in-process bus has no bit rate of its own
-  daemon::Daemon d(o);
+  daemon::Daemon d(fast_rig("slow"));
   d.start();
-  const auto drive_at = [](double seconds) {
-    signal::TimeHistory slow = test::smooth_drive(seconds);
-    signal::TimeHistory fast({{"LEFT_Z", "m"}, {"RIGHT_Z", "m"}}, 2048.0, slow.samples() * 10);
-    for (Eigen::Index k = 0; k < fast.samples(); ++k) {
-      const double x = static_cast<double>(k) / 10.0;  // linear interpolation of the 204.8 Hz drive
-      const auto i = std::min<Eigen::Index>(static_cast<Eigen::Index>(x), slow.samples() - 2);
-      const double f = x - static_cast<double>(i);
-      for (Eigen::Index c = 0; c < 2; ++c) fast(k, c) = (1 - f) * slow(i, c) + f * slow(i + 1, c);
-    }
-    return test::drive_bytes(fast);
-  };
   // A client that sends its play and never reads a byte of the answer.
-  const std::vector<std::uint8_t> bytes = drive_at(6.0);
+  const std::vector<std::uint8_t> bytes = drive_at_2048(6.0);
   const int fd = connect_to(d.socket_path());
   ASSERT_GE(fd, 0);
   const std::string line = "play " + std::to_string(bytes.size()) + "\n";
@@ -155,7 +161,7 @@ TEST(DaemonConnections, AClientThatStopsReadingDoesNotHoldThePlaySlot) {
   // (The slot frees when the first play's recording is complete, a few ticks after IDLE shows.)
   daemon::ControlClient::PlayResult r;
   for (int i = 0; i < 50; ++i) {
-    r = daemon::ControlClient(d.socket_path()).play(drive_at(0.5));
+    r = daemon::ControlClient(d.socket_path()).play(drive_at_2048(0.5));
     if (r.reply != "refused another drive is playing") break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -176,6 +182,31 @@ TEST(DaemonConnections, AClientThatStopsReadingDoesNotHoldThePlaySlot) {
     EXPECT_LT(got.size() - blob_start, announced) << "the whole recording fitted: nothing stalled";
   }
   ::close(fd);
+}
+
+// A client that reads its play's end but not the recording: the next play starts at once and is
+// not disturbed when the daemon later gives up on the first client.
+TEST(DaemonConnections, AClientThatDoesNotReadItsRecordingDoesNotDisturbTheNextPlay) {
+  daemon::Daemon d(fast_rig("result"));
+  d.start();
+  const std::vector<std::uint8_t> bytes = drive_at_2048(6.0);
+  const int fd = connect_to(d.socket_path());
+  ASSERT_GE(fd, 0);
+  daemon::LineChannel first(fd);
+  first.send_line("play " + std::to_string(bytes.size()));
+  first.send_blob(bytes);
+  std::string line;
+  while (line.rfind("done ", 0) != 0) {
+    const auto l = first.read_line();
+    ASSERT_TRUE(l) << "the daemon hung up before the end of the play";
+    line = *l;
+  }
+  EXPECT_EQ(line.rfind("done ok", 0), 0U) << line;
+  // The recording (295 kB) does not fit the socket: the daemon's send stalls and gives up after
+  // 500 ms, in the middle of this second play (4100 samples, 2 s), which must go on as if nothing happened.
+  const auto second = daemon::ControlClient(d.socket_path()).play(drive_at_2048(2.0));
+  EXPECT_EQ(second.reply.rfind("done ok lost=0 samples=4100 missing=0", 0), 0U) << second.reply;
+  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("status").rfind("status state=IDLE", 0), 0U);
 }
 
 TEST(DaemonConnections, ASecondDaemonDoesNotTakeALiveSocketOver) {
