@@ -2,8 +2,8 @@
 // rigdrived assembled: the CAN bus (SocketCAN, or an in-process bus with the simulated trailer
 // for demos and tests), the CAN session, the playback engine on the RT loop, and the non-RT
 // threads around it:
-//   recorder   woken by the RT loop: feeds the running play job, hands the RT side's request
-//              outcomes to the waiting clients (request_board.hpp), logs faults
+//   recorder   woken by the RT loop: feeds the running play job (play_job.hpp), hands the RT
+//              side's request outcomes to the waiting clients (request_board.hpp), logs faults
 //   telemetry  woken by the RT loop: publishes samples, status and faults (LCM)
 //   control    control_server.hpp: the Unix socket (claimed, never taken over), peer credentials,
 //              at most max_clients at once, each on a small thread joined when it hangs up
