@@ -28,7 +28,9 @@ int main(int argc, char** argv) {
   std::string socket_override;
   std::string recording_override;
   app.add_option("-c,--config", config_path, "configuration file")->capture_default_str();
-  app.add_flag("--sim", sim, "play to the simulated trailer on an in-process bus instead of CAN (demo, tests)");
+  app.add_flag("--sim", sim,
+               "play to the simulated trailer on an in-process bus instead of CAN (demo, tests); waits for the "
+               "simulator's answers (lockstep) so that a busy machine loses no samples");
   app.add_flag("--no-lcm", no_lcm, "keep telemetry in memory instead of publishing over LCM");
   app.add_flag("--no-mlock", no_mlock, "do not lock memory (sanitizer builds)");
   app.add_flag("--any-user", any_user, "accept control connections from every local user (tests only)");
@@ -50,8 +52,10 @@ int main(int argc, char** argv) {
     struct sigaction sa {};
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
-    sigaction(SIGTERM, &sa, nullptr);
-    sigaction(SIGINT, &sa, nullptr);
+    // Every signal that would otherwise end the process mid-play ramps out instead: SIGHUP (a
+    // closed terminal, or a reload by habit; the configuration is read only at start), SIGINT
+    // (Ctrl-C), SIGQUIT (Ctrl-\, which would also dump core), SIGTERM (systemctl stop).
+    for (const int sig : {SIGTERM, SIGINT, SIGHUP, SIGQUIT}) sigaction(sig, &sa, nullptr);
     std::signal(SIGPIPE, SIG_IGN);
     daemon.start();
     const int rc = daemon.run();
