@@ -24,9 +24,12 @@ rigdrive::test::ProgramRun rigdrive_cli(const std::string& args) {
   return rigdrive::test::run_program("timeout 20 " + std::string(RIGDRIVE_BINARY_DIR) + "/bin/rigdrive " + args);
 }
 
-const fs::path work = fs::path(::testing::TempDir()) / "probing_cli";
+// One folder per test: ctest runs the tests of this file in parallel, and each SetUp clears its folder.
+fs::path work() {
+  return fs::path(::testing::TempDir()) / "probing_cli" / ::testing::UnitTest::GetInstance()->current_test_info()->name();
+}
 
-std::string in_work(const std::string& name) { return (work / name).string(); }
+std::string in_work(const std::string& name) { return (work() / name).string(); }
 
 // 64 samples of 2 channels, FLOATING_POINT; channel 2 gets `bad` values at the given samples.
 void write_drive(const std::string& path, const std::vector<std::pair<int, float>>& bad = {}) {
@@ -49,8 +52,8 @@ void write_drive(const std::string& path, const std::vector<std::pair<int, float
 class ProbingCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    fs::remove_all(work);
-    fs::create_directories(work);
+    fs::remove_all(work());
+    fs::create_directories(work());
   }
 };
 
@@ -68,7 +71,7 @@ TEST_F(ProbingCli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
     EXPECT_EQ(fs::file_size(drive), before) << args;
   }
   // The same file by another name.
-  const auto r = rigdrive_cli("convert " + drive + " " + (work / "." / "x.drv").string());
+  const auto r = rigdrive_cli("convert " + drive + " " + (work() / "." / "x.drv").string());
   EXPECT_NE(r.output.find("is the input"), std::string::npos) << r.output;
   std::ofstream(in_work("d.txt")) << "1 1:0.5\n2 1:1.0\n";
   const auto svr = rigdrive_cli("svr train " + in_work("d.txt") + " -o " + in_work("d.txt"));
