@@ -28,8 +28,6 @@ void check_shape(const signal::TimeHistory& th, Eigen::Index channels, Eigen::In
   }
 }
 
-double rms_of(const Eigen::VectorXd& m) { return m.size() ? std::sqrt(m.squaredNorm() / static_cast<double>(m.size())) : 0.0; }
-
 // Converged: every m_i <= tau, and every damage ratio in the band when one is asked for.
 bool done(const IterationStep& s, const IterationOptions& opt) {
   if (!(s.error_ratio.array() <= opt.tau).all()) return false;
@@ -51,43 +49,39 @@ std::string finish(IterationResult& result, const IterationOptions& opt) {
   return "reached " + std::to_string(opt.max_iterations) + " iterations";
 }
 
-// The loop with per-channel, per-band gains (iteration.hpp). `next` makes and plays the drive
-// that corrects base towards the target; the base is the last kept play, `best` the kept play
-// with the smallest max m_i.
-using PlayNext = std::function<IterationStep(const signal::TimeHistory& target, const IterationStep& base, int i, double step)>;
+// The loop with per-cell gains (iteration.hpp). `next` makes and plays the drive that corrects
+// the best one towards the target.
+using PlayNext = std::function<IterationStep(const signal::TimeHistory& target, const IterationStep& best, int i, double step)>;
 
 void iterate_with_gains(IterationResult& result, const signal::TimeHistory& desired, const IterationOptions& opt,
                         const PlayNext& next, const IterationProgress& progress) {
   IterationGain gain(*opt.gain, desired.samples(), desired.channels(), desired.sample_rate());
   auto error_of = [&](const IterationStep& s) { return Eigen::MatrixXd(desired.data() - s.response.data()); };
-  std::size_t base = 0;
-  Eigen::MatrixXd base_cells = gain.cell_rms(error_of(result.steps[0]));
+  Eigen::MatrixXd best_cells = gain.cell_rms(error_of(result.best_step()));
   for (int i = 1; i <= opt.max_iterations; ++i) {
     if (done(result.best_step(), opt)) break;
-    const IterationStep& from = result.steps[base];
-    signal::TimeHistory target = from.response;
-    target.data() += gain.gained(error_of(from));
-    IterationStep s = next(target, from, i, gain.gains().maxCoeff());
+    const IterationStep& best = result.best_step();
+    signal::TimeHistory target = best.response;
+    target.data() += gain.gained(error_of(best));
+    IterationStep s = next(target, best, i, gain.gains().maxCoeff());
     const Eigen::MatrixXd cells = gain.cell_rms(error_of(s));
-    const double before = rms_of(result.steps[base].error_ratio);
-    if (rms_of(s.error_ratio) > before) {
+    const double before = result.best_step().max_error_ratio();
+    if (s.max_error_ratio() > before) {
       s.accepted = false;
       char note[160];
-      std::snprintf(note, sizeof note, "RMS of m_i grew %.4g -> %.4g: kept the previous drive, gains of the cells that grew halved",
-                    before, rms_of(s.error_ratio));
+      std::snprintf(note, sizeof note, "max m_i grew %.4g -> %.4g: kept the previous drive, every cell's gain halved", before,
+                    s.max_error_ratio());
       s.note = note;
     }
-    gain.update(base_cells, cells, s.accepted);
+    gain.update(best_cells, cells, s.accepted);
     result.steps.push_back(std::move(s));
-    const IterationStep& last = result.steps.back();
-    if (last.accepted) {
-      base = result.steps.size() - 1;
-      base_cells = cells;
-      if (last.max_error_ratio() <= result.best_step().max_error_ratio()) result.best = base;
+    if (result.steps.back().accepted) {
+      result.best = result.steps.size() - 1;
+      best_cells = cells;
     }
-    if (progress) progress(last);
+    if (progress) progress(result.steps.back());
     if (gain.exhausted()) {
-      result.stop_reason = "diverging: every channel's gain fell below " + std::to_string(opt.gain->min);
+      result.stop_reason = "diverging: every cell's gain fell below " + std::to_string(opt.gain->min);
       break;
     }
   }

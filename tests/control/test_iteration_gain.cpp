@@ -184,12 +184,15 @@ TEST(IterationWithGains, ConvergesWhereOneChannelsFullStepOvershoots) {
   const auto with = control::iterate(rig, strategy, a, gained);
   EXPECT_TRUE(with.converged) << with.stop_reason << ", best " << with.best_step().max_error_ratio();
   EXPECT_LT(with.best_step().max_error_ratio(), without.best_step().max_error_ratio());
-  // Every kept play lowered the RMS of m_i below the play it was corrected from.
-  double base = with.steps.front().error_ratio.norm();
+  // Every kept play lowered max m_i below the play it was corrected from, and a rejected one says so.
+  double base = with.steps.front().max_error_ratio();
   for (std::size_t i = 1; i < with.steps.size(); ++i) {
-    if (!with.steps[i].accepted) continue;
-    EXPECT_LT(with.steps[i].error_ratio.norm(), base) << "iteration " << i;
-    base = with.steps[i].error_ratio.norm();
+    if (!with.steps[i].accepted) {
+      EXPECT_NE(with.steps[i].note.find("kept the previous drive"), std::string::npos);
+      continue;
+    }
+    EXPECT_LT(with.steps[i].max_error_ratio(), base) << "iteration " << i;
+    base = with.steps[i].max_error_ratio();
   }
 }
 

@@ -14,11 +14,12 @@
 // BP is the correction band-pass: no update outside the control band, so the drive cannot walk
 // away at frequencies the responses do not see.
 //
-// With a gain schedule (options.gain, iteration_gain.hpp) the loop is the industry's instead: the
-// strategy is asked to correct the gained error g o e (per response channel and band), i.e. to
-// reach best_response + g o e; a play is kept when the RMS over channels of m_i fell, and each
-// (channel, band) gain shrinks where its error grew and grows back where it fell. One channel's
-// overshoot then slows that channel, not the whole drive.
+// With a gain schedule (options.gain, iteration_gain.hpp) the step is made per cell instead: the
+// strategy is asked to correct the gained error g o e (per response channel, band and time
+// segment), i.e. to reach best_response + g o e; a play is kept when max m_i fell, and each cell's
+// gain shrinks where its error grew and grows back where it fell (a rejected play shrinks all).
+// One channel's overshoot then slows that channel and that stretch of the record, not the whole
+// drive, and the gain recovers after an overshoot.
 
 #include "rigdrive/control/iteration_gain.hpp"
 #include "rigdrive/control/rig.hpp"
@@ -114,7 +115,7 @@ struct IterationStep {
 struct IterationResult {
   std::string strategy;
   std::vector<IterationStep> steps;
-  std::size_t best = 0;  // index into steps: the accepted play with the smallest max m_i
+  std::size_t best = 0;  // index into steps
   bool converged = false;
   std::string stop_reason;
   const IterationStep& best_step() const { return steps.at(best); }
