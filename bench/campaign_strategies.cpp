@@ -10,6 +10,8 @@
 //     roughness=0.02 bumps=6 bump_height=0.04 (the road target, campaign/road_target.hpp)
 //     C=1 eps=0.05 points=1000 strategies=frf,linear,pc,pcf,oa,oad
 //     forward_taps=kmax forward_lambda=1e-4 (pcf's forward model H and its drive solve)
+#include "bench_args.hpp"
+
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/strategies.hpp"
@@ -25,23 +27,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <string>
 
 using namespace rigdrive;
 
 namespace {
 
-struct Args {
-  std::map<std::string, std::string> kv;
-  double num(const std::string& k, double fallback) const {
-    auto it = kv.find(k);
-    return it == kv.end() ? fallback : std::atof(it->second.c_str());
-  }
-  std::string text(const std::string& k, const std::string& fallback) const {
-    auto it = kv.find(k);
-    return it == kv.end() ? fallback : it->second;
-  }
-};
+using bench::Args;
 
 struct Outcome {
   std::string name;
@@ -54,16 +47,9 @@ struct Outcome {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Args args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto eq = a.find('=');
-    if (eq == std::string::npos) {
-      std::fprintf(stderr, "bench_campaign_strategies: argument '%s' is not key=value (see the comment at the top of the source)\n", a.c_str());
-      return 2;
-    }
-    args.kv[a.substr(0, eq)] = a.substr(eq + 1);
-  }
+  const std::optional<Args> parsed = bench::parse_args(argc, argv, "bench_campaign_strategies");
+  if (!parsed) return 2;
+  const Args& args = *parsed;
   const int iterations = static_cast<int>(args.num("iterations", 10));
   const double tau = args.num("tau", 0.05);
   const std::string which = "," + args.text("strategies", "frf,linear,pc,pcf,oa,oad") + ",";

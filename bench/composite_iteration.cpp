@@ -14,6 +14,8 @@
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
 //     window=-6,6,2 focus=0      psi's regressor lags (first,last,stride) and the share of its
 //                                points taken where Hinv's residual is largest
+#include "bench_args.hpp"
+
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/strategies.hpp"
@@ -31,6 +33,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -40,17 +43,7 @@ using namespace rigdrive;
 
 namespace {
 
-struct Args {
-  std::map<std::string, std::string> kv;
-  double num(const std::string& k, double fallback) const {
-    auto it = kv.find(k);
-    return it == kv.end() ? fallback : std::atof(it->second.c_str());
-  }
-  std::string text(const std::string& k, const std::string& fallback) const {
-    auto it = kv.find(k);
-    return it == kv.end() ? fallback : it->second;
-  }
-};
+using bench::Args;
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -286,16 +279,9 @@ void run_case(const Case& c, const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Args args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    const auto eq = s.find('=');
-    if (eq == std::string::npos) {
-      std::fprintf(stderr, "bench_composite_iteration: argument '%s' is not key=value (see the top of the source)\n", s.c_str());
-      return 2;
-    }
-    args.kv[s.substr(0, eq)] = s.substr(eq + 1);
-  }
+  const std::optional<Args> parsed = bench::parse_args(argc, argv, "bench_composite_iteration");
+  if (!parsed) return 2;
+  const Args& args = *parsed;
   std::vector<Case> cases;
   campaign::RoadSpec rough;
   rough.roughness_level = args.num("roughness", 0.06);
