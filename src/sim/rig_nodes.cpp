@@ -331,9 +331,6 @@ void RigNodes::on_time(nanoseconds now) {
 void RigNodes::run(std::stop_token stop) {
   Frame frame;
   while (!stop.stop_requested()) {
-    // What arrived while this thread was not running is handled before the clock duties judge
-    // the host: a starved simulator must not call a host silent whose heartbeats wait unread.
-    while (bus_.receive(frame, nanoseconds::zero()) == IoResult::ok) on_frame(frame, now_monotonic());
     nanoseconds now = now_monotonic();
     on_time(now);
     nanoseconds wait = std::min(period_, std::max(nanoseconds::zero(), next_heartbeat_ - now));
