@@ -177,7 +177,7 @@ TEST(IterationWithGains, ConvergesWhereOneChannelsFullStepOvershoots) {
   const auto without = control::iterate(rig, plain, a, full);
 
   control::IterationOptions gained = full;
-  gained.gain = control::GainSchedule{};
+  gained.gain.emplace();
   gained.gain->band_edges_hz = {8.0};
   gained.gain->segment_s = 2.0;
   control::LinearIteration strategy(rig.inverse());
@@ -203,7 +203,7 @@ TEST(IterationWithGains, OnAnExactInverseItConvergesAsTheGainGrows) {
   control::IterationOptions opt;
   opt.max_iterations = 10;
   opt.tau = 0.01;
-  opt.gain = control::GainSchedule{};  // initial 0.5: the first correction halves the error
+  opt.gain.emplace();  // initial 0.5: the first correction halves the error
   std::vector<double> m;
   const auto result = control::iterate(rig, strategy, a, opt, [&](const control::IterationStep& s) { m.push_back(s.max_error_ratio()); });
   EXPECT_TRUE(result.converged);
