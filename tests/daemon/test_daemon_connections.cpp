@@ -79,6 +79,11 @@ daemon::DaemonOptions fast_rig(const std::string& tag) {
 }  // namespace
 
 TEST(DaemonConnections, TenThousandConnectionsLeaveThreadsAndMemoryFlat) {
+#if defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer reserves terabytes of shadow memory and keeps freed blocks in quarantine:
+  // mlockall cannot lock it and RSS grows by design, so locked memory and RSS say nothing here.
+  GTEST_SKIP() << "not under AddressSanitizer (locked memory and RSS are the sanitizer's); the plain build runs it";
+#endif
   daemon::DaemonOptions o = test::daemon_options("many");
   o.lock_memory = true;  // every new thread stack is then locked memory: a leak shows at once
   daemon::Daemon d(o);
