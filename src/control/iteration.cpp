@@ -4,9 +4,8 @@
 #include "rigdrive/signal/metrics.hpp"
 
 #include <chrono>
-#include <cmath>
-#include <functional>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 
 namespace rigdrive::control {
