@@ -32,6 +32,8 @@ foreach(part_dir IN LISTS test_parts)
     if(EXISTS ${part_dir}/tests.cmake)
       include(${part_dir}/tests.cmake)
     endif()
+    # Each test process gets its own TempDir(): see support/own-tmpdir.
+    set_property(TARGET ${target} PROPERTY CROSSCOMPILING_EMULATOR ${CMAKE_CURRENT_SOURCE_DIR}/support/own-tmpdir)
     gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
       PROPERTIES LABELS "${RIGDRIVE_TEST_LABELS}" TIMEOUT ${RIGDRIVE_TEST_TIMEOUT})
   elseif(EXISTS ${part_dir}/tests.cmake)
