@@ -1,5 +1,6 @@
 #include "rigdrive/daemon/config_file.hpp"
 
+#include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "../config/toml_reader.hpp"
 
@@ -15,6 +16,25 @@ namespace {
 constexpr double kMaxSeconds = 3600.0;
 // Classic CAN carries a few kHz of ticks at most; a rate above this is a typo.
 constexpr double kMaxRateHz = 100000.0;
+
+// warning_level / abort_level (>= 0, 0 = none; abort above warning) and their counts of
+// consecutive samples; a count without its level is refused, as it would do nothing.
+void read_response_levels(const config::TomlReader& r, const toml::table& t, const std::string& p,
+                          ResponseChannelConfig& ch) {
+  r.positive(t, p, "warning_level", ch.warning_level, true);
+  r.positive(t, p, "abort_level", ch.abort_level, true);
+  if (ch.warning_level > 0.0 && ch.abort_level > 0.0 && !(ch.abort_level > ch.warning_level)) {
+    r.fail(t.get("abort_level"), p + "abort_level", "must be above warning_level (" + exact_text(ch.warning_level) + ")");
+  }
+  r.integer(t, p, "warning_count", 1, config_bounds::max_level_count, ch.warning_count);
+  r.integer(t, p, "abort_count", 1, config_bounds::max_level_count, ch.abort_count);
+  if (t.contains("warning_count") && ch.warning_level == 0.0) {
+    r.fail(t.get("warning_count"), p + "warning_count", "has no warning_level to count for");
+  }
+  if (t.contains("abort_count") && ch.abort_level == 0.0) {
+    r.fail(t.get("abort_count"), p + "abort_count", "has no abort_level to count for");
+  }
+}
 
 RigConfig parse(const std::string& toml_text, const std::string& origin) {
   const toml::table root = config::parse_toml(toml_text, origin);
@@ -106,7 +126,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
     for (const toml::node& n : *resp->as_array()) {
       const toml::table& t = *n.as_table();
       const std::string p = "response[" + std::to_string(index++) + "].";
-      r.only(t, p, {"name", "unit", "channel"});
+      r.only(t, p, {"name", "unit", "channel", "warning_level", "abort_level", "warning_count", "abort_count"});
       ResponseChannelConfig ch;
       if (!t.contains("name")) r.fail(&t, p + "name", "every response channel needs a name");
       r.text(t, p, "name", ch.name);
@@ -114,6 +134,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
       long long channel = index;
       r.integer(t, p, "channel", 1, 64, channel);
       ch.channel = static_cast<std::uint8_t>(channel);
+      read_response_levels(r, t, p, ch);
       c.responses.push_back(ch);
     }
   }

@@ -90,6 +90,8 @@ ControlClient::PlayResult ControlClient::play(const std::vector<std::uint8_t>& d
       std::string state;
       in >> i >> n >> state;
       if (progress) progress(i, n, state);
+    } else if (w == ReplyWord::warning) {
+      result.warnings.push_back(*line);
     } else if (w == ReplyWord::done) {
       result.reply = *line;
     } else if (w == ReplyWord::file) {

@@ -16,7 +16,7 @@ constexpr std::array<std::pair<Verb, std::string_view>, 7> verbs{{
     {Verb::reset, "reset"},
     {Verb::disarm, "disarm"},
 }};
-constexpr std::array<std::pair<ReplyWord, std::string_view>, 8> reply_words{{
+constexpr std::array<std::pair<ReplyWord, std::string_view>, 9> reply_words{{
     {ReplyWord::status, "status"},
     {ReplyWord::limits, "limits"},
     {ReplyWord::ok, "ok"},
@@ -25,6 +25,7 @@ constexpr std::array<std::pair<ReplyWord, std::string_view>, 8> reply_words{{
     {ReplyWord::progress, "progress"},
     {ReplyWord::done, "done"},
     {ReplyWord::file, "file"},
+    {ReplyWord::warning, "warning"},
 }};
 }  // namespace
 

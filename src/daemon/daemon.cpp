@@ -6,6 +6,7 @@
 #include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/control_server.hpp"
 #include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/daemon/fault_fields.hpp"
 #include "rigdrive/daemon/limits_reply.hpp"
 #include "rigdrive/daemon/play_job.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
@@ -103,6 +104,11 @@ struct Daemon::Impl {
       TickRecord r;
       while (telemetry_records.pop(r)) {
         if (!publisher->publish(telemetry::sample_channel, encode_lcm(to_message(r)))) ++publish_failures;
+        if (r.response_warning != 0) {
+          for (const auto& w : warnings_of(r, opt.rig)) {
+            if (!publisher->publish(telemetry::warning_channel, encode_lcm(w))) ++publish_failures;
+          }
+        }
       }
       FaultEvent f;
       while (telemetry_faults.pop(f)) {
@@ -132,7 +138,7 @@ struct Daemon::Impl {
     out << "status state=" << to_string(e.state.load()) << " tick=" << e.tick.load()
         << " drive_index=" << e.drive_index.load() << " drive_samples=" << e.drive_samples.load()
         << " ticks=" << e.ticks.load() << " lost_ticks=" << e.lost_ticks.load() << " faults=" << e.faults.load()
-        << " last_fault=" << to_string(e.last_fault.load()) << " overruns=" << t.overruns
+        << last_fault_fields(e, opt.rig) << " response_warnings=" << e.response_warnings.load() << " overruns=" << t.overruns
         << " skipped=" << t.skipped_periods << " overflows=" << overflows()
         << " latency_p50_us=" << t.latency_p50_us << " latency_p99_us=" << t.latency_p99_us
         << " latency_max_us=" << t.latency_max_us << " fifo=" << (loop->setup().fifo ? 1 : 0)

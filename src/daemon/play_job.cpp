@@ -2,6 +2,7 @@
 
 #include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/daemon/fault_fields.hpp"
 #include "rigdrive/io/rpc3.hpp"
 
 #include <cmath>
@@ -202,7 +203,7 @@ bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
   const char* outcome = rec.ended_in_fault ? "fault" : (rec.drive_completed ? "ok" : "stopped");
   std::ostringstream done;
   done << "done " << outcome << " lost=" << rec.lost_ticks << " samples=" << rec.window.samples()
-       << " missing=" << rec.missing_drive_samples << " last_fault=" << to_string(st.last_fault.load());
+       << " missing=" << rec.missing_drive_samples << last_fault_fields(st, rig_) << " warnings=" << rec.warnings_total;
   // Where the full record is (or why it is not): the client shows the line as it is.
   if (!rec.file.empty()) done << " recording=" << rec.file;
   if (!rec.file_error.empty()) {
@@ -212,6 +213,9 @@ bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
     }
     done << " recording_error=" << why;
   }
+  // The warnings first (at most max_listed_warnings; "done" counts them all): a client that does
+  // not know the word skips the lines.
+  for (const ResponseWarning& w : rec.warnings) ch.send_line(warning_line(w, rig_));
   ch.send_line(done.str());
   // The client gets the play window (sample i belongs to drive sample i), or, for a playback
   // that never reached PLAYING and was kept in memory, the ramps.

@@ -39,6 +39,7 @@ std::string_view to_string(FaultCause c) noexcept {
     case FaultCause::node_fault_status: return "node_fault_status";
     case FaultCause::following_error: return "following_error";
     case FaultCause::estop: return "estop";
+    case FaultCause::response_abort: return "response_abort";
   }
   return "?";
 }
@@ -51,6 +52,7 @@ std::string describe(const FaultEvent& e) {
   if (e.channel != 0) out << ", channel " << static_cast<int>(e.channel);
   if (e.cause == FaultCause::emcy) out << ", code 0x" << std::hex << e.code << std::dec;
   if (e.limit != 0.0 || e.value != 0.0) out << ", value " << e.value << " limit " << e.limit;
+  if (e.drive_index >= 0) out << ", drive sample " << e.drive_index;
   return out.str();
 }
 
@@ -98,8 +100,13 @@ bool PlaybackEngine::request(const Request& r) {
 void PlaybackEngine::raise(FaultEvent e) noexcept {
   e.state = machine_.state();
   status_.faults.store(status_.faults.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-  status_.last_fault.store(e.cause, std::memory_order_relaxed);
+  status_.last_fault_node.store(e.node, std::memory_order_relaxed);
+  status_.last_fault_channel.store(e.channel, std::memory_order_relaxed);
+  status_.last_fault_drive_index.store(e.drive_index, std::memory_order_relaxed);
+  status_.last_fault_value.store(e.value, std::memory_order_relaxed);
+  status_.last_fault_limit.store(e.limit, std::memory_order_relaxed);
   status_.last_fault_tick.store(e.tick, std::memory_order_relaxed);
+  status_.last_fault.store(e.cause, std::memory_order_release);
   if (faults_ != nullptr) faults_->push(e);
   const bool was_moving = machine_.current().moving;
   const bool was_ramping_out = machine_.state() == PlaybackState::ramp_out;
@@ -145,6 +152,7 @@ void PlaybackEngine::handle(const Request& r) noexcept {
         session_.arm();
         session_fault_seen_ = false;
         for (int a = 0; a < n_; ++a) command_m_[a] = last_command_m_[a] = hold_m_[a];
+        for (int j = 0; j < m_; ++j) beyond_warning_[j] = beyond_abort_[j] = 0;
         status_.drive_samples.store(drive_->samples, std::memory_order_relaxed);
       }
       break;
@@ -177,6 +185,11 @@ void PlaybackEngine::handle(const Request& r) noexcept {
       if (ok) {
         status_.last_fault.store(FaultCause::none, std::memory_order_relaxed);
         status_.last_fault_tick.store(0, std::memory_order_relaxed);
+        status_.last_fault_node.store(0, std::memory_order_relaxed);
+        status_.last_fault_channel.store(0, std::memory_order_relaxed);
+        status_.last_fault_drive_index.store(-1, std::memory_order_relaxed);
+        status_.last_fault_value.store(0.0, std::memory_order_relaxed);
+        status_.last_fault_limit.store(0.0, std::memory_order_relaxed);
       }
       break;
     case RequestKind::disarm:
@@ -246,6 +259,8 @@ void PlaybackEngine::tick() noexcept {
 
   const bool active = rules(tick_state).nodes_enabled;
   if (active) check_answers(s, tick_state);
+  record_.response_warning = 0;
+  if (active) check_responses(s, drive_index);
 
   record_.tick = s.tick;
   record_.monotonic_ns = can::monotonic_now().count();
@@ -332,6 +347,41 @@ void PlaybackEngine::check_answers(const can::TickSample& s, PlaybackState tick_
       // One feedback fault per tick is enough to ramp out; further ones are the same event.
       if (!machine_.fault_latched()) raise(e);
       return;
+    }
+  }
+}
+
+// A level counts only measured samples: a lost answer (held value) neither counts nor ends an
+// excursion. |NaN| counts as beyond. A warning is marked once per excursion, on the sample that
+// completes warning_count; an abort raises once, the first channel to complete abort_count.
+void PlaybackEngine::check_responses(const can::TickSample& s, std::int64_t drive_index) noexcept {
+  for (int j = 0; j < m_; ++j) {
+    if (!s.response_received[static_cast<std::size_t>(j)]) continue;
+    const ResponseChannelConfig& cfg = rig_.responses[static_cast<std::size_t>(j)];
+    const double v = s.responses[static_cast<std::size_t>(j)];
+    if (cfg.warning_level > 0.0) {
+      if (std::fabs(v) <= cfg.warning_level) {
+        beyond_warning_[j] = 0;
+      } else if (beyond_warning_[j] <= cfg.warning_count && ++beyond_warning_[j] == cfg.warning_count) {
+        record_.response_warning |= std::uint64_t{1} << j;
+        status_.response_warnings.store(status_.response_warnings.load(std::memory_order_relaxed) + 1,
+                                        std::memory_order_relaxed);
+      }
+    }
+    if (cfg.abort_level > 0.0) {
+      if (std::fabs(v) <= cfg.abort_level) {
+        beyond_abort_[j] = 0;
+      } else if (beyond_abort_[j] <= cfg.abort_count && ++beyond_abort_[j] == cfg.abort_count &&
+                 !machine_.fault_latched()) {
+        FaultEvent e;
+        e.tick = s.tick;
+        e.cause = FaultCause::response_abort;
+        e.channel = static_cast<std::uint8_t>(j + 1);
+        e.value = v;
+        e.limit = cfg.abort_level;
+        e.drive_index = drive_index;
+        raise(e);
+      }
     }
   }
 }

@@ -12,6 +12,7 @@ io::Rpc3Header recording_records(const Recording& rec) {
   h.set("RIGDRIVE_MISSING_SAMPLES", std::to_string(rec.missing_drive_samples));
   h.set("RIGDRIVE_ENDED_IN_FAULT", rec.ended_in_fault ? "YES" : "NO");
   h.set("RIGDRIVE_FIRST_PLAY_SAMPLE", std::to_string(rec.first_play_sample));
+  h.set("RIGDRIVE_RESPONSE_WARNINGS", std::to_string(rec.warnings_total));
   return h;
 }
 
@@ -70,6 +71,7 @@ void Recorder::update_file_records() {
   now.missing_drive_samples = drive_samples_ - played_;
   now.drive_completed = played_ == drive_samples_;
   now.ended_in_fault = ended_in_fault_;
+  now.warnings_total = warnings_total_;
   const io::Rpc3Header records = recording_records(now);
   for (const auto& r : records.records()) file_->set_record(r.key, r.value);
 }
@@ -98,6 +100,11 @@ bool Recorder::add(const TickRecord& r) {
     return true;
   }
   if (!r.complete) ++lost_ticks_;
+  for (int j = 0; j < m_ && r.response_warning != 0; ++j) {
+    if ((r.response_warning & (std::uint64_t{1} << j)) == 0) continue;
+    ++warnings_total_;
+    if (warnings_.size() < max_listed_warnings) warnings_.push_back({j, r.tick, r.drive_index, r.response[j]});
+  }
   for (int j = 0; j < m_; ++j) {
     if (r.response_received & (std::uint64_t{1} << j)) last_[static_cast<std::size_t>(j)] = r.response[j];
     row_[static_cast<std::size_t>(j)] = last_[static_cast<std::size_t>(j)];
@@ -148,6 +155,8 @@ Recording Recorder::result() const {
   rec.drive_completed = played_ == drive_samples_;
   rec.ended_in_fault = ended_in_fault_;
   rec.first_tick = first_tick_;
+  rec.warnings = warnings_;
+  rec.warnings_total = warnings_total_;
   rec.file = file_done_;
   rec.file_error = file_error_;
   return rec;

@@ -87,6 +87,12 @@ void validate(const RigConfig& c) {
     require(names.insert(r.name).second, who + "name used twice (actuator and response names share one space)");
     require(r.channel >= 1 && r.channel <= can::max_response_channels, who + "channel must be 1..64");
     require(channels.insert(r.channel).second, who + "channel " + std::to_string(r.channel) + " used twice");
+    require(std::isfinite(r.warning_level) && r.warning_level >= 0.0, who + "warning_level must be >= 0 (0: none)");
+    require(std::isfinite(r.abort_level) && r.abort_level >= 0.0, who + "abort_level must be >= 0 (0: none)");
+    require(r.warning_level == 0.0 || r.abort_level == 0.0 || r.abort_level > r.warning_level,
+            who + "abort_level must be above warning_level");
+    require(r.warning_count >= 1 && r.warning_count <= b::max_level_count, who + "warning_count must be 1..100000");
+    require(r.abort_count >= 1 && r.abort_count <= b::max_level_count, who + "abort_count must be 1..100000");
   }
 }
 

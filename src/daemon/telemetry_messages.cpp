@@ -47,6 +47,27 @@ rigdrive_lcm::fault_t to_message(const FaultEvent& e, std::int64_t utime_us) {
   return m;
 }
 
+std::vector<rigdrive_lcm::warning_t> warnings_of(const TickRecord& r, const RigConfig& rig) {
+  std::vector<rigdrive_lcm::warning_t> out;
+  for (int j = 0; j < r.responses && j < static_cast<int>(rig.responses.size()); ++j) {
+    if ((r.response_warning & (std::uint64_t{1} << j)) == 0) continue;
+    const ResponseChannelConfig& ch = rig.responses[static_cast<std::size_t>(j)];
+    rigdrive_lcm::warning_t m;
+    m.utime = r.utime_us;
+    m.tick = static_cast<std::int32_t>(r.tick);
+    m.state = std::string(to_string(r.state));
+    m.drive_index = r.drive_index;
+    m.channel = ch.channel;
+    m.name = ch.name;
+    m.unit = ch.unit;
+    m.value = r.response[j];
+    m.level = ch.warning_level;
+    m.count = ch.warning_count;
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
 rigdrive_lcm::status_t to_message(const StatusInputs& s, std::int64_t utime_us) {
   rigdrive_lcm::status_t m;
   const EngineStatus& e = *s.engine;
@@ -59,6 +80,7 @@ rigdrive_lcm::status_t to_message(const StatusInputs& s, std::int64_t utime_us) 
   m.lost_ticks = static_cast<std::int64_t>(e.lost_ticks.load());
   m.faults = static_cast<std::int64_t>(e.faults.load());
   m.last_fault = std::string(to_string(e.last_fault.load()));
+  m.response_warnings = static_cast<std::int64_t>(e.response_warnings.load());
   m.overruns = static_cast<std::int64_t>(s.timing.overruns);
   m.skipped_periods = static_cast<std::int64_t>(s.timing.skipped_periods);
   m.handoff_overflows = static_cast<std::int64_t>(s.handoff_overflows);

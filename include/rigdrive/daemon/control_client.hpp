@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace rigdrive::daemon {
 
@@ -23,6 +24,7 @@ class ControlClient {
   struct PlayResult {
     bool refused = false;             // not played: refused, or no word from the RT loop in time
     std::string reply;                // "refused ...", "timeout ..." or the "done ..." line
+    std::vector<std::string> warnings;  // the "warning ..." lines (response warnings), in order
     std::vector<std::uint8_t> file;   // the recorded response, RPC III bytes
   };
   // Sends the drive file's bytes, calls `progress(index, samples, state)` for each progress line.

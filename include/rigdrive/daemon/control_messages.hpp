@@ -10,7 +10,8 @@
 //   refused   not done, and why: the RT loop's state table, a bad drive, a limit, busy
 //   timeout   the RT loop gave no answer within the deadline; the request may still be carried
 //             out when the loop resumes. Never taken for done.
-//   progress, done, file   a playback's progress, end and recording
+//   progress, warning, done, file   a playback's progress, its response warnings (sent just
+//             before done), its end and its recording
 
 #include <cstddef>
 #include <cstdint>
@@ -38,7 +39,7 @@ std::variant<ControlRequest, std::string> parse_request(const std::string& line)
 // line and must not get 204.9 for 204.85.
 std::string exact_text(double x);
 
-enum class ReplyWord : std::uint8_t { status, limits, ok, refused, timeout, progress, done, file, unknown };
+enum class ReplyWord : std::uint8_t { status, limits, ok, refused, timeout, progress, done, file, warning, unknown };
 ReplyWord reply_word(std::string_view line) noexcept;
 
 }  // namespace rigdrive::daemon

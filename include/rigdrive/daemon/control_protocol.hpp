@@ -9,7 +9,8 @@
 //                                   | refused <why> | timeout <why> (no word from the RT loop)
 //   play <n>  + n bytes (RPC III)   refused <why>            (too large, drive checks, busy, ...)
 //                                   progress <i> <n> <STATE> (every ~100 ms while playing)
-//                                   done <ok|fault|stopped> lost=<k> ...
+//                                   warning channel=<name> ... (per response warning, fault_fields.hpp)
+//                                   done <ok|fault|stopped> lost=<k> ... warnings=<w>
 //                                   file <m> + m bytes       (the recorded response, RPC III)
 // A play refused before its bytes were read (too large, bad line) ends the connection: the bytes
 // that follow cannot be told from lines. The verbs and reply words: control_messages.hpp.

@@ -7,7 +7,10 @@
 // Faults watched while the nodes are enabled: node silent for max_consecutive_lost ticks in a row
 // (lost samples), node heartbeat lost, EMCY, bus down or bus-off (all four detected by the
 // session), feedback outside the stroke, feedback status FAULT or INTERLOCK, and the following
-// error. Each becomes a FaultEvent with its cause and tick; the state table then ramps out.
+// error, and a response beyond its abort_level for abort_count samples in a row. Each becomes a
+// FaultEvent with its cause and tick; the state table then ramps out. A response beyond its
+// warning_level for warning_count samples in a row is marked in that tick's record (once per
+// excursion) and the play goes on.
 //
 // RT-safe: tick(). Every buffer is allocated by the constructor; requests arrive through a
 // lock-free hand-off (request() is for non-RT threads), records and faults leave through others.
@@ -79,6 +82,7 @@ enum class FaultCause : std::uint8_t {
   node_fault_status,   // FEEDBACK status FAULT or INTERLOCK
   following_error,     // |feedback - previous command| above max_following_error_m
   estop,               // operator emergency stop
+  response_abort,      // |response| beyond its abort_level for abort_count samples in a row
 };
 std::string_view to_string(FaultCause c) noexcept;
 
@@ -88,11 +92,13 @@ struct FaultEvent {
   std::uint8_t node = 0;       // actuator node, 0x40 for the DAQ, 0 when not about one node
   std::uint8_t channel = 0;    // response channel for a silent DAQ channel
   std::uint16_t code = 0;      // EMCY error code
-  double value = 0;            // what was seen (position, error) where it applies
+  double value = 0;            // what was seen (position, error, response) where it applies
   double limit = 0;
+  std::int64_t drive_index = -1;  // drive sample commanded in that tick, -1 outside PLAYING
   PlaybackState state = PlaybackState::idle;  // state in which it was detected
 };
-// One line: "FAULT at tick 1234 in PLAYING: feedback_stroke, node 2, value 0.0512 limit 0.05".
+// One line: "FAULT at tick 1234 in PLAYING: feedback_stroke, node 2, value 0.0512 limit 0.05,
+// drive sample 1000".
 std::string describe(const FaultEvent& e);
 
 // One tick as the recorder and telemetry see it. Plain and fixed-size: copied by the RT loop.
@@ -108,6 +114,7 @@ struct TickRecord {
   std::uint8_t command_flags = 0;
   std::uint32_t feedback_received = 0;          // bit i: actuator i answered
   std::uint64_t response_received = 0;          // bit j: channel j answered
+  std::uint64_t response_warning = 0;           // bit j: channel j reached its warning this tick
   double command_m[max_actuators] = {};
   double feedback_m[max_actuators] = {};        // last value held where lost
   std::uint8_t feedback_status[max_actuators] = {};
@@ -126,6 +133,13 @@ struct EngineStatus {
   std::atomic<std::uint64_t> faults{0};
   std::atomic<FaultCause> last_fault{FaultCause::none};
   std::atomic<std::uint32_t> last_fault_tick{0};
+  // What the last fault was about (FaultEvent's fields), stored before last_fault.
+  std::atomic<std::uint8_t> last_fault_node{0};
+  std::atomic<std::uint8_t> last_fault_channel{0};
+  std::atomic<std::int64_t> last_fault_drive_index{-1};
+  std::atomic<double> last_fault_value{0.0};
+  std::atomic<double> last_fault_limit{0.0};
+  std::atomic<std::uint64_t> response_warnings{0};  // warnings since start
   std::atomic<std::uint64_t> refused_requests{0};  // requests the state table refused
 };
 // last_fault is the fault latched since the last reset: reset clears it to none, so a clean
@@ -153,6 +167,8 @@ class PlaybackEngine {
   void handle(const Request& r) noexcept;
   void raise(FaultEvent e) noexcept;
   void check_answers(const can::TickSample& s, PlaybackState tick_state) noexcept;
+  // The response levels: sets record_.response_warning, raises response_abort.
+  void check_responses(const can::TickSample& s, std::int64_t drive_index) noexcept;
   void start_ramp_out() noexcept;
 
   RigConfig rig_;
@@ -176,6 +192,8 @@ class PlaybackEngine {
   double command_m_[max_actuators] = {};       // this tick's command
   double last_command_m_[max_actuators] = {};  // previous tick's command
   std::int32_t counts_[max_actuators] = {};
+  int beyond_warning_[max_responses] = {};  // consecutive samples beyond warning_level
+  int beyond_abort_[max_responses] = {};    // consecutive samples beyond abort_level
   TickRecord record_;
   EngineStatus status_;
 };

@@ -23,6 +23,18 @@
 
 namespace rigdrive::daemon {
 
+// A response beyond its warning_level for warning_count samples in a row (playback_engine.hpp),
+// as the play's result lists it.
+struct ResponseWarning {
+  int channel = 0;               // index into the rig's responses
+  std::uint32_t tick = 0;
+  std::int64_t drive_index = -1; // drive sample of that tick, -1 in a ramp
+  double value = 0;              // the response on the sample that completed the count
+};
+// The result lists at most this many warnings (a warning per excursion, and a long drive may
+// have thousands); warnings_total counts them all.
+inline constexpr std::size_t max_listed_warnings = 100;
+
 struct Recording {
   signal::TimeHistory full;    // empty (0 samples) when the full record went to a file
   signal::TimeHistory window;
@@ -33,6 +45,8 @@ struct Recording {
   std::uint32_t first_tick = 0;
   bool ended_in_fault = false;
   bool drive_completed = false;      // every drive sample was played
+  std::vector<ResponseWarning> warnings;  // the first max_listed_warnings, in order
+  long long warnings_total = 0;
   std::string file;                  // the finished recording file, "" when none was written
   std::string file_error;            // why the file could not be written or finished ("" if fine)
 };
@@ -80,6 +94,8 @@ class Recorder {
   long long played_ = 0;
   long long first_play_sample_ = -1;
   long long lost_ticks_ = 0;
+  std::vector<ResponseWarning> warnings_;
+  long long warnings_total_ = 0;
   std::uint32_t first_tick_ = 0;
   std::unique_ptr<io::Rpc3StreamWriter> file_;
   std::string file_path_;

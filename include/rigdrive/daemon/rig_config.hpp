@@ -28,6 +28,15 @@ struct ResponseChannelConfig {
   std::string name;          // e.g. "LF_SPINDLE_Z"
   std::string unit;          // e.g. "m/s^2"
   std::uint8_t channel = 1;  // CAN response channel 1..64
+  // Response limits, as rig software has them (abort envelopes, alarm/abort levels): |response|
+  // in the channel's unit beyond warning_level for warning_count samples in a row is a warning
+  // (published, listed in the play's result, the play goes on); beyond abort_level for
+  // abort_count samples in a row is a fault that ramps out. 0 = no such level. A count of 1 lets
+  // no sample beyond through; a larger one rides out single-sample spikes (noise, glitches).
+  double warning_level = 0.0;
+  double abort_level = 0.0;
+  int warning_count = 1;
+  int abort_count = 1;
 };
 
 enum class Pacing : std::uint8_t {
@@ -83,6 +92,7 @@ inline constexpr double max_drive_s = 86400.0;  // a day
 inline constexpr double max_timeout_s = 60.0;   // heartbeat, lockstep, watchdog stall
 inline constexpr double max_flush_s = 3600.0;
 inline constexpr double max_bit_rate = 8e6;     // CAN FD's data phase
+inline constexpr int max_level_count = 100000;  // consecutive samples for a response level
 }  // namespace config_bounds
 
 }  // namespace rigdrive::daemon

@@ -8,6 +8,7 @@
 #include <rigdrive_lcm/fault_t.hpp>
 #include <rigdrive_lcm/sample_t.hpp>
 #include <rigdrive_lcm/status_t.hpp>
+#include <rigdrive_lcm/warning_t.hpp>
 
 #include <cstdint>
 #include <vector>
@@ -16,6 +17,8 @@ namespace rigdrive::daemon {
 
 rigdrive_lcm::sample_t to_message(const TickRecord& r);
 rigdrive_lcm::fault_t to_message(const FaultEvent& e, std::int64_t utime_us);
+// The response warnings a tick marks (TickRecord::response_warning), one message per channel.
+std::vector<rigdrive_lcm::warning_t> warnings_of(const TickRecord& r, const RigConfig& rig);
 
 struct StatusInputs {
   const EngineStatus* engine = nullptr;

@@ -21,6 +21,7 @@ inline constexpr const char* default_lcm_url = "udpm://239.255.76.67:7667?ttl=0"
 inline constexpr const char* sample_channel = "RIGDRIVE_SAMPLE";
 inline constexpr const char* status_channel = "RIGDRIVE_STATUS";
 inline constexpr const char* fault_channel = "RIGDRIVE_FAULT";
+inline constexpr const char* warning_channel = "RIGDRIVE_WARNING";
 
 class Publisher {
  public:
