@@ -1,8 +1,10 @@
 // `rigdrive status | stop | estop | reset`: one request to rigdrived over its control socket.
+// status says it in sentences (status_sentence.hpp), or with --key-value as the daemon's line.
 // Exit 0 only on the RT loop's word that it was done ("ok ..."); a refusal or a timeout (no
 // answer from the real-time loop) exits 1 with the daemon's line.
 
 #include "command.hpp"
+#include "status_sentence.hpp"
 
 #include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/control_messages.hpp"
@@ -19,13 +21,19 @@ using rigdrive::daemon::Verb;
 rigdrive::cli::Setup simple(Verb verb) {
   return [verb](CLI::App& sub) -> rigdrive::cli::Runner {
     auto socket = std::make_shared<std::string>(rigdrive::daemon::default_socket_path);
+    auto key_value = std::make_shared<bool>(false);
     sub.add_option("--socket", *socket, "rigdrived's control socket")->capture_default_str();
-    return [socket, verb]() {
+    if (verb == Verb::status) {
+      sub.add_flag("--key-value", *key_value,
+                   "print the daemon's status line (status state= tick= ... last_fault= ...), for scripts, "
+                   "instead of sentences");
+    }
+    return [socket, key_value, verb]() {
       ControlClient client(*socket);
       const std::string reply = client.request(rigdrive::daemon::format_request({verb, 0}));
       const ReplyWord word = rigdrive::daemon::reply_word(reply);
       if (verb == Verb::status && word == ReplyWord::status) {
-        for (const auto& [k, v] : rigdrive::daemon::parse_fields(reply)) std::cout << k << ": " << v << "\n";
+        std::cout << (*key_value ? reply : rigdrive::cli::status_sentence(reply)) << "\n";
         return 0;
       }
       std::cout << reply << "\n";

@@ -45,7 +45,10 @@ int run_play(const PlayOptions& o) {
     std::cerr << "rigdrive: " << result.reply << "\n";
     return 1;
   }
-  if (o.key_value) std::cout << result.reply << "\n";
+  if (o.key_value) {
+    for (const std::string& w : result.warnings) std::cout << w << "\n";
+    std::cout << result.reply << "\n";
+  }
   if (!result.file.empty()) {
     rigdrive::io::write_file_atomically(o.output, result.file);
     if (o.key_value) std::cout << "response written to " << o.output << "\n";
@@ -64,7 +67,7 @@ int run_play(const PlayOptions& o) {
   }
   if (!o.key_value) {
     std::cout << rigdrive::cli::play_sentence(result.reply, drive.sample_rate(), static_cast<long long>(drive.samples()),
-                                              result.file.empty() ? "" : o.output)
+                                              result.file.empty() ? "" : o.output, result.warnings)
               << "\n";
   }
   return result.reply.rfind("done ok", 0) == 0 ? 0 : 1;
@@ -77,8 +80,9 @@ rigdrive::cli::Runner setup(CLI::App& sub) {
   sub.add_option("--target", o->target, "desired response: print each channel's RMS error ratio");
   sub.add_option("--socket", o->socket, "rigdrived's control socket")->capture_default_str();
   sub.add_flag("--key-value", o->key_value,
-               "end with the daemon's key=value line (done <ok|fault|stopped> lost= samples= missing= last_fault= "
-               "recording=) and the response's path, for scripts, instead of a sentence");
+               "end with the daemon's key=value lines (one `warning channel= sample= value= level=` per response "
+               "warning, then done <ok|fault|stopped> lost= samples= missing= last_fault= warnings= recording=) and "
+               "the response's path, for scripts, instead of a sentence");
   return [o]() { return run_play(*o); };
 }
 

@@ -1,7 +1,10 @@
 #include "play_sentence.hpp"
 
+#include "fault_words.hpp"
+
 #include "rigdrive/daemon/control_protocol.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -10,31 +13,22 @@ namespace rigdrive::cli {
 
 namespace {
 
-std::string field(const std::vector<std::pair<std::string, std::string>>& f, const std::string& key) {
-  for (const auto& [k, v] : f) {
-    if (k == key) return v;
-  }
-  return {};
-}
+// At most this many warnings are spelled out; the rest are counted.
+constexpr std::size_t kWarningsSaid = 5;
 
-// "heartbeat_lost" -> "a node's heartbeat was lost"
-std::string fault_words(const std::string& cause) {
-  if (cause == "lost_samples") return "too many samples in a row were lost on the bus";
-  if (cause == "heartbeat_lost") return "a node's heartbeat was lost";
-  if (cause == "emcy") return "a node reported an emergency (EMCY)";
-  if (cause == "bus_down") return "the CAN interface went down";
-  if (cause == "bus_off") return "the CAN controller went bus-off";
-  if (cause == "feedback_stroke") return "an actuator's measured position left its stroke";
-  if (cause == "node_fault_status") return "a node reported FAULT or INTERLOCK";
-  if (cause == "following_error") return "an actuator did not follow its command (following error)";
-  if (cause == "estop") return "an emergency stop was requested";
-  return "a fault (" + cause + ")";
+std::string warnings_words(const std::vector<std::string>& lines, long long total) {
+  if (total <= 0) return {};
+  std::string s = total == 1 ? " There was 1 response warning: " : " There were " + std::to_string(total) + " response warnings: ";
+  for (std::size_t i = 0; i < lines.size() && i < kWarningsSaid; ++i) s += (i > 0 ? "; " : "") + warning_words(lines[i]);
+  const long long said = static_cast<long long>(std::min(lines.size(), kWarningsSaid));
+  if (total > said) s += "; and " + std::to_string(total - said) + " more (--key-value lists up to 100)";
+  return s + ".";
 }
 
 }  // namespace
 
 std::string play_sentence(const std::string& done, double rate_hz, long long drive_samples,
-                          const std::string& response_path) {
+                          const std::string& response_path, const std::vector<std::string>& warnings) {
   std::istringstream words(done);
   std::string head, outcome;
   words >> head >> outcome;
@@ -52,7 +46,7 @@ std::string play_sentence(const std::string& done, double rate_hz, long long dri
     s = "The drive played to its end (" + std::string(len) + ") and the rig ramped back to its hold position";
     s += lost > 0 ? "; " + std::to_string(lost) + " ticks were lost on the bus." : ", with no tick lost.";
   } else if (outcome == "fault") {
-    s = "The play stopped in a fault " + std::string(at) + ": " + fault_words(field(f, "last_fault")) +
+    s = "The play stopped in a fault " + std::string(at) + ": " + fault_words(f, rate_hz) +
         ". The rig ramped to its hold position and disabled; " + std::to_string(missing) +
         " samples of the drive were not played, " + std::to_string(lost) + " ticks were lost. Run `rigdrive reset` before the next play.";
   } else if (outcome == "stopped") {
@@ -61,6 +55,8 @@ std::string play_sentence(const std::string& done, double rate_hz, long long dri
   } else {
     return done;  // a line this client does not know: shown as it is
   }
+  const std::string total = field(f, "warnings");
+  s += warnings_words(warnings, total.empty() ? static_cast<long long>(warnings.size()) : std::atoll(total.c_str()));
   if (!response_path.empty()) s += " The response is in " + response_path + ".";
   const std::string recording = field(f, "recording");
   if (!recording.empty()) s += " The daemon's full record is " + recording + ".";

@@ -4,12 +4,14 @@
 // key=value form stays available to scripts behind --key-value).
 
 #include <string>
+#include <vector>
 
 namespace rigdrive::cli {
 
 // `done` is the daemon's line, `rate_hz` the drive's rate, `drive_samples` its length,
-// `response_path` where the client wrote the response ("" when none came back).
+// `response_path` where the client wrote the response ("" when none came back), `warnings` the
+// play's "warning ..." lines (response warnings, said after what happened).
 std::string play_sentence(const std::string& done, double rate_hz, long long drive_samples,
-                          const std::string& response_path);
+                          const std::string& response_path, const std::vector<std::string>& warnings = {});
 
 }  // namespace rigdrive::cli

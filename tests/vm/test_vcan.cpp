@@ -11,6 +11,7 @@
 #include "rigdrive/can/socketcan_bus.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/recorder.hpp"
+#include "rigdrive/sim/plant.hpp"
 #include "rigdrive/sim/rig_nodes.hpp"
 #include "rigdrive/sim/trailer.hpp"
 
@@ -455,8 +456,10 @@ TEST(VcanSocket, BusOffErrorFrameSetsTheStateAndRestartClearsIt) {
 // The daemon's engine playing to rigdrive-sim over vcan0: a bus-off error frame mid-play is a
 // fault with cause bus_off, the command ramps out to hold (recorded: a ramp, not a step), FAULT
 // latches.
-TEST(VcanDaemon, BusOffWhilePlayingFaultsAndRampsOut) {
-  auto sim = start_sim();
+namespace {
+
+// The daemon's trailer rig on vcan0: lockstep, generous timeouts for QEMU's stalls.
+daemon::RigConfig vcan_trailer_rig() {
   daemon::RigConfig rig;
   rig.sample_rate_hz = rate;
   rig.pacing = daemon::Pacing::lockstep;
@@ -473,18 +476,137 @@ TEST(VcanDaemon, BusOffWhilePlayingFaultsAndRampsOut) {
   }
   rig.responses = {{"R1", "m/s^2", 1}, {"R2", "m/s^2", 2}};
   daemon::validate(rig);
+  return rig;
+}
+
+// A smooth sine of 1.5 Hz under a half-sine taper, opposite on the two sides.
+signal::TimeHistory tapered_sine(Eigen::Index samples) {
+  signal::TimeHistory drive({{"A1", "m"}, {"A2", "m"}}, rate, samples);
+  for (Eigen::Index k = 0; k < drive.samples(); ++k) {
+    const double x = 0.01 * std::sin(3.141592653589793 * static_cast<double>(k) / static_cast<double>(samples - 1)) *
+                     std::sin(2 * 3.141592653589793 * 1.5 * static_cast<double>(k) / rate);
+    drive(k, 0) = x;
+    drive(k, 1) = -x;
+  }
+  return drive;
+}
+
+// The command of the ramp out in `rec` (the last ramp_out ticks) is a ramp to hold, not a step.
+void expect_ramped_out(const daemon::Recording& rec, const daemon::RigConfig& rig) {
+  const Eigen::Index cmd = rec.full.find_channel("CMD_A1");
+  const Eigen::Index last = rec.full.samples() - 1;
+  const int ramp_out = rig.ramp_ticks(rig.ramp_out_s);
+  EXPECT_EQ(rec.full(last, cmd), 0.0) << "ramped out to hold";
+  const double from = std::fabs(rec.full(last - ramp_out, cmd));
+  for (Eigen::Index t = last - ramp_out + 1; t <= last; ++t) {
+    EXPECT_LE(std::fabs(rec.full(t, cmd) - rec.full(t - 1, cmd)), 3.141592653589793 * from / (2.0 * ramp_out) + 1e-12)
+        << "tick " << t;
+  }
+}
+
+// The engine playing `drive` to rigdrive-sim over vcan0 until the recording is complete.
+struct VcanPlay {
+  daemon::Recording rec;
+  std::vector<daemon::FaultEvent> faults;
+  daemon::PlaybackState state = daemon::PlaybackState::idle;
+};
+VcanPlay play_on_vcan(const daemon::RigConfig& rig, const signal::TimeHistory& drive) {
   SocketCanBus host = open_host();
   can::PlaybackSession session(host, daemon::session_config(rig));
   rt::Handoff<daemon::TickRecord> records(8192);
   rt::Handoff<daemon::FaultEvent> faults(64);
   daemon::PlaybackEngine engine(rig, session, &records, nullptr, &faults);
-  signal::TimeHistory drive({{"A1", "m"}, {"A2", "m"}}, rate, 1000);
-  for (Eigen::Index k = 0; k < drive.samples(); ++k) {
-    const double x = 0.01 * std::sin(3.141592653589793 * static_cast<double>(k) / 999.0) *
-                     std::sin(2 * 3.141592653589793 * 1.5 * static_cast<double>(k) / rate);
-    drive(k, 0) = x;
-    drive(k, 1) = -x;
+  const daemon::LoadedDrive loaded = daemon::load_drive(drive, rig);
+  daemon::Recorder recorder(rig, loaded.samples);
+  EXPECT_TRUE(engine.request({daemon::RequestKind::arm, &loaded}));
+  engine.tick();
+  EXPECT_TRUE(engine.request({daemon::RequestKind::start, nullptr}));
+  for (int t = 0; t < 5000 && !recorder.finished(); ++t) {
+    engine.tick();
+    daemon::TickRecord r;
+    while (records.pop(r)) recorder.add(r);
   }
+  EXPECT_TRUE(recorder.finished());
+  VcanPlay p{recorder.result(), {}, engine.state()};
+  daemon::FaultEvent e;
+  while (faults.pop(e)) p.faults.push_back(e);
+  return p;
+}
+
+// Half the peak of the left spindle's response to `drive`, from the trailer run offline.
+double half_peak_left(const signal::TimeHistory& drive) {
+  sim::TrailerAxle plant{sim::TrailerParams{}};
+  return 0.5 * sim::simulate(plant, drive).channel(0).cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+// A response beyond its abort level over vcan0: a response_abort fault naming channel, drive
+// sample and value (the recorded response holds it, and nothing before it was beyond), ramped out.
+TEST(VcanDaemon, ResponseBeyondItsAbortLevelFaultsAndRampsOut) {
+  auto sim = start_sim();
+  daemon::RigConfig rig = vcan_trailer_rig();
+  const signal::TimeHistory drive = tapered_sine(1000);
+  const double level = half_peak_left(drive);
+  rig.responses[0].abort_level = level;
+  rig.responses[0].abort_count = 2;
+  const VcanPlay p = play_on_vcan(rig, drive);
+  EXPECT_EQ(p.state, daemon::PlaybackState::fault);
+  ASSERT_FALSE(p.faults.empty());
+  const daemon::FaultEvent& e = p.faults[0];
+  EXPECT_EQ(e.cause, daemon::FaultCause::response_abort) << daemon::describe(e);
+  EXPECT_EQ(e.channel, 1) << daemon::describe(e);
+  EXPECT_EQ(e.state, daemon::PlaybackState::playing) << daemon::describe(e);
+  EXPECT_EQ(e.limit, level);
+  EXPECT_GT(std::fabs(e.value), level) << daemon::describe(e);
+  ASSERT_GE(e.drive_index, 1) << daemon::describe(e);
+  const signal::TimeHistory& w = p.rec.window;
+  ASSERT_EQ(w.samples(), e.drive_index + 1) << daemon::describe(e);
+  EXPECT_EQ(w(e.drive_index, 0), e.value);
+  EXPECT_GT(std::fabs(w(e.drive_index - 1, 0)), level) << "abort_count 2: the sample before was beyond too";
+  for (Eigen::Index k = 0; k + 1 < e.drive_index; ++k) {
+    ASSERT_FALSE(std::fabs(w(k, 0)) > level && std::fabs(w(k + 1, 0)) > level) << "two beyond in a row earlier, at " << k;
+  }
+  EXPECT_TRUE(p.rec.ended_in_fault);
+  expect_ramped_out(p.rec, rig);
+}
+
+// A warning level over vcan0: the drive plays to its end, each excursion warned once.
+TEST(VcanDaemon, ResponseBeyondItsWarningLevelWarnsAndPlaysOn) {
+  auto sim = start_sim();
+  daemon::RigConfig rig = vcan_trailer_rig();
+  const signal::TimeHistory drive = tapered_sine(1000);
+  const double level = half_peak_left(drive);
+  rig.responses[0].warning_level = level;
+  const VcanPlay p = play_on_vcan(rig, drive);
+  EXPECT_EQ(p.state, daemon::PlaybackState::idle);
+  EXPECT_TRUE(p.faults.empty());
+  EXPECT_TRUE(p.rec.drive_completed);
+  ASSERT_FALSE(p.rec.warnings.empty());
+  // Excursions of the recorded response beyond the level: one warning each, at its first sample.
+  std::vector<std::uint32_t> starts;
+  bool beyond = false;
+  for (Eigen::Index t = 0; t < p.rec.full.samples(); ++t) {
+    const bool now = std::fabs(p.rec.full(t, 0)) > level;
+    if (now && !beyond) starts.push_back(p.rec.first_tick + static_cast<std::uint32_t>(t));
+    beyond = now;
+  }
+  ASSERT_EQ(p.rec.warnings.size(), starts.size());
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    EXPECT_EQ(p.rec.warnings[i].tick, starts[i]) << i;
+    EXPECT_EQ(p.rec.warnings[i].channel, 0);
+  }
+}
+
+TEST(VcanDaemon, BusOffWhilePlayingFaultsAndRampsOut) {
+  auto sim = start_sim();
+  const daemon::RigConfig rig = vcan_trailer_rig();
+  SocketCanBus host = open_host();
+  can::PlaybackSession session(host, daemon::session_config(rig));
+  rt::Handoff<daemon::TickRecord> records(8192);
+  rt::Handoff<daemon::FaultEvent> faults(64);
+  daemon::PlaybackEngine engine(rig, session, &records, nullptr, &faults);
+  const signal::TimeHistory drive = tapered_sine(1000);
   const daemon::LoadedDrive loaded = daemon::load_drive(drive, rig);
   daemon::Recorder recorder(rig, loaded.samples);
   ASSERT_TRUE(engine.request({daemon::RequestKind::arm, &loaded}));
@@ -507,15 +629,6 @@ TEST(VcanDaemon, BusOffWhilePlayingFaultsAndRampsOut) {
   EXPECT_EQ(e.state, daemon::PlaybackState::playing);
   EXPECT_GE(e.tick, 300U) << daemon::describe(e);
   EXPECT_LE(e.tick, 303U) << "seen within a tick or two of the error frame: " << daemon::describe(e);
-  const daemon::Recording rec = recorder.result();
-  const Eigen::Index cmd = rec.full.find_channel("CMD_A1");
-  const Eigen::Index last = rec.full.samples() - 1;
-  const int ramp_out = rig.ramp_ticks(rig.ramp_out_s);
-  EXPECT_EQ(rec.full(last, cmd), 0.0) << "ramped out to hold";
-  const double from = std::fabs(rec.full(last - ramp_out, cmd));
-  for (Eigen::Index t = last - ramp_out + 1; t <= last; ++t) {
-    EXPECT_LE(std::fabs(rec.full(t, cmd) - rec.full(t - 1, cmd)), 3.141592653589793 * from / (2.0 * ramp_out) + 1e-12)
-        << "tick " << t;
-  }
+  expect_ramped_out(recorder.result(), rig);
   inject_error_frame(CAN_ERR_RESTARTED);  // leave vcan0's readers as they were
 }

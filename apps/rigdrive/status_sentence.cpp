@@ -1,0 +1,68 @@
+#include "status_sentence.hpp"
+
+#include "fault_words.hpp"
+
+#include "rigdrive/daemon/control_protocol.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace rigdrive::cli {
+
+namespace {
+
+std::string plural(const std::string& n, const char* one, const char* many) {
+  return n + " " + (n == "1" ? one : many);
+}
+
+std::string state_words(const Fields& f, double rate_hz) {
+  const std::string state = field(f, "state");
+  const std::string samples = field(f, "drive_samples");
+  if (state == "IDLE") return "idle (no drive loaded)";
+  if (state == "ARMED") return "armed: a drive of " + samples + " samples is loaded and the actuators hold";
+  if (state == "RAMP_IN") return "ramping in to the drive's first sample";
+  if (state == "RAMP_OUT") return "ramping out to the hold position";
+  if (state == "FAULT") return "in FAULT, latched until `rigdrive reset`; the actuators are disabled";
+  if (state == "PLAYING") {
+    const long long i = std::atoll(field(f, "drive_index").c_str());
+    const long long n = std::atoll(samples.c_str());
+    char at[128];
+    if (rate_hz > 0) {
+      std::snprintf(at, sizeof at, "playing drive sample %lld of %lld (%.1f s of %.1f s)", i, n,
+                    static_cast<double>(i) / rate_hz, static_cast<double>(n) / rate_hz);
+    } else {
+      std::snprintf(at, sizeof at, "playing drive sample %lld of %lld", i, n);
+    }
+    return at;
+  }
+  return "in state " + state;
+}
+
+}  // namespace
+
+std::string status_sentence(const std::string& status) {
+  if (status.rfind("status ", 0) != 0) return status;
+  const Fields f = daemon::parse_fields(status);
+  const double rate_hz = std::atof(field(f, "rate_hz").c_str());
+  std::string s = "rigdrived is " + state_words(f, rate_hz) + " on " + field(f, "interface") + " (" +
+                  field(f, "rate_hz") + " Hz, " + plural(field(f, "actuators"), "actuator", "actuators") + ", " +
+                  plural(field(f, "responses"), "response channel", "response channels") + ").";
+  s += " Since it started: " + plural(field(f, "ticks"), "tick", "ticks") + ", " + field(f, "lost_ticks") +
+       " with an answer lost, " + plural(field(f, "faults"), "fault", "faults");
+  const std::string warnings = field(f, "response_warnings");
+  if (!warnings.empty()) s += ", " + plural(warnings, "response warning", "response warnings");
+  s += ".";
+  const std::string cause = field(f, "last_fault");
+  if (!cause.empty() && cause != "none") s += " The last fault, not yet reset: " + fault_words(f, rate_hz) + ".";
+  const bool fifo = field(f, "fifo") == "1";
+  const bool mlock = field(f, "mlock") == "1";
+  s += std::string(" The real-time loop runs ") + (fifo ? "SCHED_FIFO" : "without SCHED_FIFO (its timing is not guaranteed)") +
+       (mlock ? " with its memory locked" : ", memory not locked") + "; wake-up latency " + field(f, "latency_p50_us") +
+       " us median, " + field(f, "latency_p99_us") + " us at the 99th percentile, " + field(f, "latency_max_us") +
+       " us at most; " + plural(field(f, "overruns"), "overrun", "overruns") + ", " +
+       plural(field(f, "skipped"), "period skipped", "periods skipped") + ", " +
+       plural(field(f, "overflows"), "record dropped", "records dropped") + ".";
+  return s;
+}
+
+}  // namespace rigdrive::cli
