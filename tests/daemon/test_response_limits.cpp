@@ -126,7 +126,10 @@ TEST_F(ResponseLimits, AbortCountsConsecutiveSamples) {
     cfg.responses[0].abort_count = count;
     const auto expected = count_reached(reference_.rec.full, 0, level, count);
     const Played p = play(cfg, drive_);
-    if (count == r) ASSERT_EQ(expected[0], first[0] + r - 1);
+    if (count == r) {
+      ASSERT_FALSE(expected.empty());
+      ASSERT_EQ(expected[0], first[0] + r - 1);
+    }
     if (expected.empty()) {
       EXPECT_TRUE(p.faults.empty());
       EXPECT_TRUE(p.rec.drive_completed);
