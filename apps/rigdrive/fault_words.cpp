@@ -42,14 +42,24 @@ std::string at_sample(const std::string& sample, double rate_hz) {
   return s;
 }
 
+// A measured value for people: four significant digits (the key=value line keeps them all).
+std::string value_words(const std::string& text, const std::string& unit) {
+  if (text.empty()) return "?";
+  char v[48];
+  std::snprintf(v, sizeof v, "%.4g", std::atof(text.c_str()));
+  return std::string(v) + (unit.empty() ? "" : " " + unit);
+}
+
 }  // namespace
 
 std::string fault_words(const Fields& f, double rate_hz) {
   const std::string cause = field(f, "last_fault");
   const std::string channel = field(f, "last_fault_channel");
   if (cause == "response_abort" && !channel.empty()) {
-    return "the response " + channel + " reached " + field(f, "last_fault_value") +
-           at_sample(field(f, "last_fault_sample"), rate_hz) + ", beyond its abort level of " + field(f, "last_fault_limit");
+    const std::string unit = field(f, "last_fault_unit");
+    return "the response " + channel + " reached " + value_words(field(f, "last_fault_value"), unit) +
+           at_sample(field(f, "last_fault_sample"), rate_hz) + ", beyond its abort level of " +
+           value_words(field(f, "last_fault_limit"), unit);
   }
   std::string s = cause_words(cause);
   const std::string actuator = field(f, "last_fault_actuator");
@@ -60,7 +70,7 @@ std::string fault_words(const Fields& f, double rate_hz) {
 std::string warning_words(const std::string& line) {
   const Fields f = daemon::parse_fields(line);
   const std::string unit = field(f, "unit");
-  std::string s = field(f, "channel") + " reached " + field(f, "value") + (unit.empty() ? "" : " " + unit);
+  std::string s = field(f, "channel") + " reached " + value_words(field(f, "value"), unit);
   const std::string sample = field(f, "sample");
   if (!sample.empty()) {
     s += " at drive sample " + sample;
@@ -73,7 +83,7 @@ std::string warning_words(const std::string& line) {
   } else {
     s += " in a ramp (tick " + field(f, "tick") + ")";
   }
-  return s + ", beyond its warning level of " + field(f, "level");
+  return s + ", beyond its warning level of " + value_words(field(f, "level"), unit);
 }
 
 }  // namespace rigdrive::cli

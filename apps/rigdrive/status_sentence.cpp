@@ -44,9 +44,10 @@ std::string status_sentence(const std::string& status) {
   if (status.rfind("status ", 0) != 0) return status;
   const Fields f = daemon::parse_fields(status);
   const double rate_hz = std::atof(field(f, "rate_hz").c_str());
-  std::string s = "rigdrived is " + state_words(f, rate_hz) + " on " + field(f, "interface") + " (" +
-                  field(f, "rate_hz") + " Hz, " + plural(field(f, "actuators"), "actuator", "actuators") + ", " +
-                  plural(field(f, "responses"), "response channel", "response channels") + ").";
+  std::string s = "rigdrived on " + field(f, "interface") + " (" + field(f, "rate_hz") + " Hz, " +
+                  plural(field(f, "actuators"), "actuator", "actuators") + ", " +
+                  plural(field(f, "responses"), "response channel", "response channels") + ") is " +
+                  state_words(f, rate_hz) + ".";
   s += " Since it started: " + plural(field(f, "ticks"), "tick", "ticks") + ", " + field(f, "lost_ticks") +
        " with an answer lost, " + plural(field(f, "faults"), "fault", "faults");
   const std::string warnings = field(f, "response_warnings");

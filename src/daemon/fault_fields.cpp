@@ -45,7 +45,13 @@ std::string last_fault_fields(const EngineStatus& s, const RigConfig& rig) {
     if (!name.empty()) out << " last_fault_actuator=" << name;
   }
   const int channel = s.last_fault_channel.load();
-  if (channel != 0) out << " last_fault_channel=" << response_name(rig, channel);
+  if (channel != 0) {
+    out << " last_fault_channel=" << response_name(rig, channel);
+    if (channel <= static_cast<int>(rig.responses.size())) {
+      const std::string& unit = rig.responses[static_cast<std::size_t>(channel - 1)].unit;
+      if (!unit.empty() && unit.find(' ') == std::string::npos) out << " last_fault_unit=" << unit;
+    }
+  }
   const std::int64_t sample = s.last_fault_drive_index.load();
   if (sample >= 0) out << " last_fault_sample=" << sample;
   const double value = s.last_fault_value.load();

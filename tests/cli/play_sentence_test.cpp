@@ -36,13 +36,15 @@ TEST(PlaySentence, ACompletePlayAndAStoppedOne) {
 TEST(PlaySentence, AResponseAbortNamesTheChannelTheSampleAndTheValue) {
   const std::string s = play_sentence(
       "done fault lost=0 samples=501 missing=3595 last_fault=response_abort last_fault_tick=812 "
-      "last_fault_channel=LEFT_SPINDLE_AZ last_fault_sample=500 last_fault_value=61.25 last_fault_limit=50 warnings=0",
+      "last_fault_channel=LEFT_SPINDLE_AZ last_fault_unit=m/s^2 last_fault_sample=500 last_fault_value=61.2500023 "
+      "last_fault_limit=50 warnings=0",
       204.8, 4096, "x.rsp");
   EXPECT_NE(s.find("The play stopped in a fault 2.4 s into the drive (sample 501 of 4096): the response LEFT_SPINDLE_AZ "
-                   "reached 61.25 at drive sample 500 (2.44 s), beyond its abort level of 50."),
+                   "reached 61.25 m/s^2 at drive sample 500 (2.44 s), beyond its abort level of 50 m/s^2."),
             std::string::npos)
       << s;
-  EXPECT_EQ(s.find("warning"), std::string::npos) << s;
+  EXPECT_EQ(s.find("warning"), std::string::npos) << "no warnings, none said: " << s;
+  EXPECT_EQ(s.find('='), std::string::npos) << "no key=value left: " << s;
 }
 
 TEST(PlaySentence, WarningsAreSaidAfterWhatHappenedAndCountedBeyondFive) {
@@ -55,14 +57,14 @@ TEST(PlaySentence, WarningsAreSaidAfterWhatHappenedAndCountedBeyondFive) {
   const std::string s =
       play_sentence("done ok lost=0 samples=2048 missing=0 last_fault=none warnings=8", 204.8, 2048, "r.rsp", lines);
   EXPECT_NE(s.find("with no tick lost. There were 8 response warnings: RIGHT_SPINDLE_AZ reached 31.5 m/s^2 at drive "
-                   "sample 80 (0.40 s), beyond its warning level of 30; "),
+                   "sample 80 (0.40 s), beyond its warning level of 30 m/s^2; "),
             std::string::npos)
       << s;
   EXPECT_NE(s.find("; and 3 more (--key-value lists up to 100). The response is in r.rsp."), std::string::npos) << s;
   const std::string one = play_sentence("done ok lost=0 samples=2048 missing=0 last_fault=none warnings=1", 204.8, 2048,
                                         "", {lines.back()});
   EXPECT_NE(one.find("There was 1 response warning: RIGHT_SPINDLE_AZ reached -30.5 m/s^2 in a ramp (tick 3), beyond its "
-                     "warning level of 30."),
+                     "warning level of 30 m/s^2."),
             std::string::npos)
       << one;
 }

@@ -15,7 +15,7 @@ const std::string tail =
 TEST(StatusSentence, IdleSaysWhatTheRigIsAndHowTheLoopKeepsTime) {
   const std::string s = status_sentence("status state=IDLE tick=0 drive_index=-1 drive_samples=0 ticks=1234 lost_ticks=0 "
                                         "faults=0 last_fault=none response_warnings=0" + tail);
-  EXPECT_EQ(s, "rigdrived is idle (no drive loaded) on vcan0 (204.8 Hz, 2 actuators, 2 response channels). Since it "
+  EXPECT_EQ(s, "rigdrived on vcan0 (204.8 Hz, 2 actuators, 2 response channels) is idle (no drive loaded). Since it "
                "started: 1234 ticks, 0 with an answer lost, 0 faults, 0 response warnings. The real-time loop runs "
                "SCHED_FIFO with its memory locked; wake-up latency 12 us median, 40.5 us at the 99th percentile, 95 us "
                "at most; 0 overruns, 0 periods skipped, 0 records dropped.");
@@ -24,14 +24,18 @@ TEST(StatusSentence, IdleSaysWhatTheRigIsAndHowTheLoopKeepsTime) {
 TEST(StatusSentence, PlayingSaysWhereAndAFaultSaysWhat) {
   std::string s = status_sentence("status state=PLAYING tick=900 drive_index=1024 drive_samples=4096 ticks=5000 "
                                   "lost_ticks=2 faults=0 last_fault=none response_warnings=1" + tail);
-  EXPECT_NE(s.find("rigdrived is playing drive sample 1024 of 4096 (5.0 s of 20.0 s) on vcan0"), std::string::npos) << s;
+  EXPECT_NE(s.find("rigdrived on vcan0 (204.8 Hz, 2 actuators, 2 response channels) is playing drive sample 1024 of "
+                   "4096 (5.0 s of 20.0 s)."),
+            std::string::npos)
+      << s;
   EXPECT_NE(s.find("2 with an answer lost, 0 faults, 1 response warning."), std::string::npos) << s;
   s = status_sentence("status state=FAULT tick=900 drive_index=-1 drive_samples=4096 ticks=5000 lost_ticks=0 faults=1 "
                       "last_fault=response_abort last_fault_tick=812 last_fault_channel=LEFT_SPINDLE_AZ "
-                      "last_fault_sample=500 last_fault_value=61.25 last_fault_limit=50 response_warnings=0" + tail);
-  EXPECT_NE(s.find("rigdrived is in FAULT, latched until `rigdrive reset`"), std::string::npos) << s;
-  EXPECT_NE(s.find("The last fault, not yet reset: the response LEFT_SPINDLE_AZ reached 61.25 at drive sample 500 "
-                   "(2.44 s), beyond its abort level of 50."),
+                      "last_fault_unit=m/s^2 last_fault_sample=500 last_fault_value=61.2500023 last_fault_limit=50 "
+                      "response_warnings=0" + tail);
+  EXPECT_NE(s.find(") is in FAULT, latched until `rigdrive reset`"), std::string::npos) << s;
+  EXPECT_NE(s.find("The last fault, not yet reset: the response LEFT_SPINDLE_AZ reached 61.25 m/s^2 at drive sample "
+                   "500 (2.44 s), beyond its abort level of 50 m/s^2."),
             std::string::npos)
       << s;
   s = status_sentence("status state=FAULT faults=1 last_fault=feedback_stroke last_fault_node=2 last_fault_actuator=RIGHT_Z"
