@@ -59,6 +59,7 @@ TEST(DaemonResponseLimits, AbortLevelEndsThePlayInAFaultNamingChannelSampleValue
   auto f = fields(r.reply);
   EXPECT_EQ(f["last_fault"], "response_abort") << r.reply;
   EXPECT_EQ(f["last_fault_channel"], name) << r.reply;
+  EXPECT_EQ(f["last_fault_unit"], "m/s^2") << r.reply;
   EXPECT_EQ(f["last_fault_limit"], daemon::exact_text(level)) << r.reply;
   EXPECT_EQ(f["warnings"], "0") << r.reply;
   ASSERT_FALSE(f["last_fault_sample"].empty()) << r.reply;
