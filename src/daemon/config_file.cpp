@@ -1,9 +1,9 @@
 #include "rigdrive/daemon/config_file.hpp"
 
-#include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "../config/toml_reader.hpp"
 
+#include <charconv>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -24,7 +24,9 @@ void read_response_levels(const config::TomlReader& r, const toml::table& t, con
   r.positive(t, p, "warning_level", ch.warning_level, true);
   r.positive(t, p, "abort_level", ch.abort_level, true);
   if (ch.warning_level > 0.0 && ch.abort_level > 0.0 && !(ch.abort_level > ch.warning_level)) {
-    r.fail(t.get("abort_level"), p + "abort_level", "must be above warning_level (" + exact_text(ch.warning_level) + ")");
+    char warning[32];
+    const auto end = std::to_chars(warning, warning + sizeof warning, ch.warning_level).ptr;
+    r.fail(t.get("abort_level"), p + "abort_level", "must be above warning_level (" + std::string(warning, end) + ")");
   }
   r.integer(t, p, "warning_count", 1, config_bounds::max_level_count, ch.warning_count);
   r.integer(t, p, "abort_count", 1, config_bounds::max_level_count, ch.abort_count);

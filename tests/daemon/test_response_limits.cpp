@@ -34,6 +34,8 @@ Played play(const daemon::RigConfig& cfg, const signal::TimeHistory& drive) {
   EXPECT_TRUE(rig.engine.request({RequestKind::start, nullptr}));
   rig.run_until_recorded(recorder, 5000);
   EXPECT_TRUE(recorder.finished());
+  // The scans below assume every answer arrived (a lost one neither counts nor ends a run).
+  EXPECT_EQ(recorder.result().lost_ticks, 0) << "the simulator missed the lockstep window (machine overloaded?)";
   return {recorder.result(), rig.drain_faults(), rig.engine.status().response_warnings.load(), rig.engine.state()};
 }
 
