@@ -191,3 +191,53 @@ TEST_F(ResponseLimits, WarningsBeforeAnAbortAreKept) {
     EXPECT_EQ(p.rec.warnings[i].tick, p.rec.first_tick + static_cast<std::uint32_t>(warned[i]));
   }
 }
+
+TEST(ResponseLimitsWithLosses, ALostSampleNeitherCountsNorEndsARun) {
+  // Answers dropped at random (reproducibly): the warnings each tick marks must follow the count
+  // over the samples that arrived, read from the tick records themselves (which answers came).
+  daemon::RigConfig cfg = test::trailer_rig();
+  cfg.lockstep_timeout_s = 0.01;     // a dropped answer costs one short wait
+  cfg.max_consecutive_lost = 1000;   // losses are the point here, not a fault
+  cfg.responses[0].warning_level = 0.5;
+  cfg.responses[0].warning_count = 4;
+  sim::NodeConfig nodes;
+  nodes.faults.drop_probability = 0.1;
+  nodes.faults.seed = 7;
+  test::EngineRig rig(cfg, nodes);
+  const auto drive = test::smooth_drive(3.0);
+  const daemon::LoadedDrive loaded = daemon::load_drive(drive, rig.rig);
+  ASSERT_TRUE(rig.engine.request({RequestKind::arm, &loaded}));
+  ASSERT_TRUE(rig.engine.request({RequestKind::start, nullptr}));
+  int run = 0;
+  int warned = 0, lost = 0, lost_within_runs = 0;
+  bool started = false;
+  for (int t = 0; t < 5000; ++t) {
+    rig.engine.tick();
+    daemon::TickRecord r;
+    bool back_at_rest = false;
+    while (rig.records.pop(r)) {
+      if (!daemon::rules(r.state).nodes_enabled) {
+        back_at_rest = started;
+        continue;
+      }
+      started = true;
+      bool expect_warning = false;
+      if ((r.response_received & 1U) != 0) {
+        run = std::fabs(r.response[0]) > cfg.responses[0].warning_level ? run + 1 : 0;
+        expect_warning = run == cfg.responses[0].warning_count;
+      } else {
+        ++lost;
+        if (run > 0) ++lost_within_runs;
+      }
+      ASSERT_EQ((r.response_warning & 1U) != 0, expect_warning) << "tick " << r.tick << ", run " << run;
+      EXPECT_EQ(r.response_warning & 2U, 0U) << "channel 2 has no level";
+      if (expect_warning) ++warned;
+    }
+    if (back_at_rest) break;
+  }
+  EXPECT_EQ(rig.engine.state(), PlaybackState::idle);
+  EXPECT_TRUE(rig.drain_faults().empty());
+  EXPECT_GT(warned, 1);
+  EXPECT_GT(lost_within_runs, 0) << "no answer was lost inside a run: the test shows nothing (" << lost << " lost)";
+  EXPECT_EQ(rig.engine.status().response_warnings.load(), static_cast<std::uint64_t>(warned));
+}
