@@ -1,7 +1,8 @@
 // Response abort and warning levels on the engine, against the simulated trailer in lockstep (so
 // the responses are the same in every run): a reference play without levels gives the responses;
 // the tick, drive sample and value an abort or a warning must name are found by scanning them,
-// independently of the engine's counters. An abort ramps out like every fault; a warning plays on.
+// independently of the engine's counters. An abort ramps out like every fault; a warning plays on;
+// a lost answer neither counts nor ends a run (checked with answers dropped at random).
 
 #include "engine_rig.hpp"
 
