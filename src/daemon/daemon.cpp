@@ -89,7 +89,9 @@ struct Daemon::Impl {
       while (outcomes.pop(o)) board->deliver(o);
       FaultEvent f;
       while (faults.pop(f)) {
-        log_line("rigdrived: " + describe(f));
+        // describe() knows numbers only; the log names the channel as the configuration does.
+        const bool named = f.channel >= 1 && f.channel <= opt.rig.responses.size();
+        log_line("rigdrived: " + describe(f) + (named ? " (" + opt.rig.responses[f.channel - 1U].name + ")" : ""));
         telemetry_faults.push(f);
       }
     }
