@@ -10,6 +10,12 @@
 //                                  corners: 4 actuators, 8 responses on a rough road;
 //                                  demo: the demo's mild road (the no-regression case)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
+//                                  (also oa, gn, gn-secant, gn-linear)
+//     gn_lambda=1e-3 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=3 gn_svr_secants=0 gn_gain=0
+//                                Gauss-Newton through the forward composite model: LM damping,
+//                                CG iterations, the residual SVR's drive lags and focus, the noise
+//                                run in its data, secants kept (gn-secant; gn_svr_secants: gn), the
+//                                gain schedule (0: full steps)
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
 //     window=-6,6,2 focus=0      psi's regressor lags (first,last,stride) and the share of its
@@ -18,6 +24,7 @@
 
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
+#include "rigdrive/control/forward_composite.hpp"
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/limits/forward_correction.hpp"
 #include "rigdrive/limits/forward_model.hpp"
@@ -223,6 +230,26 @@ void run_case(const Case& c, const Args& args) {
                                                     "predict-correct-forward");
     } else if (key == "oad") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0, control::Log{}, control::AdaptUpdate::model_difference);
+    } else if (key == "gn" || key == "gn-secant" || key == "gn-linear") {
+      // Gauss-Newton through the forward composite model (control/forward_composite.hpp): gn with
+      // the residual SVR on drive lags, gn-secant with the plays' secants instead, gn-linear H alone.
+      control::GaussNewtonOptions g;
+      g.lambda = args.num("gn_lambda", 1e-3);
+      g.cg_iterations = static_cast<int>(args.num("gn_cg", 60));
+      g.residual_model = key == "gn";
+      g.secants = key == "gn-secant" ? static_cast<int>(args.num("gn_secants", 3)) : static_cast<int>(args.num("gn_svr_secants", 0));
+      control::NonlinearOptions fnl = nl;
+      const auto w = split(args.text("gn_window", "-24,0,3"));
+      fnl.window = {.first_lag = std::atoi(w.at(0).c_str()), .last_lag = std::atoi(w.at(1).c_str()), .stride = std::atoi(w.at(2).c_str())};
+      fnl.residual_focus = args.num("gn_focus", 0.5);
+      control::TrainingSet fd(fnl);
+      if (g.residual_model && args.num("gn_noise", 1) > 0) control::add_forward_record(fd, forward.fir(), n, r, true);
+      const std::string label = key == "gn" ? "gauss-newton" : key == "gn-secant" ? "gauss-newton-secant" : "gauss-newton-linear";
+      s = std::make_unique<control::GaussNewtonForward>(
+          forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, std::move(fd), g,
+          args.num("verbose", 0) > 0 ? control::Log{[](const std::string& m) { std::printf("      %s\n", m.c_str()); }} : control::Log{},
+          label);
+      if (args.num("gn_gain", 0) <= 0) o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
     } else {

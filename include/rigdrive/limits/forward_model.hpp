@@ -40,6 +40,10 @@ class ForwardModel {
   signal::TimeHistory apply(const signal::TimeHistory& drive) const;
   Eigen::MatrixXd apply(const Eigen::Ref<const Eigen::MatrixXd>& drive_samples) const;
 
+  // The FIR itself, roles swapped (its "responses" are our drives): what the control part's
+  // Gauss-Newton strategy takes (control/forward_composite.hpp), since control may not include limits.
+  const sysid::InverseFir& fir() const { return fir_; }
+
   const std::vector<signal::ChannelInfo>& drive_channels() const { return fir_.response_channels(); }
   const std::vector<signal::ChannelInfo>& response_channels() const { return fir_.drive_channels(); }
   void set_channels(std::vector<signal::ChannelInfo> drives, std::vector<signal::ChannelInfo> responses);
