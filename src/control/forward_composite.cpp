@@ -133,8 +133,9 @@ GaussNewtonForward::GaussNewtonForward(sysid::InverseFir forward, InverseFn firs
     : forward_(std::move(forward)), first_(std::move(first)), training_(std::move(training)), options_(options),
       log_(std::move(log)), label_(std::move(label)) {
   if (forward_.kmin() != 0) throw std::invalid_argument(label_ + ": the forward FIR must start at lag 0 (causal)");
-  if (!(options_.lambda > 0.0) || options_.cg_iterations < 1 || !(options_.cg_tolerance > 0.0) || options_.secants < 0) {
-    throw std::invalid_argument(label_ + ": need lambda > 0, cg_iterations >= 1, cg_tolerance > 0 and secants >= 0");
+  if (!(options_.lambda > 0.0) || options_.cg_iterations < 1 || !(options_.cg_tolerance > 0.0) || options_.secants < 0 ||
+      options_.damping_order < 0 || options_.damping_order > 1) {
+    throw std::invalid_argument(label_ + ": need lambda > 0, cg_iterations >= 1, cg_tolerance > 0, secants >= 0 and damping order 0 or 1");
   }
   for (int lag : training_.options().window.lags()) {
     if (lag > 0) throw std::invalid_argument(label_ + ": the residual model's window reads the drive ahead (lag " + std::to_string(lag) + " > 0)");
@@ -184,7 +185,16 @@ signal::TimeHistory GaussNewtonForward::propose(const signal::TimeHistory& desir
     Eigen::MatrixXd y = J.apply(x);
     y = y * w2.asDiagonal();
     Eigen::MatrixXd out = J.apply_transpose(y);
-    out += mu * x;
+    if (options_.damping_order == 0) {
+      out += mu * x;
+    } else {
+      // D^T D x with (D x)(k) = x(k) - x(k - 1), x(-1) = 0.
+      Eigen::MatrixXd d = x;
+      d.bottomRows(d.rows() - 1) -= x.topRows(x.rows() - 1);
+      Eigen::MatrixXd dtd = d;
+      dtd.topRows(d.rows() - 1) -= d.bottomRows(d.rows() - 1);
+      out += mu * dtd;
+    }
     return out;
   };
   const Eigen::MatrixXd e = desired.data() - best_response.data();

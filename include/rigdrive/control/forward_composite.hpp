@@ -35,6 +35,10 @@ namespace rigdrive::control {
 struct GaussNewtonOptions {
   // mu = lambda s, s = sum_i ||W H(i)||_F^2 / n, H's mean energy gain per actuator: unit-free.
   double lambda = 1e-3;
+  // The damping's operator D in mu ||D du||^2: 0 the identity (plain Levenberg-Marquardt), 1 the
+  // first difference along time, which damps a step in proportion to its frequency squared (the
+  // forward drive solve's default, limits/drive_solve.hpp), where H was least excited.
+  int damping_order = 0;
   int cg_iterations = 60;
   double cg_tolerance = 1e-4;  // on the normal equations' residual, relative to the right-hand side
   bool residual_model = true;  // train g on the plays; false: J = H (and the secants)
