@@ -146,11 +146,17 @@ TEST(GaussNewtonForward, ConvergesWhereLinearIterationCrawlsOnASaturatingRig) {
   EXPECT_GT(pl.best_step().max_error_ratio(), 2.0 * gn_best);
 }
 
-TEST(GaussNewtonForward, RefusesAWindowThatReadsTheDriveAhead) {
+TEST(GaussNewtonForward, RefusesAWindowThatReadsTheDriveAheadAndBadOptions) {
   control::NonlinearOptions nl = residual_options();
   nl.window = {.first_lag = -2, .last_lag = 2, .stride = 1};
   EXPECT_THROW((void)control::GaussNewtonForward(forward_fir(), {}, control::TrainingSet(nl)), std::invalid_argument);
   EXPECT_THROW((void)control::GaussNewtonForward(sysid::InverseFir(-1, {Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1)}, kRate), {},
                                            control::TrainingSet(residual_options())),
                std::invalid_argument);
+  control::GaussNewtonOptions bad;
+  bad.damping_order = 2;
+  EXPECT_THROW((void)control::GaussNewtonForward(forward_fir(), {}, control::TrainingSet(residual_options()), bad), std::invalid_argument);
+  bad = {};
+  bad.lambda = 0.0;
+  EXPECT_THROW((void)control::GaussNewtonForward(forward_fir(), {}, control::TrainingSet(residual_options()), bad), std::invalid_argument);
 }
