@@ -11,11 +11,12 @@
 //                                  demo: the demo's mild road (the no-regression case)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
 //                                  (also oa, gn, gn-secant, gn-linear)
-//     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_gain=0
+//     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_segment_s=0 gn_gain=0
 //                                Gauss-Newton through the forward composite model: LM damping
 //                                (on du or, order 1, its differences),
 //                                CG iterations, the residual SVR's drive lags and focus, the noise
-//                                run in its data, secants kept (gn-secant; gn_svr_secants: gn), the
+//                                run in its data, secants kept (gn-secant; gn_svr_secants: gn) and
+//                                their segment (0: the whole record), the
 //                                gain schedule (0: full steps)
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -238,6 +239,7 @@ void run_case(const Case& c, const Args& args) {
       g.lambda = args.num("gn_lambda", 1e-3);
       g.cg_iterations = static_cast<int>(args.num("gn_cg", 60));
       g.damping_order = static_cast<int>(args.num("gn_order", 0));
+      g.secant_segment_s = args.num("gn_segment_s", 0.0);
       g.residual_model = key == "gn";
       g.secants = key == "gn-secant" ? static_cast<int>(args.num("gn_secants", 6)) : static_cast<int>(args.num("gn_svr_secants", 0));
       control::NonlinearOptions fnl = nl;

@@ -4,18 +4,13 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 namespace rigdrive::control {
-
-namespace {
-
-Eigen::Map<const Eigen::VectorXd> flat(const Eigen::MatrixXd& x) { return {x.data(), x.size()}; }
-
-}  // namespace
 
 ForwardJacobian::ForwardJacobian(const sysid::InverseFir& forward, const Eigen::MatrixXd& drive, const NonlinearPart* residual)
     : forward_(forward), samples_(drive.rows()), n_(drive.cols()), m_(forward.drives()) {
@@ -83,42 +78,62 @@ Eigen::MatrixXd ForwardJacobian::base_transpose(const Eigen::MatrixXd& w) const 
   return out;
 }
 
-void ForwardJacobian::add_secants(const std::vector<Eigen::MatrixXd>& du, const std::vector<Eigen::MatrixXd>& dy) {
+void ForwardJacobian::add_secants(const std::vector<Eigen::MatrixXd>& du, const std::vector<Eigen::MatrixXd>& dy,
+                                  Eigen::Index segment_samples) {
   if (du.size() != dy.size()) throw std::invalid_argument("gauss-newton: one response difference per drive difference");
+  if (segment_samples < 0) throw std::invalid_argument("gauss-newton: the secants' segment length must be >= 0");
   if (du.empty()) return;
-  const auto p = static_cast<Eigen::Index>(du.size());
-  secant_u_.resize(samples_ * n_, p);
-  secant_r_.resize(samples_ * m_, p);
-  for (Eigen::Index j = 0; j < p; ++j) {
-    const auto& u = du[static_cast<std::size_t>(j)];
-    const auto& y = dy[static_cast<std::size_t>(j)];
-    if (u.rows() != samples_ || u.cols() != n_ || y.rows() != samples_ || y.cols() != m_) {
+  segment_ = segment_samples == 0 ? samples_ : std::min(segment_samples, samples_);
+  secant_u_.clear();
+  secant_r_.clear();
+  for (std::size_t j = 0; j < du.size(); ++j) {
+    if (du[j].rows() != samples_ || du[j].cols() != n_ || dy[j].rows() != samples_ || dy[j].cols() != m_) {
       throw std::invalid_argument("gauss-newton: a secant's shape does not fit the Jacobian");
     }
-    secant_u_.col(j) = flat(u);
-    secant_r_.col(j) = flat(Eigen::MatrixXd(y - base(u)));
+    secant_u_.push_back(du[j]);
+    secant_r_.push_back(dy[j] - base(du[j]));
   }
-  // A tiny ridge keeps nearly parallel steps from blowing the correction up.
-  Eigen::MatrixXd gram = secant_u_.transpose() * secant_u_;
-  gram.diagonal().array() += 1e-9 * gram.diagonal().maxCoeff() + 1e-300;
-  secant_gram_inverse_ = gram.inverse();
+  const auto p = static_cast<Eigen::Index>(du.size());
+  secant_gram_inverse_.clear();
+  for (Eigen::Index first = 0; first < samples_; first += segment_) {
+    const Eigen::Index len = std::min(segment_, samples_ - first);
+    Eigen::MatrixXd gram(p, p);
+    for (Eigen::Index a = 0; a < p; ++a) {
+      for (Eigen::Index b = 0; b <= a; ++b) {
+        gram(a, b) = gram(b, a) = secant_u_[static_cast<std::size_t>(a)].middleRows(first, len).cwiseProduct(
+                                      secant_u_[static_cast<std::size_t>(b)].middleRows(first, len)).sum();
+      }
+    }
+    // A small ridge keeps nearly parallel steps (or a segment they hardly touch) from blowing the
+    // correction up.
+    gram.diagonal().array() += 1e-9 * gram.diagonal().maxCoeff() + 1e-300;
+    secant_gram_inverse_.push_back(gram.inverse());
+  }
+}
+
+// sum over segments s: to|_s += sum_j c_s[j] to_j|_s, c_s = G_s^-1 [<from_j|_s, x|_s>]_j.
+void ForwardJacobian::add_secant_term(const std::vector<Eigen::MatrixXd>& from, const std::vector<Eigen::MatrixXd>& to,
+                                      const Eigen::MatrixXd& x, Eigen::MatrixXd& out) const {
+  const auto p = static_cast<Eigen::Index>(from.size());
+  std::size_t s = 0;
+  for (Eigen::Index first = 0; first < samples_; first += segment_, ++s) {
+    const Eigen::Index len = std::min(segment_, samples_ - first);
+    Eigen::VectorXd dots(p);
+    for (Eigen::Index j = 0; j < p; ++j) dots[j] = from[static_cast<std::size_t>(j)].middleRows(first, len).cwiseProduct(x.middleRows(first, len)).sum();
+    const Eigen::VectorXd c = secant_gram_inverse_[s] * dots;
+    for (Eigen::Index j = 0; j < p; ++j) out.middleRows(first, len) += c[j] * to[static_cast<std::size_t>(j)].middleRows(first, len);
+  }
 }
 
 Eigen::MatrixXd ForwardJacobian::apply(const Eigen::MatrixXd& du) const {
   Eigen::MatrixXd out = base(du);
-  if (secant_u_.cols() > 0) {
-    const Eigen::VectorXd c = secant_gram_inverse_ * (secant_u_.transpose() * flat(du));
-    Eigen::Map<Eigen::VectorXd>(out.data(), out.size()) += secant_r_ * c;
-  }
+  if (!secant_u_.empty()) add_secant_term(secant_u_, secant_r_, du, out);
   return out;
 }
 
 Eigen::MatrixXd ForwardJacobian::apply_transpose(const Eigen::MatrixXd& w) const {
   Eigen::MatrixXd out = base_transpose(w);
-  if (secant_u_.cols() > 0) {
-    const Eigen::VectorXd c = secant_gram_inverse_ * (secant_r_.transpose() * flat(w));
-    Eigen::Map<Eigen::VectorXd>(out.data(), out.size()) += secant_u_ * c;
-  }
+  if (!secant_u_.empty()) add_secant_term(secant_r_, secant_u_, w, out);
   return out;
 }
 
@@ -133,9 +148,9 @@ GaussNewtonForward::GaussNewtonForward(sysid::InverseFir forward, InverseFn firs
     : forward_(std::move(forward)), first_(std::move(first)), training_(std::move(training)), options_(options),
       log_(std::move(log)), label_(std::move(label)) {
   if (forward_.kmin() != 0) throw std::invalid_argument(label_ + ": the forward FIR must start at lag 0 (causal)");
-  if (!(options_.lambda > 0.0) || options_.cg_iterations < 1 || !(options_.cg_tolerance > 0.0) || options_.secants < 0 ||
+  if (!(options_.lambda > 0.0) || options_.cg_iterations < 1 || !(options_.cg_tolerance > 0.0) || options_.secants < 0 || options_.secant_segment_s < 0.0 ||
       options_.damping_order < 0 || options_.damping_order > 1) {
-    throw std::invalid_argument(label_ + ": need lambda > 0, cg_iterations >= 1, cg_tolerance > 0, secants >= 0 and damping order 0 or 1");
+    throw std::invalid_argument(label_ + ": need lambda > 0, cg_iterations >= 1, cg_tolerance > 0, secants >= 0, secant_segment_s >= 0 and damping order 0 or 1");
   }
   for (int lag : training_.options().window.lags()) {
     if (lag > 0) throw std::invalid_argument(label_ + ": the residual model's window reads the drive ahead (lag " + std::to_string(lag) + " > 0)");
@@ -174,7 +189,7 @@ signal::TimeHistory GaussNewtonForward::propose(const signal::TimeHistory& desir
     du.push_back(it->first - u);
     dy.push_back(it->second - best_response.data());
   }
-  J.add_secants(du, dy);
+  J.add_secants(du, dy, static_cast<Eigen::Index>(std::lround(options_.secant_segment_s * forward_.sample_rate())));
 
   // mu = lambda s, s H's mean energy gain per actuator under W.
   double s = 0.0;

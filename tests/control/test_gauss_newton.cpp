@@ -103,6 +103,11 @@ TEST(ForwardJacobian, IsTheAdjointPairOfItsOwnTranspose) {
   control::ForwardJacobian K(h, u, nullptr);
   K.add_secants({su}, {sy});
   EXPECT_TRUE(K.apply(su).isApprox(sy, 1e-6));
+  // And per time segment: the secant still holds, and J stays an adjoint pair.
+  control::ForwardJacobian S(h, u, &g);
+  S.add_secants({su, smooth_noise(L, 0.1, 8)}, {sy, smooth_noise(L, 0.2, 9)}, 70);
+  EXPECT_TRUE(S.apply(su).isApprox(sy, 1e-6));
+  EXPECT_NEAR(S.apply(du).cwiseProduct(w).sum(), du.cwiseProduct(S.apply_transpose(w)).sum(), 1e-9 * du.norm() * w.norm());
   // Without the SVR and secants it is H: J du = h * du.
   control::ForwardJacobian plain(h, u, nullptr);
   EXPECT_TRUE(plain.apply(du).isApprox(convolve(du), 1e-9));

@@ -43,6 +43,7 @@ struct GaussNewtonOptions {
   double cg_tolerance = 1e-4;  // on the normal equations' residual, relative to the right-hand side
   bool residual_model = true;  // train g on the plays; false: J = H (and the secants)
   int secants = 0;             // the latest plays whose secants correct J (0: none)
+  double secant_segment_s = 0.0;  // their least change per time segment of this length (0: the whole record)
 };
 
 // J at one drive, matrix-free: J du and J^T w. Exposed for tests.
@@ -51,8 +52,12 @@ class ForwardJacobian {
   // H's taps must be responses x drives at lags 0..K. `drive` is u (samples x n) the Jacobian is
   // taken at; `residual` the trained g or nothing.
   ForwardJacobian(const sysid::InverseFir& forward, const Eigen::MatrixXd& drive, const NonlinearPart* residual);
-  // Least-change secants: after this, J du_j = dy_j for each column pair (vectorized sample-major).
-  void add_secants(const std::vector<Eigen::MatrixXd>& du, const std::vector<Eigen::MatrixXd>& dy);
+  // Least-change secants: after this, J du_j = dy_j for each pair. With `segment_samples` > 0 the
+  // change is least within each time segment of that length on its own (block diagonal in time):
+  // the plays' answers then correct the model where in the record they differ from it, not one
+  // rank-p change spread over the whole record. 0: one segment.
+  void add_secants(const std::vector<Eigen::MatrixXd>& du, const std::vector<Eigen::MatrixXd>& dy,
+                   Eigen::Index segment_samples = 0);
   Eigen::MatrixXd apply(const Eigen::MatrixXd& du) const;            // samples x m
   Eigen::MatrixXd apply_transpose(const Eigen::MatrixXd& w) const;   // samples x n
 
@@ -62,8 +67,12 @@ class ForwardJacobian {
   const sysid::InverseFir& forward_;
   std::vector<int> lags_;
   std::vector<Eigen::MatrixXd> gradient_;  // per sample: m x (n lags), in response units per drive unit
-  // Secant correction: J += R (U^T U)^-1 U^T, U and R as columns of vectorized matrices.
-  Eigen::MatrixXd secant_u_, secant_r_, secant_gram_inverse_;
+  void add_secant_term(const std::vector<Eigen::MatrixXd>& from, const std::vector<Eigen::MatrixXd>& to,
+                       const Eigen::MatrixXd& x, Eigen::MatrixXd& out) const;
+  // Secant correction, per segment s: J += R_s (U_s^T U_s)^-1 U_s^T, U the drive differences, R
+  // what J left of the response differences, both cut to the segment.
+  std::vector<Eigen::MatrixXd> secant_u_, secant_r_, secant_gram_inverse_;
+  Eigen::Index segment_ = 0;
   Eigen::Index samples_ = 0, n_ = 0, m_ = 0;
 };
 
