@@ -10,7 +10,9 @@
 //                                  corners: 4 actuators, 8 responses on a rough road;
 //                                  demo: the demo's mild road (the no-regression case)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
-//                                  (also oa, gn, gn-secant, gn-linear)
+//                                  (also oa, gn, gn-secant, gn-linear, and oracle: Newton-Krylov
+//                                  with the plant's own Jacobian, a diagnostic; oracle_krylov=20
+//                                  oracle_step=1e-4)
 //     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_segment_s=0 gn_gain=0
 //                                Gauss-Newton through the forward composite model: LM damping
 //                                (on du or, order 1, its differences),
@@ -37,6 +39,9 @@
 #include "rigdrive/sim/trailer.hpp"
 #include "rigdrive/sysid/identify.hpp"
 
+#include <Eigen/Dense>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -133,6 +138,64 @@ double drift(const signal::TimeHistory& drive, double below_hz) {
   const Eigen::MatrixXd low = signal::band_pass(drive.data(), drive.sample_rate(), {0.0, below_hz, 0.2});
   return std::sqrt(low.squaredNorm() / static_cast<double>(low.size()));
 }
+
+// A diagnostic, not a method a rig can run: Newton-Krylov with the plant's own Jacobian along
+// the best drive, J v from a finite difference through a private copy of the plant (one offline
+// play per Krylov vector), right-preconditioned by Hinv, GMRES on J Hinv y = e. If this stalls
+// where the model-based Jacobians stall, no better slope will help.
+class OracleNewton : public control::Strategy {
+ public:
+  OracleNewton(std::unique_ptr<sim::Plant> plant, control::InverseFn inverse, int krylov, double rel_step)
+      : rig_(std::move(plant)), inverse_(std::move(inverse)), krylov_(krylov), rel_step_(rel_step) {}
+  std::string name() const override { return "oracle-newton"; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inverse_(desired); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    const Eigen::MatrixXd e = desired.data() - best_response.data();
+    auto jvp = [&](const Eigen::MatrixXd& v) {  // J (Hinv v), v response-shaped
+      signal::TimeHistory dv = best_response;
+      dv.data() = v;
+      const Eigen::MatrixXd du = inverse_(dv).data();
+      const double h = rel_step_ * best_drive.data().norm() / std::max(du.norm(), 1e-300);
+      signal::TimeHistory u = best_drive;
+      u.data() += h * du;
+      return Eigen::MatrixXd((rig_.play(u).data() - best_response.data()) / h);
+    };
+    // GMRES without restart, modified Gram-Schmidt, on vectorized matrices.
+    const double beta = e.norm();
+    std::vector<Eigen::MatrixXd> V{e / beta};
+    Eigen::MatrixXd Hh = Eigen::MatrixXd::Zero(krylov_ + 1, krylov_);
+    int k = 0;
+    for (; k < krylov_; ++k) {
+      Eigen::MatrixXd w = jvp(V[static_cast<std::size_t>(k)]);
+      for (int i = 0; i <= k; ++i) {
+        Hh(i, k) = w.cwiseProduct(V[static_cast<std::size_t>(i)]).sum();
+        w -= Hh(i, k) * V[static_cast<std::size_t>(i)];
+      }
+      Hh(k + 1, k) = w.norm();
+      if (Hh(k + 1, k) < 1e-12 * beta) { ++k; break; }
+      V.push_back(w / Hh(k + 1, k));
+    }
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k + 1);
+    rhs[0] = beta;
+    const Eigen::VectorXd y = Hh.topLeftCorner(k + 1, k).colPivHouseholderQr().solve(rhs);
+    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(e.rows(), e.cols());
+    for (int i = 0; i < k; ++i) z += y[i] * V[static_cast<std::size_t>(i)];
+    std::printf("      oracle-newton: %d Krylov vectors, linearized residual %.3g of |e|\n", k,
+                (Hh.topLeftCorner(k + 1, k) * y - rhs).norm() / beta);
+    signal::TimeHistory dz = best_response;
+    dz.data() = z;
+    signal::TimeHistory next = best_drive;
+    next.data() += inverse_(dz).data();
+    return next;
+  }
+
+ private:
+  campaign::OfflineRig rig_;
+  control::InverseFn inverse_;
+  int krylov_;
+  double rel_step_;
+};
 
 struct Row {
   std::string name;
@@ -254,6 +317,10 @@ void run_case(const Case& c, const Args& args) {
           args.num("verbose", 0) > 0 ? control::Log{[](const std::string& m) { std::printf("      %s\n", m.c_str()); }} : control::Log{},
           label);
       if (args.num("gn_gain", 0) <= 0) o.gain.reset();
+    } else if (key == "oracle") {
+      s = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                         static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4));
+      o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
     } else {
