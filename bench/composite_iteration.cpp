@@ -272,6 +272,15 @@ void run_case(const Case& c, const Args& args) {
   it.max_iterations = static_cast<int>(args.num("iterations", 10));
   it.tau = args.num("tau", 0.05);
   it.correction_band = {.f_low_hz = 0.5, .f_high_hz = 50.0, .transition_hz = 0.5};
+  {
+    // The floor the correction band leaves: every drive is the first one band-passed plus
+    // band-passed corrections, so the known drive itself is reachable only as far as its
+    // band-passed version reproduces the target.
+    signal::TimeHistory banded = truth;
+    banded.data() = signal::band_pass(truth.data(), fs, it.correction_band);
+    std::printf("the known drive band-passed to %g-%g Hz reproduces the target to max m_i %.4f\n", it.correction_band.f_low_hz,
+                it.correction_band.f_high_hz, signal::rms_error_ratio(a, rig.play(banded)).maxCoeff());
+  }
   control::GainSchedule gain;
   gain.initial = args.num("gain", 0.7);
   for (const auto& e : split(args.text("bands", "4,12"))) gain.band_edges_hz.push_back(std::atof(e.c_str()));
