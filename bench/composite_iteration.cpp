@@ -21,6 +21,7 @@
 //                                their segment (0: the whole record), the
 //                                gain schedule (0: full steps)
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
+//     truth_band=0               1: the known drive band-passed to the correction band (0.5-50 Hz)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
 //     window=-6,6,2 focus=0      psi's regressor lags (first,last,stride) and the share of its
 //                                points taken where Hinv's residual is largest
@@ -223,7 +224,10 @@ void run_case(const Case& c, const Args& args) {
 
   campaign::RoadSpec road = c.road;
   road.duration_s = args.num("target_s", road.duration_s);
-  const signal::TimeHistory truth = campaign::road_drive(road, rig.drive_channels());
+  signal::TimeHistory truth = campaign::road_drive(road, rig.drive_channels());
+  // truth_band=1: the known drive band-passed to the correction band first, so that a drive
+  // with m = 0 exists inside the band the iteration may change.
+  if (args.num("truth_band", 0) > 0) truth.data() = signal::band_pass(truth.data(), fs, {.f_low_hz = 0.5, .f_high_hz = 50.0, .transition_hz = 0.5});
   const signal::TimeHistory a = rig.play(truth);
   const std::vector<bool> off = liftoff_samples(rig.plant(), truth);
   long off_count = 0;
