@@ -37,7 +37,8 @@ struct GaussNewtonOptions {
   double lambda = 1e-3;
   // The damping's operator D in mu ||D du||^2: 0 the identity (plain Levenberg-Marquardt), 1 the
   // first difference along time, which damps a step in proportion to its frequency squared (the
-  // forward drive solve's default, limits/drive_solve.hpp), where H was least excited.
+  // forward drive solve's default, limits/drive_solve.hpp): the high band, where the noise run
+  // excited H least.
   int damping_order = 0;
   int cg_iterations = 60;
   double cg_tolerance = 1e-4;  // on the normal equations' residual, relative to the right-hand side
@@ -50,7 +51,7 @@ struct GaussNewtonOptions {
 class ForwardJacobian {
  public:
   // H's taps must be responses x drives at lags 0..K. `drive` is u (samples x n) the Jacobian is
-  // taken at; `residual` the trained g or nothing.
+  // taken at; `residual` the trained g or nothing. Keeps a reference to `forward`.
   ForwardJacobian(const sysid::InverseFir& forward, const Eigen::MatrixXd& drive, const NonlinearPart* residual);
   // Least-change secants: after this, J du_j = dy_j for each pair. With `segment_samples` > 0 the
   // change is least within each time segment of that length on its own (block diagonal in time):
