@@ -10,7 +10,18 @@
 //                                  corners: 4 actuators, 8 responses on a rough road;
 //                                  demo: the demo's mild road (the no-regression case)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
+//                                  (also oa, gn, gn-secant, gn-linear, and oracle: Newton-Krylov
+//                                  with the plant's own Jacobian, a diagnostic; oracle_krylov=20
+//                                  oracle_step=1e-4)
+//     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_segment_s=0 gn_gain=0
+//                                Gauss-Newton through the forward composite model: LM damping
+//                                (on du or, order 1, its differences),
+//                                CG iterations, the residual SVR's drive lags and focus, the noise
+//                                run in its data, secants kept (gn-secant; gn_svr_secants: gn) and
+//                                their segment (0: the whole record), the
+//                                gain schedule (0: full steps)
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
+//     truth_band=0               1: the known drive band-passed to the correction band (0.5-50 Hz)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
 //     window=-6,6,2 focus=0      psi's regressor lags (first,last,stride) and the share of its
 //                                points taken where Hinv's residual is largest
@@ -18,6 +29,7 @@
 
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
+#include "rigdrive/control/forward_composite.hpp"
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/limits/forward_correction.hpp"
 #include "rigdrive/limits/forward_model.hpp"
@@ -28,6 +40,9 @@
 #include "rigdrive/sim/trailer.hpp"
 #include "rigdrive/sysid/identify.hpp"
 
+#include <Eigen/Dense>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -125,6 +140,64 @@ double drift(const signal::TimeHistory& drive, double below_hz) {
   return std::sqrt(low.squaredNorm() / static_cast<double>(low.size()));
 }
 
+// A diagnostic, not a method a rig can run: Newton-Krylov with the plant's own Jacobian along
+// the best drive, J v from a finite difference through a private copy of the plant (one offline
+// play per Krylov vector), right-preconditioned by Hinv, GMRES on J Hinv y = e. If this stalls
+// where the model-based Jacobians stall, no better slope will help.
+class OracleNewton : public control::Strategy {
+ public:
+  OracleNewton(std::unique_ptr<sim::Plant> plant, control::InverseFn inverse, int krylov, double rel_step)
+      : rig_(std::move(plant)), inverse_(std::move(inverse)), krylov_(krylov), rel_step_(rel_step) {}
+  std::string name() const override { return "oracle-newton"; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inverse_(desired); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    const Eigen::MatrixXd e = desired.data() - best_response.data();
+    auto jvp = [&](const Eigen::MatrixXd& v) {  // J (Hinv v), v response-shaped
+      signal::TimeHistory dv = best_response;
+      dv.data() = v;
+      const Eigen::MatrixXd du = inverse_(dv).data();
+      const double h = rel_step_ * best_drive.data().norm() / std::max(du.norm(), 1e-300);
+      signal::TimeHistory u = best_drive;
+      u.data() += h * du;
+      return Eigen::MatrixXd((rig_.play(u).data() - best_response.data()) / h);
+    };
+    // GMRES without restart, modified Gram-Schmidt, on vectorized matrices.
+    const double beta = e.norm();
+    std::vector<Eigen::MatrixXd> V{e / beta};
+    Eigen::MatrixXd Hh = Eigen::MatrixXd::Zero(krylov_ + 1, krylov_);
+    int k = 0;
+    for (; k < krylov_; ++k) {
+      Eigen::MatrixXd w = jvp(V[static_cast<std::size_t>(k)]);
+      for (int i = 0; i <= k; ++i) {
+        Hh(i, k) = w.cwiseProduct(V[static_cast<std::size_t>(i)]).sum();
+        w -= Hh(i, k) * V[static_cast<std::size_t>(i)];
+      }
+      Hh(k + 1, k) = w.norm();
+      if (Hh(k + 1, k) < 1e-12 * beta) { ++k; break; }
+      V.push_back(w / Hh(k + 1, k));
+    }
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k + 1);
+    rhs[0] = beta;
+    const Eigen::VectorXd y = Hh.topLeftCorner(k + 1, k).colPivHouseholderQr().solve(rhs);
+    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(e.rows(), e.cols());
+    for (int i = 0; i < k; ++i) z += y[i] * V[static_cast<std::size_t>(i)];
+    std::printf("      oracle-newton: %d Krylov vectors, linearized residual %.3g of |e|\n", k,
+                (Hh.topLeftCorner(k + 1, k) * y - rhs).norm() / beta);
+    signal::TimeHistory dz = best_response;
+    dz.data() = z;
+    signal::TimeHistory next = best_drive;
+    next.data() += inverse_(dz).data();
+    return next;
+  }
+
+ private:
+  campaign::OfflineRig rig_;
+  control::InverseFn inverse_;
+  int krylov_;
+  double rel_step_;
+};
+
 struct Row {
   std::string name;
   control::IterationResult result;
@@ -151,7 +224,10 @@ void run_case(const Case& c, const Args& args) {
 
   campaign::RoadSpec road = c.road;
   road.duration_s = args.num("target_s", road.duration_s);
-  const signal::TimeHistory truth = campaign::road_drive(road, rig.drive_channels());
+  signal::TimeHistory truth = campaign::road_drive(road, rig.drive_channels());
+  // truth_band=1: the known drive band-passed to the correction band first, so that a drive
+  // with m = 0 exists inside the band the iteration may change.
+  if (args.num("truth_band", 0) > 0) truth.data() = signal::band_pass(truth.data(), fs, {.f_low_hz = 0.5, .f_high_hz = 50.0, .transition_hz = 0.5});
   const signal::TimeHistory a = rig.play(truth);
   const std::vector<bool> off = liftoff_samples(rig.plant(), truth);
   long off_count = 0;
@@ -200,6 +276,15 @@ void run_case(const Case& c, const Args& args) {
   it.max_iterations = static_cast<int>(args.num("iterations", 10));
   it.tau = args.num("tau", 0.05);
   it.correction_band = {.f_low_hz = 0.5, .f_high_hz = 50.0, .transition_hz = 0.5};
+  {
+    // The floor the correction band leaves: every drive is the first one band-passed plus
+    // band-passed corrections, so the known drive itself is reachable only as far as its
+    // band-passed version reproduces the target.
+    signal::TimeHistory banded = truth;
+    banded.data() = signal::band_pass(truth.data(), fs, it.correction_band);
+    std::printf("the known drive band-passed to %g-%g Hz reproduces the target to max m_i %.4f\n", it.correction_band.f_low_hz,
+                it.correction_band.f_high_hz, signal::rms_error_ratio(a, rig.play(banded)).maxCoeff());
+  }
   control::GainSchedule gain;
   gain.initial = args.num("gain", 0.7);
   for (const auto& e : split(args.text("bands", "4,12"))) gain.band_edges_hz.push_back(std::atof(e.c_str()));
@@ -223,6 +308,32 @@ void run_case(const Case& c, const Args& args) {
                                                     "predict-correct-forward");
     } else if (key == "oad") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0, control::Log{}, control::AdaptUpdate::model_difference);
+    } else if (key == "gn" || key == "gn-secant" || key == "gn-linear") {
+      // Gauss-Newton through the forward composite model (control/forward_composite.hpp): gn with
+      // the residual SVR on drive lags, gn-secant with the plays' secants instead, gn-linear H alone.
+      control::GaussNewtonOptions g;
+      g.lambda = args.num("gn_lambda", 1e-3);
+      g.cg_iterations = static_cast<int>(args.num("gn_cg", 60));
+      g.damping_order = static_cast<int>(args.num("gn_order", 0));
+      g.secant_segment_s = args.num("gn_segment_s", 0.0);
+      g.residual_model = key == "gn";
+      g.secants = key == "gn-secant" ? static_cast<int>(args.num("gn_secants", 6)) : static_cast<int>(args.num("gn_svr_secants", 0));
+      control::NonlinearOptions fnl = nl;
+      const auto w = split(args.text("gn_window", "-24,0,3"));
+      fnl.window = {.first_lag = std::atoi(w.at(0).c_str()), .last_lag = std::atoi(w.at(1).c_str()), .stride = std::atoi(w.at(2).c_str())};
+      fnl.residual_focus = args.num("gn_focus", 0.5);
+      control::TrainingSet fd(fnl);
+      if (g.residual_model && args.num("gn_noise", 1) > 0) control::add_forward_record(fd, forward.fir(), n, r, true);
+      const std::string label = key == "gn" ? "gauss-newton" : key == "gn-secant" ? "gauss-newton-secant" : "gauss-newton-linear";
+      s = std::make_unique<control::GaussNewtonForward>(
+          forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, std::move(fd), g,
+          args.num("verbose", 0) > 0 ? control::Log{[](const std::string& m) { std::printf("      %s\n", m.c_str()); }} : control::Log{},
+          label);
+      if (args.num("gn_gain", 0) <= 0) o.gain.reset();
+    } else if (key == "oracle") {
+      s = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                         static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4));
+      o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
     } else {
