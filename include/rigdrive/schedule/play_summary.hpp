@@ -1,0 +1,64 @@
+#pragma once
+// One line per play of a schedule, appended to one CSV file as each play ends: which play (its
+// ordinal, entry, cycle, repeat), the ticks with an answer missing, and per response channel the
+// RMS, the peak (largest magnitude) and the drift: the RMS error ratio of this play's response
+// against the first play of the same entry, sample by sample. A specimen that wears (a bushing
+// that softens) shows as a drift that grows over the test.
+//
+// Each line is written and synced (fdatasync) before the play counts as done: the file is the
+// record of which plays were made, and a resume goes on after its last line.
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace rigdrive::schedule {
+
+// Accumulates one play's response, sample by sample.
+class PlayStats {
+ public:
+  // `reference`: the first play's response of this entry (sample-major, `channels` per sample),
+  // or empty when this play is that first one (its drift is then 0).
+  PlayStats(int channels, const std::vector<float>* reference);
+  void add(long long sample, const float* response, bool complete);
+  int channels() const { return channels_; }
+  long long samples() const { return samples_; }
+  long long lost() const { return lost_; }
+  double rms(int c) const;
+  double peak(int c) const { return peak_[static_cast<std::size_t>(c)]; }
+  // RMS error ratio against the reference; 0 without one.
+  double drift(int c) const;
+  double max_drift() const;
+  // The response as played, for keeping as a reference (filled only when asked to).
+  void keep_response(bool keep) { keep_ = keep; }
+  const std::vector<float>& response() const { return response_; }
+
+ private:
+  int channels_;
+  const std::vector<float>* reference_;
+  std::vector<double> sum_sq_, peak_, err_sq_, ref_sq_;
+  std::vector<float> response_;
+  bool keep_ = false;
+  long long samples_ = 0;
+  long long lost_ = 0;
+};
+
+struct PlayRecord {
+  long long play = 0;
+  long long cycle = 0;
+  std::string entry;
+  std::string drive;
+  double level = 1.0;
+  long long repeat = 0;
+  long long pass = 0;
+  std::string utc;  // when it ended
+};
+
+// Creates the file with its header line (play,cycle,entry,...,<channel>_rms,<channel>_peak,
+// <channel>_drift) when it does not exist yet; appends one synced line. Throws io::FileError.
+void append_play(const std::string& path, const std::vector<std::string>& channels, const PlayRecord& r,
+                 const PlayStats& s);
+// The plays listed in the file (their ordinals, in file order); none when it does not exist.
+std::vector<long long> plays_in(const std::string& path);
+
+}  // namespace rigdrive::schedule

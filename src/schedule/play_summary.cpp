@@ -1,0 +1,130 @@
+#include "rigdrive/schedule/play_summary.hpp"
+
+#include "rigdrive/io/file_error.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <sys/stat.h>
+
+namespace rigdrive::schedule {
+
+PlayStats::PlayStats(int channels, const std::vector<float>* reference)
+    : channels_(channels),
+      reference_(reference != nullptr && !reference->empty() ? reference : nullptr),
+      sum_sq_(static_cast<std::size_t>(channels), 0.0),
+      peak_(static_cast<std::size_t>(channels), 0.0),
+      err_sq_(static_cast<std::size_t>(channels), 0.0),
+      ref_sq_(static_cast<std::size_t>(channels), 0.0) {}
+
+void PlayStats::add(long long sample, const float* response, bool complete) {
+  ++samples_;
+  if (!complete) ++lost_;
+  const bool has_ref = reference_ != nullptr && (sample + 1) * channels_ <= static_cast<long long>(reference_->size());
+  for (int c = 0; c < channels_; ++c) {
+    const double x = response[c];
+    const auto i = static_cast<std::size_t>(c);
+    sum_sq_[i] += x * x;
+    peak_[i] = std::max(peak_[i], std::fabs(x));
+    if (has_ref) {
+      const double ref = (*reference_)[static_cast<std::size_t>(sample * channels_ + c)];
+      err_sq_[i] += (x - ref) * (x - ref);
+      ref_sq_[i] += ref * ref;
+    }
+    if (keep_) response_.push_back(response[c]);
+  }
+}
+
+double PlayStats::rms(int c) const {
+  return samples_ > 0 ? std::sqrt(sum_sq_[static_cast<std::size_t>(c)] / static_cast<double>(samples_)) : 0.0;
+}
+
+double PlayStats::drift(int c) const {
+  const auto i = static_cast<std::size_t>(c);
+  if (reference_ == nullptr || ref_sq_[i] <= 0.0) return 0.0;
+  return std::sqrt(err_sq_[i] / ref_sq_[i]);
+}
+
+double PlayStats::max_drift() const {
+  double m = 0.0;
+  for (int c = 0; c < channels_; ++c) m = std::max(m, drift(c));
+  return m;
+}
+
+namespace {
+
+std::string csv_text(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char ch : s) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return out + "\"";
+}
+
+void write_synced(const std::string& path, const std::string& text) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw io::FileError(path, std::string("cannot open for appending: ") + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = errno;
+      ::close(fd);
+      throw io::FileError(path, std::string("cannot append: ") + std::strerror(e));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fdatasync(fd) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw io::FileError(path, std::string("cannot sync: ") + std::strerror(e));
+  }
+  ::close(fd);
+}
+
+}  // namespace
+
+void append_play(const std::string& path, const std::vector<std::string>& channels, const PlayRecord& r,
+                 const PlayStats& s) {
+  std::ostringstream out;
+  out.precision(9);
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || st.st_size == 0) {
+    out << "play,cycle,entry,drive,level,repeat,pass,samples,lost_ticks,end_utc";
+    for (const std::string& c : channels) out << "," << csv_text(c + "_rms") << "," << csv_text(c + "_peak") << "," << csv_text(c + "_drift");
+    out << "\n";
+  }
+  out << r.play << "," << r.cycle << "," << csv_text(r.entry) << "," << csv_text(r.drive) << "," << r.level << ","
+      << r.repeat << "," << r.pass << "," << s.samples() << "," << s.lost() << "," << r.utc;
+  for (int c = 0; c < s.channels(); ++c) out << "," << s.rms(c) << "," << s.peak(c) << "," << s.drift(c);
+  out << "\n";
+  write_synced(path, out.str());
+}
+
+std::vector<long long> plays_in(const std::string& path) {
+  std::vector<long long> plays;
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  // Whole lines only (a crash mid-append may leave one without its newline), after the header.
+  std::size_t at = text.find('\n');
+  while (at != std::string::npos) {
+    const std::size_t begin = at + 1;
+    at = text.find('\n', begin);
+    if (at == std::string::npos) break;
+    std::size_t end = begin;
+    while (end < at && std::isdigit(static_cast<unsigned char>(text[end]))) ++end;
+    if (end > begin && end < at && text[end] == ',') plays.push_back(std::stoll(text.substr(begin, end - begin)));
+  }
+  return plays;
+}
+
+}  // namespace rigdrive::schedule
