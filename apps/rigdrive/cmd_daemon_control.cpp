@@ -22,7 +22,7 @@ rigdrive::cli::Setup simple(Verb verb) {
     sub.add_option("--socket", *socket, "rigdrived's control socket")->capture_default_str();
     return [socket, verb]() {
       ControlClient client(*socket);
-      const std::string reply = client.request(rigdrive::daemon::format_request({verb, 0}));
+      const std::string reply = client.request(rigdrive::daemon::format_request({verb, 0, {}}));
       const ReplyWord word = rigdrive::daemon::reply_word(reply);
       if (verb == Verb::status && word == ReplyWord::status) {
         for (const auto& [k, v] : rigdrive::daemon::parse_fields(reply)) std::cout << k << ": " << v << "\n";

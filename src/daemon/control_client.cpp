@@ -65,7 +65,7 @@ ControlClient::PlayResult ControlClient::play(const std::vector<std::uint8_t>& d
                                               const std::function<void(long long, long long, const std::string&)>& progress) {
   PlayResult result;
   if (auto refused = send_or_refusal(*channel_, [&] {
-        channel_->send_line(format_request({Verb::play, drive_rpc3.size()}));
+        channel_->send_line(format_request({Verb::play, drive_rpc3.size(), {}}));
         channel_->send_blob(drive_rpc3);
       })) {
     result.refused = true;

@@ -7,7 +7,7 @@
 namespace rigdrive::daemon {
 
 namespace {
-constexpr std::array<std::pair<Verb, std::string_view>, 7> verbs{{
+constexpr std::array<std::pair<Verb, std::string_view>, 8> verbs{{
     {Verb::status, "status"},
     {Verb::limits, "limits"},
     {Verb::play, "play"},
@@ -15,6 +15,7 @@ constexpr std::array<std::pair<Verb, std::string_view>, 7> verbs{{
     {Verb::estop, "estop"},
     {Verb::reset, "reset"},
     {Verb::disarm, "disarm"},
+    {Verb::schedule, "schedule"},
 }};
 constexpr std::array<std::pair<ReplyWord, std::string_view>, 8> reply_words{{
     {ReplyWord::status, "status"},
@@ -45,6 +46,7 @@ std::optional<Verb> parse_verb(std::string_view word) noexcept {
 std::string format_request(const ControlRequest& r) {
   std::string line(to_string(r.verb));
   if (r.verb == Verb::play) line += " " + std::to_string(r.drive_bytes);
+  if (r.verb == Verb::schedule) line += " " + r.argument;
   return line;
 }
 
@@ -53,7 +55,7 @@ std::variant<ControlRequest, std::string> parse_request(const std::string& line)
   std::string word;
   in >> word;
   const std::optional<Verb> verb = parse_verb(word);
-  if (!verb) return "refused unknown command '" + word + "' (status, limits, play, stop, estop, reset, disarm)";
+  if (!verb) return "refused unknown command '" + word + "' (status, limits, play, stop, estop, reset, disarm, schedule)";
   ControlRequest r;
   r.verb = *verb;
   if (r.verb == Verb::play) {
@@ -63,6 +65,22 @@ std::variant<ControlRequest, std::string> parse_request(const std::string& line)
     if (ec != std::errc{} || end != bytes.data() + bytes.size() || r.drive_bytes == 0) {
       return std::string("refused usage: play <bytes>, then the RPC III drive");
     }
+  }
+  if (r.verb == Verb::schedule) {
+    // The rest of the line: a path may hold spaces.
+    std::string what;
+    in >> what;
+    std::string rest;
+    std::getline(in, rest);
+    rest.erase(0, rest.find_first_not_of(' '));
+    if (what == "run" && !rest.empty()) {
+      r.argument = "run " + rest;
+    } else if ((what == "resume" || what == "stop") && rest.empty()) {
+      r.argument = what;
+    } else {
+      return std::string("refused usage: schedule run <absolute path> | schedule resume | schedule stop");
+    }
+    return r;
   }
   std::string extra;
   if (in >> extra) return "refused '" + word + "' takes no '" + extra + "'";

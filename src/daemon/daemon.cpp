@@ -11,6 +11,7 @@
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/request_board.hpp"
 #include "rigdrive/daemon/rt_driver.hpp"
+#include "rigdrive/daemon/schedule_job.hpp"
 #include "rigdrive/daemon/systemd_notify.hpp"
 #include "rigdrive/daemon/telemetry_messages.hpp"
 #include "rigdrive/rt/wakeup.hpp"
@@ -65,6 +66,7 @@ struct Daemon::Impl {
   std::thread recorder_thread, telemetry_thread;
   std::unique_ptr<ControlServer> server;
   std::unique_ptr<PlayJob> job;  // the one play slot
+  std::unique_ptr<ScheduleJob> schedule;  // the durability schedule beside it
 
   explicit Impl(DaemonOptions o) : opt(std::move(o)) {
     // Two ticks (one to take the request, one to publish) of the slowest tick the pacing allows,
@@ -83,7 +85,10 @@ struct Daemon::Impl {
     while (!threads_stop.load()) {
       recorder_wakeup.wait_for(std::chrono::milliseconds(100));
       TickRecord r;
-      while (records.pop(r)) job->add(r);
+      while (records.pop(r)) {
+        job->add(r);
+        schedule->add(r);
+      }
       RequestOutcome o;
       while (outcomes.pop(o)) board->deliver(o);
       FaultEvent f;
@@ -138,7 +143,7 @@ struct Daemon::Impl {
         << " latency_max_us=" << t.latency_max_us << " fifo=" << (loop->setup().fifo ? 1 : 0)
         << " mlock=" << (loop->setup().memory_locked ? 1 : 0) << " interface=" << host_bus->name()
         << " rate_hz=" << exact_text(opt.rig.sample_rate_hz) << " actuators=" << opt.rig.actuators.size()
-        << " responses=" << opt.rig.responses.size();
+        << " responses=" << opt.rig.responses.size() << schedule->status_fields();
     return out.str();
   }
 
@@ -146,6 +151,13 @@ struct Daemon::Impl {
     std::string failure;
     const std::optional<RequestOutcome> o = board->ask(kind, nullptr, answer_timeout, failure);
     return o ? reply_to(*o) : failure;
+  }
+
+  std::string schedule_request(const std::string& argument) {
+    if (argument.rfind("run ", 0) == 0) return schedule->run(argument.substr(4));
+    if (argument == "resume") return schedule->resume();
+    if (argument == "stop") return schedule->stop();
+    return "refused usage: schedule run <absolute path> | schedule resume | schedule stop";
   }
 
   // At start, not at the first playback: a recording directory that cannot be written is a
@@ -183,6 +195,7 @@ struct Daemon::Impl {
         case Verb::estop: ch.send_line(simple_request(RequestKind::estop)); break;
         case Verb::reset: ch.send_line(simple_request(RequestKind::reset)); break;
         case Verb::disarm: ch.send_line(simple_request(RequestKind::disarm)); break;
+        case Verb::schedule: ch.send_line(schedule_request(r.argument)); break;
       }
     }
   }
@@ -202,6 +215,7 @@ Daemon::~Daemon() {
     d.loop->join();
   }
   if (d.job) d.job->abandon();
+  if (d.schedule) d.schedule->abandon();
   if (d.server) d.server->stop();
   d.recorder_wakeup.signal();
   d.telemetry_wakeup.signal();
@@ -274,6 +288,7 @@ void Daemon::start() {
   d.engine = std::make_unique<PlaybackEngine>(rig, *d.session, &d.records, &d.telemetry_records, &d.faults, &d.outcomes);
   d.board = std::make_unique<RequestBoard>(*d.engine);
   d.job = std::make_unique<PlayJob>(rig, *d.board, d.engine->status(), d.answer_timeout, log_line);
+  d.schedule = std::make_unique<ScheduleJob>(rig, *d.board, d.engine->status(), d.answer_timeout, log_line);
   d.driver = std::make_unique<RtDriver>(*d.engine, std::vector<rt::Wakeup*>{&d.recorder_wakeup, &d.telemetry_wakeup});
   d.loop = std::make_unique<rt::PeriodicLoop>(loop_options(rig, d.opt.lock_memory), *d.driver);
   d.recorder_thread = std::thread([&d] { d.recorder_main(); });
@@ -312,6 +327,7 @@ int Daemon::run() {
     }
   }
   d.job->refuse_new();
+  d.schedule->refuse_new();
   systemd::notify_stopping("ramping out");
   log_line("rigdrived: stopping");
   // Waits in 20 ms slices until `done` or `timeout`, feeding the watchdog.
@@ -327,7 +343,7 @@ int Daemon::run() {
   wait_feeding([&] { return !rules(d.engine->status().state.load()).moving; },
                std::chrono::milliseconds(static_cast<long long>((d.opt.rig.ramp_out_s + 2.0) * 1000)));
   if (d.engine->status().state.load() == PlaybackState::armed) d.engine->request({RequestKind::disarm, nullptr});
-  wait_feeding([&] { return d.job->idle(); }, std::chrono::seconds(10));
+  wait_feeding([&] { return d.job->idle() && d.schedule->idle(); }, std::chrono::seconds(10));
   log_line("rigdrived: stopped in state " + std::string(to_string(d.engine->status().state.load())));
   return 0;
 }

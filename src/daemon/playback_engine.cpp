@@ -39,6 +39,7 @@ std::string_view to_string(FaultCause c) noexcept {
     case FaultCause::node_fault_status: return "node_fault_status";
     case FaultCause::following_error: return "following_error";
     case FaultCause::estop: return "estop";
+    case FaultCause::drive_underrun: return "drive_underrun";
   }
   return "?";
 }
@@ -149,10 +150,12 @@ void PlaybackEngine::handle(const Request& r) noexcept {
       }
       break;
     case RequestKind::start:
+      if (drive_ != nullptr && drive_->stream != nullptr && drive_->stream->peek() == nullptr) break;  // nothing to play yet
       ok = machine_.apply(PlaybackEvent::start);
       if (ok) {
+        const double* first = drive_->stream != nullptr ? drive_->stream->peek()->setpoints_m : drive_->setpoints_m.data();
         if (rig_.ramp_in_s > 0.0) {
-          ramp_.start(hold_m_, drive_->setpoints_m.data(), n_, rig_.ramp_ticks(rig_.ramp_in_s));
+          ramp_.start(hold_m_, first, n_, rig_.ramp_ticks(rig_.ramp_in_s));
         } else {
           machine_.apply(PlaybackEvent::ramp_done);  // drive_check made sure sample 0 is the hold
         }
@@ -222,6 +225,10 @@ void PlaybackEngine::tick() noexcept {
       break;
     }
     case CommandSource::drive: {
+      if (drive_->stream != nullptr) {
+        play_stream_row(drive_index);
+        break;
+      }
       const double* row = drive_->setpoints_m.data() + drive_index_ * n_;
       for (int a = 0; a < n_; ++a) command_m_[a] = row[a];
       drive_index = drive_index_;
@@ -283,6 +290,27 @@ void PlaybackEngine::tick() noexcept {
     status_.lost_ticks.store(status_.lost_ticks.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
   }
   if (!rules(machine_.state()).moving) status_.drive_index.store(-1, std::memory_order_relaxed);
+}
+
+// One row of a streamed drive: the command, or an underrun fault that ramps out from the last one.
+void PlaybackEngine::play_stream_row(std::int64_t& drive_index) noexcept {
+  StreamRow row;
+  if (!drive_->stream->pop(row)) {
+    FaultEvent e;
+    e.tick = session_.next_tick();
+    e.cause = FaultCause::drive_underrun;
+    e.value = static_cast<double>(drive_index_);
+    raise(e);
+    return;
+  }
+  for (int a = 0; a < n_; ++a) command_m_[a] = row.setpoints_m[a];
+  drive_index = drive_index_;
+  ++drive_index_;
+  status_.drive_index.store(drive_index, std::memory_order_relaxed);
+  if (row.last) {
+    machine_.apply(PlaybackEvent::drive_end);
+    start_ramp_out();
+  }
 }
 
 void PlaybackEngine::check_answers(const can::TickSample& s, PlaybackState tick_state) noexcept {

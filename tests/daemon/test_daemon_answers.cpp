@@ -125,7 +125,7 @@ TEST(DaemonAnswers, ResetClearsLastFault) {
 TEST(ControlMessages, RequestsReadBackAndBadLinesAreRefused) {
   for (const daemon::Verb v : {daemon::Verb::status, daemon::Verb::stop, daemon::Verb::estop, daemon::Verb::reset,
                                daemon::Verb::disarm}) {
-    const auto parsed = daemon::parse_request(daemon::format_request({v, 0}));
+    const auto parsed = daemon::parse_request(daemon::format_request({v, 0, {}}));
     ASSERT_TRUE(std::holds_alternative<daemon::ControlRequest>(parsed));
     EXPECT_EQ(std::get<daemon::ControlRequest>(parsed).verb, v);
   }

@@ -21,13 +21,15 @@
 
 namespace rigdrive::daemon {
 
-enum class Verb : std::uint8_t { status, limits, play, stop, estop, reset, disarm };
+enum class Verb : std::uint8_t { status, limits, play, stop, estop, reset, disarm, schedule };
 std::string_view to_string(Verb v) noexcept;
 std::optional<Verb> parse_verb(std::string_view word) noexcept;
 
 struct ControlRequest {
   Verb verb = Verb::status;
   std::size_t drive_bytes = 0;  // play only: the RPC III bytes that follow the line
+  // schedule only: "run <absolute path>", "resume", "stop" (schedule_job.hpp)
+  std::string argument;
 };
 // "play 1234", "stop", ... The line that asks for it.
 std::string format_request(const ControlRequest& r);

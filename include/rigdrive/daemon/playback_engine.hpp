@@ -33,10 +33,20 @@ inline constexpr int max_responses = 64;
 // A checked drive in the RT loop's layout: setpoints in metres, sample-major (all actuators of
 // sample 0, then sample 1, ...), in the rig's actuator order. Owned by a non-RT thread, which keeps
 // it alive until the engine is back in IDLE or FAULT.
+struct StreamRow;
 struct LoadedDrive {
   std::vector<double> setpoints_m;
   long long samples = 0;
   int actuators = 0;
+  // A streamed drive (a schedule, daemon/schedule_job.hpp): the rows come through this hand-off,
+  // filled ahead by a non-RT thread, instead of setpoints_m; `samples` is then the rows to come,
+  // for status only: the row marked last ends the drive. A row not there when its tick comes is
+  // a fault (drive_underrun), which ramps out like any other.
+  rt::Handoff<StreamRow>* stream = nullptr;
+};
+struct StreamRow {
+  double setpoints_m[max_actuators] = {};
+  bool last = false;
 };
 // Converts (after check_drive passed) a drive into the RT layout. Throws like map_drive_channels.
 LoadedDrive load_drive(const signal::TimeHistory& drive, const RigConfig& rig);
@@ -79,6 +89,7 @@ enum class FaultCause : std::uint8_t {
   node_fault_status,   // FEEDBACK status FAULT or INTERLOCK
   following_error,     // |feedback - previous command| above max_following_error_m
   estop,               // operator emergency stop
+  drive_underrun,      // a streamed drive's next row was not there in time
 };
 std::string_view to_string(FaultCause c) noexcept;
 
@@ -154,6 +165,7 @@ class PlaybackEngine {
   void raise(FaultEvent e) noexcept;
   void check_answers(const can::TickSample& s, PlaybackState tick_state) noexcept;
   void start_ramp_out() noexcept;
+  void play_stream_row(std::int64_t& drive_index) noexcept;
 
   RigConfig rig_;
   can::PlaybackSession& session_;

@@ -38,6 +38,8 @@ class Handoff {
   }
   // Consumer thread only; never blocks.
   bool pop(T& item) noexcept { return queue_.try_dequeue(item); }
+  // The item pop() would return next, left in place (consumer side only); nullptr when empty.
+  const T* peek() const noexcept { return queue_.peek(); }
   std::size_t size_approx() const noexcept { return queue_.size_approx(); }
 
   std::uint64_t overflows() const noexcept { return overflows_.load(std::memory_order_relaxed); }

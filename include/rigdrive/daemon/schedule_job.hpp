@@ -1,0 +1,77 @@
+#pragma once
+// The schedule job (issue 21): a durability schedule (schedule/) played as one continuous
+// command. The plan is checked whole before anything moves (schedule_check.hpp), then streamed
+// into the RT loop row by row through a hand-off that a feeder thread keeps filled from disk
+// (schedule/plan_stream.hpp): one arm, one ramp in, the plays back to back or joined, one ramp
+// out at the end, or wherever a fault or a stop comes.
+//
+// On the consumer thread (add()) every played tick is counted to its play; when a play's last
+// sample has been played its summary line is appended and synced (schedule/play_summary.hpp),
+// then the progress file (schedule/progress_file.hpp) moves on to the next play. The progress is
+// also rewritten about once a second within a play. Both live in <recording_dir>/schedule/. A
+// resume starts at the beginning of the first play the summary does not list.
+//
+// The schedule runs on its own, not tied to the client that started it; it shares the RT loop
+// with the play job, whose arm the engine refuses while a schedule plays (and the other way).
+//
+// Thread use: run(), resume(), stop(), status_fields() on control client threads; add() on the
+// consumer thread; the feeder on its own thread.
+
+#include "rigdrive/daemon/playback_engine.hpp"
+#include "rigdrive/daemon/request_board.hpp"
+#include "rigdrive/daemon/rig_config.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace rigdrive::daemon {
+
+class ScheduleJob {
+ public:
+  ScheduleJob(const RigConfig& rig, RequestBoard& board, const EngineStatus& status, std::chrono::milliseconds answer_timeout,
+              std::function<void(const std::string&)> log);
+  ~ScheduleJob();
+
+  // Each returns the reply line: "ok schedule ..." or "refused ...".
+  std::string run(const std::string& schedule_path);
+  std::string resume();
+  std::string stop();
+  // " schedule=... schedule_play=... ..." for the status line (leading space).
+  std::string status_fields() const;
+
+  void add(const TickRecord& r);
+
+  void refuse_new() { refusing_.store(true); }
+  void abandon();
+  bool idle() const;
+
+  // <recording_dir>/schedule/progress
+  std::string progress_path() const;
+
+  struct Session;
+
+ private:
+  std::string start(std::unique_ptr<Session> s);
+  void feed(Session& s);
+  void feeder_main(Session& s);
+  void play_done(Session& s, long long play);
+  void save_progress(Session& s, long long next_play, long long sample, const char* state);
+
+  RigConfig rig_;
+  RequestBoard& board_;
+  const EngineStatus& status_;
+  std::chrono::milliseconds answer_timeout_;
+  std::function<void(const std::string&)> log_;
+  std::atomic<bool> refusing_{false};
+  std::atomic<bool> abandoned_{false};
+  mutable std::mutex mutex_;
+  std::unique_ptr<Session> session_;  // guarded by mutex_ (the running or last schedule)
+  std::thread feeder_;
+};
+
+}  // namespace rigdrive::daemon

@@ -1,0 +1,85 @@
+// What a schedule leaves on disk as it plays: the progress file (atomic, read back whole) and the
+// per-play summary (RMS, peak and drift per channel; only whole lines count as plays made).
+
+#include "schedule_test_support.hpp"
+
+#include "rigdrive/schedule/play_summary.hpp"
+#include "rigdrive/schedule/progress_file.hpp"
+#include "rigdrive/schedule/schedule_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+using namespace rigdrive;
+
+TEST(PlayStats, RmsPeakAndDriftAgainstTheReference) {
+  // Reference: channel 0 is 1, -1, 1, -1; channel 1 is 2 everywhere. The play: channel 0 is
+  // 1.1 times the reference, channel 1 equal to it.
+  std::vector<float> ref;
+  for (int k = 0; k < 4; ++k) {
+    ref.push_back(k % 2 == 0 ? 1.0f : -1.0f);
+    ref.push_back(2.0f);
+  }
+  schedule::PlayStats s(2, &ref);
+  for (int k = 0; k < 4; ++k) {
+    const float x[2] = {1.1f * ref[static_cast<std::size_t>(2 * k)], 2.0f};
+    s.add(k, x, k != 2);
+  }
+  EXPECT_EQ(s.samples(), 4);
+  EXPECT_EQ(s.lost(), 1);
+  EXPECT_NEAR(s.rms(0), 1.1, 1e-6);
+  EXPECT_NEAR(s.peak(0), 1.1, 1e-6);
+  EXPECT_NEAR(s.rms(1), 2.0, 1e-6);
+  EXPECT_NEAR(s.drift(0), 0.1, 1e-6);
+  EXPECT_EQ(s.drift(1), 0.0);
+  EXPECT_NEAR(s.max_drift(), 0.1, 1e-6);
+  schedule::PlayStats first(2, nullptr);
+  first.keep_response(true);
+  for (int k = 0; k < 4; ++k) first.add(k, ref.data() + 2 * k, true);
+  EXPECT_EQ(first.drift(0), 0.0);
+  EXPECT_EQ(first.response(), ref);
+}
+
+TEST(PlaySummary, AppendsLinesAndCountsOnlyWholeOnes) {
+  test::ScheduleDir dir;
+  const std::string path = dir.file("summary.csv");
+  EXPECT_TRUE(schedule::plays_in(path).empty());
+  schedule::PlayStats s(1, nullptr);
+  const float x[1] = {0.5f};
+  s.add(0, x, true);
+  for (long long p : {0LL, 1LL, 2LL}) {
+    schedule::append_play(path, {"SPINDLE_L_AZ"}, schedule::PlayRecord{p, 0, "entry[0]", "a,b.drv", 1.0, p, p, "T"}, s);
+  }
+  EXPECT_EQ(schedule::plays_in(path), (std::vector<long long>{0, 1, 2}));
+  std::ifstream in(path);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header, "play,cycle,entry,drive,level,repeat,pass,samples,lost_ticks,end_utc,SPINDLE_L_AZ_rms,SPINDLE_L_AZ_peak,SPINDLE_L_AZ_drift");
+  std::getline(in, line);
+  EXPECT_EQ(line, "0,0,entry[0],\"a,b.drv\",1,0,0,1,0,T,0.5,0.5,0");
+  std::ofstream(path, std::ios::app) << "3,0,entry[0],a.drv";  // a crash mid-append: no newline
+  EXPECT_EQ(schedule::plays_in(path), (std::vector<long long>{0, 1, 2}));
+}
+
+TEST(ProgressFile, ReadsBackWhatWasWrittenAndNamesABadFile) {
+  test::ScheduleDir dir;
+  const std::string path = dir.file("progress");
+  schedule::write_progress(path, schedule::Progress{"/rig/S.toml", 600, 17, 1234, "/rig/summary.csv", "playing"});
+  const schedule::Progress p = schedule::read_progress(path);
+  EXPECT_EQ(p.schedule, "/rig/S.toml");
+  EXPECT_EQ(p.plays, 600);
+  EXPECT_EQ(p.next_play, 17);
+  EXPECT_EQ(p.sample, 1234);
+  EXPECT_EQ(p.summary, "/rig/summary.csv");
+  EXPECT_EQ(p.state, "playing");
+  std::ofstream(path) << "schedule=/x\nplays=ten\n";
+  try {
+    schedule::read_progress(path);
+    FAIL();
+  } catch (const schedule::ScheduleError& e) {
+    EXPECT_NE(std::string(e.what()).find("plays is not a count: ten"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(schedule::read_progress(dir.file("none")), schedule::ScheduleError);
+}
