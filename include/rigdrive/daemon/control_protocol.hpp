@@ -11,6 +11,9 @@
 //                                   progress <i> <n> <STATE> (every ~100 ms while playing)
 //                                   done <ok|fault|stopped> lost=<k> ...
 //                                   file <m> + m bytes       (the recorded response, RPC III)
+//   schedule run <absolute path>    ok schedule started play=0 plays=N duration_s=... progress=...
+//   schedule resume | schedule stop | refused <why>  (schedule_job.hpp; the schedule plays on
+//                                   its own, its progress is in the status line)
 // A play refused before its bytes were read (too large, bad line) ends the connection: the bytes
 // that follow cannot be told from lines. The verbs and reply words: control_messages.hpp.
 //
