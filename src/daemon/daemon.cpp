@@ -12,6 +12,7 @@
 #include "rigdrive/daemon/request_board.hpp"
 #include "rigdrive/daemon/rt_driver.hpp"
 #include "rigdrive/daemon/schedule_job.hpp"
+#include "rigdrive/daemon/schedule_telemetry.hpp"
 #include "rigdrive/daemon/systemd_notify.hpp"
 #include "rigdrive/daemon/telemetry_messages.hpp"
 #include "rigdrive/rt/wakeup.hpp"
@@ -99,8 +100,18 @@ struct Daemon::Impl {
     }
   }
 
+  // RIGDRIVE_SCHEDULE: once a second while a schedule plays, once more when it has ended.
+  void publish_schedule(std::string& last_state) {
+    const ScheduleSnapshot s = schedule->snapshot();
+    if (s.from_progress_file || (s.state != "playing" && s.state == last_state)) return;
+    last_state = s.state;
+    if (!publisher->publish(schedule_channel, encode_lcm(to_message(s, wall_utime_us())))) ++publish_failures;
+  }
+
   void telemetry_main() {
     auto next_status = std::chrono::steady_clock::now();
+    int status_count = 0;
+    std::string schedule_state = "none";
     while (!threads_stop.load()) {
       const auto until_status =
           std::chrono::duration_cast<std::chrono::milliseconds>(next_status - std::chrono::steady_clock::now());
@@ -122,6 +133,7 @@ struct Daemon::Impl {
         s.sched_fifo = loop->setup().fifo;
         s.memory_locked = loop->setup().memory_locked;
         if (!publisher->publish(telemetry::status_channel, encode_lcm(to_message(s, wall_utime_us())))) ++publish_failures;
+        if (++status_count % 10 == 0) publish_schedule(schedule_state);
       }
     }
   }

@@ -431,33 +431,62 @@ std::string ScheduleJob::stop() {
   return o ? reply_to(*o) : failure;
 }
 
-std::string ScheduleJob::status_fields() const {
+ScheduleSnapshot ScheduleJob::snapshot() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  std::ostringstream out;
-  out.precision(6);
+  ScheduleSnapshot n;
   if (!session_) {
     try {
       const schedule::Progress p = schedule::read_progress(progress_path());
-      out << " schedule=" << (p.state == "done" ? "done" : "interrupted") << " schedule_plays=" << p.plays
-          << " schedule_next_play=" << p.next_play;
+      n.from_progress_file = true;
+      n.state = p.state == "done" ? "done" : "interrupted";
+      n.schedule = p.schedule;
+      n.plays = p.plays;
+      n.next_play = p.next_play;
     } catch (const std::exception&) {
-      out << " schedule=none";
     }
-    return out.str();
+    return n;
   }
   const Session& s = *session_;
   const double fs = rig_.sample_rate_hz;
-  out << " schedule=" << (s.running ? "playing" : s.state) << " schedule_plays=" << s.plan.plays.size()
-      << " schedule_plays_done=" << s.plays_done;
+  n.state = s.running ? "playing" : s.state;
+  n.schedule = s.sched.path;
+  n.plays = static_cast<long long>(s.plan.plays.size());
+  n.plays_done = s.plays_done;
+  n.play = s.current_play;
   if (s.current_play >= 0) {
     const schedule::Play& p = s.plan.plays[static_cast<std::size_t>(s.current_play)];
-    out << " schedule_play=" << s.current_play << " schedule_entry=" << s.plan.blocks[static_cast<std::size_t>(p.block)].label
-        << " schedule_cycle=" << p.cycle << " schedule_repeat=" << p.repeat << " schedule_sample=" << s.current_sample;
+    n.entry = s.plan.blocks[static_cast<std::size_t>(p.block)].label;
+    n.cycle = p.cycle;
+    n.repeat = p.repeat;
+    n.sample = s.current_sample;
   }
-  out << " schedule_elapsed_s=" << static_cast<double>(s.rows_played) / fs
-      << " schedule_remaining_s=" << (s.running ? static_cast<double>(s.loaded.samples - s.rows_played) / fs : 0.0)
-      << " schedule_drift_max=" << s.drift_max << " schedule_warnings=" << s.warnings;
-  if (!s.running) out << " schedule_end=" << (s.end_reason.empty() ? "?" : s.end_reason);
+  n.elapsed_s = static_cast<double>(s.rows_played) / fs;
+  n.remaining_s = s.running ? static_cast<double>(s.loaded.samples - s.rows_played) / fs + rig_.ramp_out_s : 0.0;
+  n.drift_max = s.drift_max;
+  n.warnings = s.warnings;
+  if (!s.running) n.end_reason = s.end_reason.empty() ? "?" : s.end_reason;
+  return n;
+}
+
+std::string ScheduleJob::status_fields() const {
+  const ScheduleSnapshot n = snapshot();
+  std::ostringstream out;
+  out.precision(6);
+  out << " schedule=" << n.state;
+  if (n.state == "none") return out.str();
+  out << " schedule_plays=" << n.plays;
+  if (n.from_progress_file) {
+    out << " schedule_next_play=" << n.next_play;
+    return out.str();
+  }
+  out << " schedule_plays_done=" << n.plays_done;
+  if (n.play >= 0) {
+    out << " schedule_play=" << n.play << " schedule_entry=" << n.entry << " schedule_cycle=" << n.cycle
+        << " schedule_repeat=" << n.repeat << " schedule_sample=" << n.sample;
+  }
+  out << " schedule_elapsed_s=" << n.elapsed_s << " schedule_remaining_s=" << n.remaining_s
+      << " schedule_drift_max=" << n.drift_max << " schedule_warnings=" << n.warnings;
+  if (!n.end_reason.empty()) out << " schedule_end=" << n.end_reason;
   return out.str();
 }
 

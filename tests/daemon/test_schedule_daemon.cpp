@@ -9,6 +9,8 @@
 #include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/daemon.hpp"
+#include "rigdrive/daemon/schedule_telemetry.hpp"
+#include "rigdrive/telemetry/publisher.hpp"
 #include "rigdrive/schedule/play_summary.hpp"
 #include "rigdrive/schedule/progress_file.hpp"
 
@@ -130,6 +132,21 @@ TEST(DaemonSchedule, PlaysTheWholePlanAsOneCommandWithASummaryLinePerPlay) {
   EXPECT_LT(last_field(lines[1]), 0.05) << lines[1];
   EXPECT_LT(last_field(lines[5]), 0.05) << lines[5];
   EXPECT_NE(lines[0].find(",409,0,"), std::string::npos) << "a's 409 samples (2 s at 204.8 Hz), no tick lost: " << lines[0];
+  // Progress on LCM: once a second while it played, and its end.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto published = d.memory_telemetry()->messages_on(daemon::schedule_channel);
+  ASSERT_GE(published.size(), 5u);
+  std::vector<rigdrive_lcm::schedule_t> m(published.size());
+  for (std::size_t i = 0; i < published.size(); ++i) {
+    ASSERT_GE(m[i].decode(published[i].bytes.data(), 0, static_cast<int>(published[i].bytes.size())), 0);
+  }
+  EXPECT_EQ(m.front().state, "playing");
+  EXPECT_EQ(m.front().plays, 6);
+  EXPECT_GT(m.front().remaining_s, m[m.size() - 2].remaining_s);
+  EXPECT_EQ(m.back().state, "done");
+  EXPECT_EQ(m.back().plays_done, 6);
+  EXPECT_EQ(m.back().end_reason, "complete");
+  EXPECT_EQ(m.back().schedule, path);
   d.request_shutdown();
   d.run();
   std::error_code ec;

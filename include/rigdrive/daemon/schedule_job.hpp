@@ -31,6 +31,26 @@
 
 namespace rigdrive::daemon {
 
+// What status and telemetry show of the schedule.
+struct ScheduleSnapshot {
+  std::string state = "none";  // none, playing, interrupted, done
+  std::string schedule;
+  long long plays = 0;
+  long long plays_done = 0;
+  bool from_progress_file = false;  // no schedule ran since the daemon started: what the file says
+  long long next_play = 0;          // (from the progress file only)
+  long long play = -1;
+  std::string entry;
+  long long cycle = 0;
+  long long repeat = 0;
+  long long sample = 0;
+  double elapsed_s = 0.0;
+  double remaining_s = 0.0;
+  double drift_max = 0.0;
+  long long warnings = 0;
+  std::string end_reason;
+};
+
 class ScheduleJob {
  public:
   ScheduleJob(const RigConfig& rig, RequestBoard& board, const EngineStatus& status, std::chrono::milliseconds answer_timeout,
@@ -43,6 +63,7 @@ class ScheduleJob {
   std::string stop();
   // " schedule=... schedule_play=... ..." for the status line (leading space).
   std::string status_fields() const;
+  ScheduleSnapshot snapshot() const;
 
   void add(const TickRecord& r);
 
