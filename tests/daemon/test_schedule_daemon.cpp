@@ -70,7 +70,8 @@ signal::TimeHistory settled_drive(double seconds, double amplitude_m, double set
 
 // Two drives of the trailer rig beside a schedule of `repeats` cycles of: a twice, b once at
 // level 0.5 joined in 0.2 s. Plays: 3 per cycle.
-std::string write_schedule(const std::string& dir, long long repeats, double a_level = 1.0, double settle_s = 0.0) {
+std::string write_schedule(const std::string& dir, long long repeats, double a_level = 1.0, double settle_s = 0.0,
+                           const std::string& schedule_keys = "") {
   std::filesystem::create_directories(dir);
   io::Rpc3WriteOptions w;
   w.floating_point = true;
@@ -78,7 +79,7 @@ std::string write_schedule(const std::string& dir, long long repeats, double a_l
   io::write_rpc3(dir + "/a.drv", settled_drive(0.5, 0.01, settle_s), w);
   io::write_rpc3(dir + "/b.drv", settled_drive(0.5, 0.015, settle_s), w);
   const std::string path = dir + "/SCHEDULE.toml";
-  std::ofstream(path) << "[schedule]\nrepeats = " << repeats << "\n[[entry]]\ndrive = \"a.drv\"\nrepeats = 2\nlevel = " << a_level
+  std::ofstream(path) << "[schedule]\nrepeats = " << repeats << "\n" << schedule_keys << "[[entry]]\ndrive = \"a.drv\"\nrepeats = 2\nlevel = " << a_level
                       << "\n[[entry]]\ndrive = \"b.drv\"\nlevel = 0.5\njoin_s = 0.2\n";
   return path;
 }
@@ -194,6 +195,47 @@ TEST(DaemonSchedule, StopThenResumeGoesOnAtTheInterruptedPlay) {
   EXPECT_EQ(end.at("schedule"), "done") << d.status_line();
   expect_every_play_once(schedule::plays_in(summary_of(progress)), 6);
   EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("schedule resume").rfind("refused the schedule", 0), 0u);
+  std::error_code ec;
+  std::filesystem::remove_all(o.rig.recording_dir + "-in", ec);
+}
+
+TEST(DaemonSchedule, DriftBeyondDriftStopStopsTheSchedule) {
+  const daemon::DaemonOptions o = test::daemon_options("sched-drift");
+  daemon::Daemon d(o);
+  d.start();
+  // Without time to settle, a's second play starts while the rig still rings from its first: its
+  // response differs from the first play's by about half its RMS, beyond drift_stop = 0.3.
+  const std::string path = write_schedule(o.rig.recording_dir + "-in", 2, 1.0, 0.0, "drift_warning = 0.1\ndrift_stop = 0.3\n");
+  ASSERT_EQ(daemon::ControlClient(d.socket_path()).request("schedule run " + path).rfind("ok schedule started", 0), 0u);
+  const auto f = wait_status(d.socket_path(), [](auto& s) { return s["schedule"] != "playing" && s["state"] == "IDLE"; }, 30.0);
+  EXPECT_EQ(f.at("schedule"), "interrupted") << d.status_line();
+  EXPECT_EQ(f.at("schedule_end"), "drift");
+  EXPECT_EQ(field(f, "schedule_plays_done"), 2);
+  EXPECT_GT(std::stod(f.at("schedule_drift_max")), 0.3);
+  EXPECT_EQ(field(f, "schedule_warnings"), 1);
+  std::error_code ec;
+  std::filesystem::remove_all(o.rig.recording_dir + "-in", ec);
+}
+
+TEST(DaemonSchedule, AFaultInterruptsItAndAfterResetItResumesAtThatPlay) {
+  const daemon::DaemonOptions o = test::daemon_options("sched-fault");
+  daemon::Daemon d(o);
+  d.start();
+  const std::string path = write_schedule(o.rig.recording_dir + "-in", 2);
+  ASSERT_EQ(daemon::ControlClient(d.socket_path()).request("schedule run " + path).rfind("ok schedule started", 0), 0u);
+  wait_status(d.socket_path(), [](auto& s) { return field(s, "schedule_plays_done") >= 1 && field(s, "schedule_sample") > 30; }, 30.0);
+  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("estop").rfind("ok estop", 0), 0u);
+  const auto f = wait_status(d.socket_path(), [](auto& s) { return s["schedule"] != "playing"; }, 10.0);
+  EXPECT_EQ(f.at("schedule"), "interrupted") << d.status_line();
+  EXPECT_EQ(f.at("schedule_end"), "fault_estop");
+  EXPECT_EQ(f.at("state"), "FAULT");
+  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("schedule resume").rfind("refused cannot arm in state FAULT", 0), 0u);
+  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("reset").rfind("ok reset", 0), 0u);
+  const std::string resumed = daemon::ControlClient(d.socket_path()).request("schedule resume");
+  EXPECT_EQ(resumed.rfind("ok schedule resumed play=" + f.at("schedule_plays_done"), 0), 0u) << resumed;
+  const auto end = wait_status(d.socket_path(), [](auto& s) { return s["schedule"] != "playing"; }, 30.0);
+  EXPECT_EQ(end.at("schedule"), "done") << d.status_line();
+  expect_every_play_once(schedule::plays_in(summary_of(o.rig.recording_dir + "/schedule/progress")), 6);
   std::error_code ec;
   std::filesystem::remove_all(o.rig.recording_dir + "-in", ec);
 }
