@@ -2,6 +2,7 @@
 
 #include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/io/atomic_file.hpp"
+#include "rigdrive/io/rpc3_stream.hpp"
 #include "rigdrive/schedule/plan_stream.hpp"
 #include "rigdrive/schedule/play_summary.hpp"
 #include "rigdrive/schedule/progress_file.hpp"
@@ -40,6 +41,26 @@ std::string utc_now(const char* format) {
 
 std::string reference_path(const std::string& dir, int block) {
   return (std::filesystem::path(dir) / ("reference-" + std::to_string(block) + ".f32")).string();
+}
+
+std::string record_path(const std::string& dir, long long play) {
+  return (std::filesystem::path(dir) / ("play-" + std::to_string(play) + ".rsp")).string();
+}
+
+// The finished full records of `dir` by play, oldest (lowest play) first.
+std::vector<std::pair<long long, std::filesystem::path>> finished_records(const std::string& dir) {
+  std::vector<std::pair<long long, std::filesystem::path>> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("play-", 0) != 0 || e.path().extension() != ".rsp") continue;
+    try {
+      out.emplace_back(std::stoll(name.substr(5)), e.path());
+    } catch (const std::exception&) {
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace
@@ -84,6 +105,10 @@ struct ScheduleJob::Session {
   double drift_max = 0.0;
   long long warnings = 0;
   bool stop_asked = false;
+  // The full record of every record_every-th play (responses, then commands), while it plays.
+  std::unique_ptr<io::Rpc3StreamWriter> record;
+  std::vector<double> frame;
+  long long records_dropped = 0;
 };
 
 ScheduleJob::ScheduleJob(const RigConfig& rig, RequestBoard& board, const EngineStatus& status,
@@ -357,6 +382,7 @@ void ScheduleJob::play_done(Session& s, long long play) {
     return;
   }
   ++s.plays_done;
+  if (s.record) finish_record(s, play);
   if (!s.references.count(p.block)) {
     s.references[p.block] = s.stats->response();
     const std::vector<float>& ref = s.references[p.block];
@@ -385,6 +411,45 @@ void ScheduleJob::play_done(Session& s, long long play) {
   }
 }
 
+void ScheduleJob::start_record(Session& s, long long play) {
+  std::vector<signal::ChannelInfo> channels;
+  for (const ResponseChannelConfig& c : rig_.responses) channels.push_back({c.name, c.unit});
+  for (const ActuatorConfig& a : rig_.actuators) channels.push_back({a.name + "_COMMAND", "m"});
+  io::Rpc3StreamOptions o;
+  o.operation = "rigdrived schedule";
+  o.reserve_samples = s.plan.blocks[static_cast<std::size_t>(s.plan.plays[static_cast<std::size_t>(play)].block)].samples;
+  o.extra.set("RIGDRIVE_SCHEDULE_PLAY", std::to_string(play));
+  try {
+    s.record = std::make_unique<io::Rpc3StreamWriter>(record_path(s.dir, play), channels, rig_.sample_rate_hz, o);
+    s.frame.assign(channels.size(), 0.0);
+  } catch (const std::exception& e) {
+    log_(std::string("rigdrived: schedule: no full record of play ") + std::to_string(play) + ": " + e.what());
+  }
+}
+
+// Closes the play's full record, then drops the oldest records beyond the budget, saying so.
+void ScheduleJob::finish_record(Session& s, long long play) {
+  try {
+    s.record->close();
+  } catch (const std::exception& e) {
+    log_(std::string("rigdrived: schedule: the full record of play ") + std::to_string(play) + " is lost: " + e.what());
+  }
+  s.record.reset();
+  const auto budget = static_cast<std::uintmax_t>(s.plan.record_budget_mb * 1024.0 * 1024.0);
+  auto records = finished_records(s.dir);
+  std::uintmax_t total = 0;
+  std::error_code ec;
+  for (const auto& [k, f] : records) total += std::filesystem::file_size(f, ec);
+  for (std::size_t i = 0; total > budget && i + 1 < records.size(); ++i) {
+    const std::uintmax_t size = std::filesystem::file_size(records[i].second, ec);
+    if (!std::filesystem::remove(records[i].second, ec)) continue;
+    total -= size;
+    ++s.records_dropped;
+    log_("rigdrived: schedule: dropped the full record of play " + std::to_string(records[i].first) +
+         " (the records are over record_budget_mb; the newest are kept)");
+  }
+}
+
 void ScheduleJob::add(const TickRecord& r) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!session_ || !session_->running || !session_->started) return;
@@ -407,16 +472,37 @@ void ScheduleJob::add(const TickRecord& r) {
     s.stats = std::make_unique<schedule::PlayStats>(static_cast<int>(s.channels.size()),
                                                     ref == s.references.end() ? nullptr : &ref->second);
     s.stats->keep_response(ref == s.references.end());
+    s.record.reset();  // an unfinished one (a stop in between) stays as its .partial file
+    if (s.plan.record_every > 0 && play % s.plan.record_every == 0) start_record(s, play);
   }
   s.current_sample = sample;
   if (sample < 0) return;  // a join into the play: not the drive's response
   s.stats->add(sample, r.response, r.complete);
+  if (s.record) {
+    const std::size_t m = s.channels.size();
+    for (std::size_t j = 0; j < m; ++j) s.frame[j] = r.response[j];
+    for (std::size_t a = 0; a < rig_.actuators.size(); ++a) s.frame[m + a] = r.command_m[a];
+    try {
+      s.record->append(s.frame);
+    } catch (const std::exception& e) {
+      log_(std::string("rigdrived: schedule: the full record of play ") + std::to_string(play) + " stops: " + e.what());
+      s.record.reset();
+    }
+  }
   if (sample + 1 == s.plan.blocks[static_cast<std::size_t>(p.block)].samples) {
     play_done(s, play);
     s.ticks_since_save = 0;
   } else if (++s.ticks_since_save >= static_cast<long long>(rig_.sample_rate_hz)) {
     s.ticks_since_save = 0;
     save_progress(s, play, sample, "playing");
+    if (s.record) {
+      try {
+        s.record->flush();
+      } catch (const std::exception& e) {
+        log_(std::string("rigdrived: schedule: the full record of play ") + std::to_string(play) + " stops: " + e.what());
+        s.record.reset();
+      }
+    }
   }
 }
 
@@ -464,6 +550,7 @@ ScheduleSnapshot ScheduleJob::snapshot() const {
   n.remaining_s = s.running ? static_cast<double>(s.loaded.samples - s.rows_played) / fs + rig_.ramp_out_s : 0.0;
   n.drift_max = s.drift_max;
   n.warnings = s.warnings;
+  n.records_dropped = s.records_dropped;
   if (!s.running) n.end_reason = s.end_reason.empty() ? "?" : s.end_reason;
   return n;
 }
@@ -485,7 +572,8 @@ std::string ScheduleJob::status_fields() const {
         << " schedule_repeat=" << n.repeat << " schedule_sample=" << n.sample;
   }
   out << " schedule_elapsed_s=" << n.elapsed_s << " schedule_remaining_s=" << n.remaining_s
-      << " schedule_drift_max=" << n.drift_max << " schedule_warnings=" << n.warnings;
+      << " schedule_drift_max=" << n.drift_max << " schedule_warnings=" << n.warnings
+      << " schedule_records_dropped=" << n.records_dropped;
   if (!n.end_reason.empty()) out << " schedule_end=" << n.end_reason;
   return out.str();
 }

@@ -69,6 +69,8 @@ Plan make_plan(const Schedule& s) {
   plan.schedule_path = s.path;
   plan.drift_warning = s.drift_warning;
   plan.drift_stop = s.drift_stop;
+  plan.record_every = s.record_every;
+  plan.record_budget_mb = s.record_budget_mb;
   std::map<const Entry*, int> ids;
   collect(s.entries, 1.0, plan, ids);
   std::vector<long long> passes(plan.blocks.size(), 0);

@@ -57,7 +57,9 @@ Schedule parse(const std::string& text, const std::string& origin, const std::st
   Schedule s;
   s.path = origin;
   if (const toml::table* t = r.table(root, "", "schedule")) {
-    r.only(*t, "schedule.", {"repeats", "drift_warning", "drift_stop"});
+    r.only(*t, "schedule.", {"repeats", "drift_warning", "drift_stop", "record_every", "record_budget_mb"});
+    r.integer(*t, "schedule.", "record_every", 0, kMaxRepeats, s.record_every);
+    r.positive(*t, "schedule.", "record_budget_mb", s.record_budget_mb);
     r.integer(*t, "schedule.", "repeats", 1, kMaxRepeats, s.repeats);
     r.positive(*t, "schedule.", "drift_warning", s.drift_warning, true);
     r.positive(*t, "schedule.", "drift_stop", s.drift_stop, true);

@@ -101,7 +101,9 @@ TEST(DaemonSchedule, PlaysTheWholePlanAsOneCommandWithASummaryLinePerPlay) {
   d.start();
   // Each drive ends with 1.5 s at rest: every play of a starts with the rig at rest, so on the
   // simulator (which does not wear) a's response repeats and its drift is near 0.
-  const std::string path = write_schedule(o.rig.recording_dir + "-in", 2, 1.0, 1.5);
+  // Plays 0, 2 and 4 recorded in full, within a budget that only ever keeps the newest.
+  const std::string path =
+      write_schedule(o.rig.recording_dir + "-in", 2, 1.0, 1.5, "record_every = 2\nrecord_budget_mb = 0.000001\n");
   daemon::ControlClient client(d.socket_path());
   const std::string reply = client.request("schedule run " + path);
   ASSERT_EQ(reply.rfind("ok schedule started play=0 plays=6", 0), 0u) << reply;
@@ -133,6 +135,21 @@ TEST(DaemonSchedule, PlaysTheWholePlanAsOneCommandWithASummaryLinePerPlay) {
   EXPECT_LT(last_field(lines[1]), 0.05) << lines[1];
   EXPECT_LT(last_field(lines[5]), 0.05) << lines[5];
   EXPECT_NE(lines[0].find(",409,0,"), std::string::npos) << "a's 409 samples (2 s at 204.8 Hz), no tick lost: " << lines[0];
+  // The full records: the newest kept, the older two dropped, and the status says so.
+  EXPECT_EQ(field(f, "schedule_records_dropped"), 2);
+  const std::string dir = o.rig.recording_dir + "/schedule/";
+  EXPECT_FALSE(std::filesystem::exists(dir + "play-0.rsp"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "play-2.rsp"));
+  ASSERT_TRUE(std::filesystem::exists(dir + "play-4.rsp"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "play-1.rsp"));
+  const io::Rpc3File record = io::read_rpc3(dir + "play-4.rsp");
+  EXPECT_EQ(record.history.samples(), 409);
+  ASSERT_EQ(record.history.channels(), 4);
+  EXPECT_EQ(record.history.info(2).name, "LEFT_Z_COMMAND");
+  EXPECT_EQ(record.header.get("RIGDRIVE_SCHEDULE_PLAY"), std::optional<std::string>("4"));
+  // Play 4 is a's third play at level 1: its commands are a's samples (float32 in the file).
+  const signal::TimeHistory a = io::read_rpc3(o.rig.recording_dir + "-in/a.drv").history;
+  for (Eigen::Index k = 0; k < a.samples(); k += 50) EXPECT_NEAR(record.history(k, 2), a(k, 0), 1e-6) << k;
   // Progress on LCM: once a second while it played, and its end.
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   const auto published = d.memory_telemetry()->messages_on(daemon::schedule_channel);

@@ -9,7 +9,9 @@
 // sample has been played its summary line is appended and synced (schedule/play_summary.hpp),
 // then the progress file (schedule/progress_file.hpp) moves on to the next play. The progress is
 // also rewritten about once a second within a play. Both live in <recording_dir>/schedule/. A
-// resume starts at the beginning of the first play the summary does not list.
+// resume starts at the beginning of the first play the summary does not list. Every
+// record_every-th play is also recorded in full (play-<n>.rsp, streamed like a play's recording);
+// beyond record_budget_mb the oldest full records are removed, and the log says which.
 //
 // The schedule runs on its own, not tied to the client that started it; it shares the RT loop
 // with the play job, whose arm the engine refuses while a schedule plays (and the other way).
@@ -48,6 +50,7 @@ struct ScheduleSnapshot {
   double remaining_s = 0.0;
   double drift_max = 0.0;
   long long warnings = 0;
+  long long records_dropped = 0;  // full records removed to keep within record_budget_mb
   std::string end_reason;
 };
 
@@ -81,6 +84,8 @@ class ScheduleJob {
   void feed(Session& s);
   void feeder_main(Session& s);
   void play_done(Session& s, long long play);
+  void start_record(Session& s, long long play);
+  void finish_record(Session& s, long long play);
   void save_progress(Session& s, long long next_play, long long sample, const char* state);
 
   RigConfig rig_;

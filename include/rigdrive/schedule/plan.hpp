@@ -41,6 +41,8 @@ struct Plan {
   std::vector<Play> plays;
   double drift_warning = 0.0;
   double drift_stop = 0.0;
+  long long record_every = 0;
+  double record_budget_mb = 1024;
   // Samples of the join into play i (0 for back to back and for the first play).
   long long join_samples(std::size_t i) const;
 };

@@ -2,7 +2,8 @@
 // A durability schedule (SCHEDULE.toml, documented in docs/schedule.md): drives played in blocks,
 // each a number of times back to back at a level, blocks nested in loops, the whole repeated.
 //
-//   [schedule]            repeats (whole cycle), drift_warning, drift_stop
+//   [schedule]            repeats (whole cycle), drift_warning, drift_stop, record_every,
+//                         record_budget_mb
 //   [[entry]]             drive (relative to the schedule file), repeats, level, join_s
 //   [[entry]]             or a loop: repeats and its own [[entry.entry]] list (no drive)
 //
@@ -36,6 +37,8 @@ struct Schedule {
   long long repeats = 1;          // the whole cycle
   double drift_warning = 0.0;     // RMS error ratio against the first pass that warns (0: off)
   double drift_stop = 0.0;        // ... that stops the schedule (0: off)
+  long long record_every = 0;     // the full record of every Nth play (0: none)
+  double record_budget_mb = 1024; // the full records together; the oldest go first beyond it
   std::vector<Entry> entries;
 };
 
