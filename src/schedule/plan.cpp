@@ -152,20 +152,19 @@ std::string describe(const Plan& plan, const Schedule& s, const daemon::RigConfi
   return out.str();
 }
 
-signal::TimeHistory scale_drive(const signal::TimeHistory& drive, const Block& b, const daemon::RigConfig& rig) {
+signal::TimeHistory scale_drive(signal::TimeHistory drive, const Block& b, const daemon::RigConfig& rig) {
   std::vector<Eigen::Index> columns;
   try {
     columns = daemon::map_drive_channels(drive, rig);
   } catch (const std::exception& e) {
     throw ScheduleError(where(b) + ": " + e.what());
   }
-  signal::TimeHistory out = drive;
   for (std::size_t a = 0; a < rig.actuators.size(); ++a) {
     const double hold = rig.actuators[a].hold_position_m;
-    auto x = out.channel(columns[a]);
+    auto x = drive.channel(columns[a]);
     x.array() = (x.array() - hold) * b.level + hold;
   }
-  return out;
+  return drive;
 }
 
 ScaledDrive load_scaled(const Block& b, const daemon::RigConfig& rig) {

@@ -20,17 +20,17 @@ struct Ends {
   long long samples = 0;
 };
 
-Ends ends_of(const ScaledDrive& d) {
+Ends ends_of(const signal::TimeHistory& d, const std::vector<Eigen::Index>& columns) {
   Ends e;
-  e.samples = d.samples;
+  e.samples = d.samples();
   const auto take = [&](long long k, std::vector<double>& out) {
-    const long long c = std::max(0LL, std::min(k, d.samples - 1));
-    out.insert(out.end(), d.row(c), d.row(c) + d.actuators);
+    const long long c = std::max(0LL, std::min(k, e.samples - 1));
+    for (const Eigen::Index col : columns) out.push_back(d(c, col));
   };
   take(0, e.head);
   take(1, e.head);
-  take(d.samples - 2, e.tail);
-  take(d.samples - 1, e.tail);
+  take(e.samples - 2, e.tail);
+  take(e.samples - 1, e.tail);
   return e;
 }
 
@@ -111,14 +111,7 @@ std::optional<ScheduleRefusal> check_plan(const Plan& plan, const daemon::RigCon
       throw ScheduleError(entry_text(b) + ": " + e.what());
     }
     if (r) return ScheduleRefusal{entry_text(b), "", *r};
-    ScaledDrive d;
-    d.samples = scaled.samples();
-    d.actuators = static_cast<int>(rig.actuators.size());
-    const std::vector<Eigen::Index> columns = daemon::map_drive_channels(scaled, rig);
-    for (long long k = 0; k < d.samples; ++k) {
-      for (int a = 0; a < d.actuators; ++a) d.setpoints_m.push_back(scaled(k, columns[static_cast<std::size_t>(a)]));
-    }
-    ends.push_back(ends_of(d));
+    ends.push_back(ends_of(scaled, daemon::map_drive_channels(scaled, rig)));
   }
   std::set<std::pair<int, int>> seen;
   for (std::size_t i = 1; i < plan.plays.size(); ++i) {

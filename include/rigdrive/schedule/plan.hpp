@@ -71,7 +71,7 @@ struct ScaledDrive {
   const double* row(long long k) const { return setpoints_m.data() + k * actuators; }
 };
 signal::TimeHistory read_block_drive(const Block& b);  // as in the file
-signal::TimeHistory scale_drive(const signal::TimeHistory& drive, const Block& b, const daemon::RigConfig& rig);
+signal::TimeHistory scale_drive(signal::TimeHistory drive, const Block& b, const daemon::RigConfig& rig);  // in place
 ScaledDrive load_scaled(const Block& b, const daemon::RigConfig& rig);
 
 // The raised-cosine taper of `samples` rows from `from` to `to` (both excluded): row k (1-based)
