@@ -87,7 +87,9 @@ int main(int argc, char** argv) {
   daemon::validate(rig);
   std::printf("%zu plays, %.2f h of drive; resident memory before streaming: %ld KiB\n", plan.plays.size(),
               schedule::plan_seconds(plan) / 3600.0, resident_kib());
-  schedule::PlanStream stream(plan, rig, 0);
+  schedule::write_plan_rows(plan, rig, dir);
+  std::printf("resident memory after writing the drives' rows: %ld KiB\n", resident_kib());
+  schedule::PlanStream stream(plan, rig, 0, dir);
   rt::Handoff<daemon::StreamRow> ring(1024);
   daemon::StreamRow row;
   std::size_t play = 0;

@@ -127,6 +127,8 @@ bool ScheduleJob::idle() const {
   return !session_ || !session_->running;
 }
 
+std::string ScheduleJob::schedule_dir() const { return (std::filesystem::path(rig_.recording_dir) / "schedule").string(); }
+
 std::string ScheduleJob::progress_path() const {
   return (std::filesystem::path(rig_.recording_dir) / "schedule" / "progress").string();
 }
@@ -134,12 +136,16 @@ std::string ScheduleJob::progress_path() const {
 namespace {
 
 // Reads, unrolls, measures and checks; throws with the reason.
-std::unique_ptr<ScheduleJob::Session> prepare(const RigConfig& rig, const std::string& path) {
+// The checked drives' rows go to `dir` (the schedule's state folder), to be played from there.
+std::unique_ptr<ScheduleJob::Session> prepare(const RigConfig& rig, const std::string& path, const std::string& dir) {
   auto s = std::make_unique<ScheduleJob::Session>();
+  s->dir = dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
   s->sched = schedule::load_schedule(path);
   s->plan = schedule::make_plan(s->sched);
   schedule::measure_blocks(s->plan);
-  if (const auto refusal = schedule::check_plan(s->plan, rig)) throw std::runtime_error(refusal->message());
+  if (const auto refusal = schedule::check_plan(s->plan, rig, dir)) throw std::runtime_error(refusal->message());
   s->rig = rig;
   for (const ResponseChannelConfig& c : rig.responses) s->channels.push_back(c.name);
   return s;
@@ -156,7 +162,7 @@ std::string ScheduleJob::run(const std::string& schedule_path) {
   if (!idle()) return "refused a schedule is playing (rigdrive schedule stop)";
   std::unique_ptr<Session> s;
   try {
-    s = prepare(rig_, schedule_path);
+    s = prepare(rig_, schedule_path, schedule_dir());
   } catch (const std::exception& e) {
     return std::string("refused ") + e.what();
   }
@@ -178,7 +184,7 @@ std::string ScheduleJob::resume() {
   try {
     p = schedule::read_progress(progress_path());
     if (p.state == "done") return "refused the schedule " + p.schedule + " is complete (" + std::to_string(p.plays) + " plays)";
-    s = prepare(rig_, p.schedule);
+    s = prepare(rig_, p.schedule, schedule_dir());
   } catch (const std::exception& e) {
     return std::string("refused ") + e.what();
   }
@@ -248,7 +254,7 @@ std::string ScheduleJob::start(std::unique_ptr<Session> s) {
   sr.ring_capacity = static_cast<std::size_t>(std::clamp(std::ceil(5.0 * fs), 1024.0, 65536.0));
   sr.ring = std::make_unique<rt::Handoff<StreamRow>>(sr.ring_capacity);
   try {
-    sr.stream = std::make_unique<schedule::PlanStream>(sr.plan, sr.rig, sr.first_play);
+    sr.stream = std::make_unique<schedule::PlanStream>(sr.plan, sr.rig, sr.first_play, sr.dir);
     feed(sr);
   } catch (const std::exception& e) {
     return std::string("refused ") + e.what();

@@ -167,21 +167,6 @@ signal::TimeHistory scale_drive(signal::TimeHistory drive, const Block& b, const
   return drive;
 }
 
-ScaledDrive load_scaled(const Block& b, const daemon::RigConfig& rig) {
-  const signal::TimeHistory d = scale_drive(read_block_drive(b), b, rig);
-  const std::vector<Eigen::Index> columns = daemon::map_drive_channels(d, rig);
-  ScaledDrive s;
-  s.samples = d.samples();
-  s.actuators = static_cast<int>(columns.size());
-  s.setpoints_m.resize(static_cast<std::size_t>(s.samples * s.actuators));
-  for (long long k = 0; k < s.samples; ++k) {
-    for (int a = 0; a < s.actuators; ++a) {
-      s.setpoints_m[static_cast<std::size_t>(k * s.actuators + a)] = d(k, columns[static_cast<std::size_t>(a)]);
-    }
-  }
-  return s;
-}
-
 void join_row(const double* from, const double* to, int actuators, long long k, long long samples, double* out) {
   const double w = 0.5 * (1.0 - std::cos(std::numbers::pi * static_cast<double>(k) / static_cast<double>(samples + 1)));
   for (int a = 0; a < actuators; ++a) out[a] = from[a] + (to[a] - from[a]) * w;

@@ -1,5 +1,7 @@
 #include "rigdrive/schedule/schedule_check.hpp"
 
+#include "rigdrive/schedule/block_rows.hpp"
+
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -100,7 +102,7 @@ std::string ScheduleRefusal::message() const {
   return m + refusal.message();
 }
 
-std::optional<ScheduleRefusal> check_plan(const Plan& plan, const daemon::RigConfig& rig) {
+std::optional<ScheduleRefusal> check_plan(const Plan& plan, const daemon::RigConfig& rig, const std::string& rows_dir) {
   std::vector<Ends> ends;
   for (const Block& b : plan.blocks) {
     const signal::TimeHistory scaled = scale_drive(read_block_drive(b), b, rig);
@@ -111,7 +113,15 @@ std::optional<ScheduleRefusal> check_plan(const Plan& plan, const daemon::RigCon
       throw ScheduleError(entry_text(b) + ": " + e.what());
     }
     if (r) return ScheduleRefusal{entry_text(b), "", *r};
-    ends.push_back(ends_of(scaled, daemon::map_drive_channels(scaled, rig)));
+    const std::vector<Eigen::Index> columns = daemon::map_drive_channels(scaled, rig);
+    ends.push_back(ends_of(scaled, columns));
+    if (!rows_dir.empty()) {
+      try {
+        write_block_rows(block_rows_path(rows_dir, static_cast<int>(ends.size() - 1)), scaled, columns);
+      } catch (const std::exception& e) {
+        throw ScheduleError(entry_text(b) + ": cannot keep the checked drive: " + e.what());
+      }
+    }
   }
   std::set<std::pair<int, int>> seen;
   for (std::size_t i = 1; i < plan.plays.size(); ++i) {

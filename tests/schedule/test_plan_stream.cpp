@@ -17,8 +17,10 @@ struct Row {
   double left, right;
 };
 
-std::vector<Row> play_out(const schedule::Plan& p, const daemon::RigConfig& rig, std::size_t first) {
-  schedule::PlanStream s(p, rig, first);
+std::vector<Row> play_out(const schedule::Plan& p, const daemon::RigConfig& rig, std::size_t first, const std::string& dir) {
+  schedule::write_plan_rows(p, rig, dir);
+  // Chunks of 4096 rows: the drives here are shorter, the chunk boundary is tested below.
+  schedule::PlanStream s(p, rig, first, dir);
   std::vector<Row> rows;
   double row[2];
   while (s.next(row)) rows.push_back({s.play(), s.sample(), row[0], row[1]});
@@ -38,7 +40,7 @@ TEST(PlanStream, RepeatsBackToBackJoinsTaperedLevelsAboutHold) {
   schedule::measure_blocks(p);
   daemon::RigConfig rig = test::two_actuator_rig();
   rig.actuators[0].hold_position_m = 0.002;
-  const auto rows = play_out(p, rig, 0);
+  const auto rows = play_out(p, rig, 0, dir.file(""));
   const long long na = a.samples(), nb = b.samples(), join = 20;  // 0.1 s at 204.8 Hz
   ASSERT_EQ(static_cast<long long>(rows.size()), 2 * na + join + nb);
   for (long long k = 0; k < na; ++k) {
@@ -74,7 +76,7 @@ TEST(PlanStream, AResumeStartsAtTheStartOfItsPlayWithoutAJoin) {
   schedule::Plan p = schedule::make_plan(schedule::load_schedule(
       dir.write("S.toml", "[schedule]\nrepeats = 2\n[[entry]]\ndrive = \"a.drv\"\n[[entry]]\ndrive = \"b.drv\"\njoin_s = 0.1\n")));
   schedule::measure_blocks(p);
-  const auto rows = play_out(p, test::two_actuator_rig(), 1);
+  const auto rows = play_out(p, test::two_actuator_rig(), 1, dir.file(""));
   // b, then a (b->a: a has no join_s, a step), then b again with its join.
   ASSERT_EQ(static_cast<long long>(rows.size()), 2 * b.samples() + a.samples() + 20);
   EXPECT_EQ(rows[0].play, 1u);
@@ -83,4 +85,19 @@ TEST(PlanStream, AResumeStartsAtTheStartOfItsPlayWithoutAJoin) {
   EXPECT_EQ(rows[static_cast<std::size_t>(b.samples())].play, 2u);
   EXPECT_EQ(rows[static_cast<std::size_t>(b.samples())].sample, 0);
   EXPECT_EQ(rows.back().play, 3u);
+}
+
+TEST(BlockRows, ReadsEveryRowAcrossChunksAndRefusesAShortFile) {
+  test::ScheduleDir dir;
+  const auto d = test::burst(1.0, 0.01);
+  schedule::write_block_rows(dir.file("b.f64"), d, {1, 0});
+  schedule::BlockRows rows(dir.file("b.f64"), 2, d.samples(), 7);
+  for (Eigen::Index k = 0; k < d.samples(); ++k) {
+    const double* r = rows.row(k);
+    ASSERT_EQ(r[0], d(k, 1)) << k;
+    ASSERT_EQ(r[1], d(k, 0)) << k;
+  }
+  EXPECT_EQ(rows.row(3)[1], d(3, 0));  // back again
+  EXPECT_THROW(schedule::BlockRows(dir.file("b.f64"), 2, d.samples() + 1), schedule::ScheduleError);
+  EXPECT_THROW(schedule::BlockRows(dir.file("none.f64"), 2, 1), schedule::ScheduleError);
 }

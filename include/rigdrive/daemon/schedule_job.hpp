@@ -2,7 +2,7 @@
 // The schedule job (issue 21): a durability schedule (schedule/) played as one continuous
 // command. The plan is checked whole before anything moves (schedule_check.hpp), then streamed
 // into the RT loop row by row through a hand-off that a feeder thread keeps filled from disk
-// (schedule/plan_stream.hpp): one arm, one ramp in, the plays back to back or joined, one ramp
+// (schedule/plan_stream.hpp, from the rows the check wrote to <recording_dir>/schedule/block-<n>.f64): one arm, one ramp in, the plays back to back or joined, one ramp
 // out at the end, or wherever a fault or a stop comes.
 //
 // On the consumer thread (add()) every played tick is counted to its play; when a play's last
@@ -74,7 +74,8 @@ class ScheduleJob {
   void abandon();
   bool idle() const;
 
-  // <recording_dir>/schedule/progress
+  // <recording_dir>/schedule/ and its progress file
+  std::string schedule_dir() const;
   std::string progress_path() const;
 
   struct Session;

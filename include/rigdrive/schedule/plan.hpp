@@ -62,17 +62,10 @@ double plan_seconds(const Plan& plan, const daemon::RigConfig* rig = nullptr);
 // seconds), then the plays and the total duration.
 std::string describe(const Plan& plan, const Schedule& s, const daemon::RigConfig* rig = nullptr);
 
-// One block's drive in the RT layout (sample-major, the rig's actuator order), scaled about each
-// actuator's hold position by the block's level. Throws ScheduleError naming entry and file.
-struct ScaledDrive {
-  std::vector<double> setpoints_m;
-  long long samples = 0;
-  int actuators = 0;
-  const double* row(long long k) const { return setpoints_m.data() + k * actuators; }
-};
+// A block's drive as in the file, and scaled about each actuator's hold position by the block's
+// level. Throw ScheduleError naming entry and file.
 signal::TimeHistory read_block_drive(const Block& b);  // as in the file
 signal::TimeHistory scale_drive(signal::TimeHistory drive, const Block& b, const daemon::RigConfig& rig);  // in place
-ScaledDrive load_scaled(const Block& b, const daemon::RigConfig& rig);
 
 // The raised-cosine taper of `samples` rows from `from` to `to` (both excluded): row k (1-based)
 // is from + (to - from) (1 - cos(pi k / (samples + 1))) / 2.

@@ -23,7 +23,8 @@ struct ScheduleRefusal {
 };
 
 // The first violation, or nullopt when the whole plan may be played. Throws ScheduleError when a
-// drive cannot be read or does not fit the rig's channels.
-std::optional<ScheduleRefusal> check_plan(const Plan& plan, const daemon::RigConfig& rig);
+// drive cannot be read or does not fit the rig's channels. With `rows_dir`, each checked drive's
+// rows (at its level) are written there for PlanStream: what plays is what was checked.
+std::optional<ScheduleRefusal> check_plan(const Plan& plan, const daemon::RigConfig& rig, const std::string& rows_dir = "");
 
 }  // namespace rigdrive::schedule
