@@ -1,7 +1,7 @@
 // A long schedule streamed as rigdrived streams it (schedule::PlanStream into the RT loop's
 // hand-off, a consumer taking one row per tick and summing each play's statistics), faster than
 // real time, with the process's resident memory printed at each played hour: it must stay flat
-// however long the schedule, since only the playing drive (and across a join the next) is held.
+// however long the schedule, since the rows are read from the checked drives' files in chunks.
 //
 //   bench_schedule_stream                      8 h of a 10-minute drive and a 5-minute one
 //   bench_schedule_stream hours=24 drive_s=1800 dir=/var/tmp

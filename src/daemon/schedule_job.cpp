@@ -159,6 +159,7 @@ std::string ScheduleJob::run(const std::string& schedule_path) {
   if (!std::filesystem::path(schedule_path).is_absolute()) {
     return "refused give the schedule's absolute path (the daemon reads it, not the client): " + schedule_path;
   }
+  std::lock_guard<std::mutex> one_at_a_time(starting_);
   if (!idle()) return "refused a schedule is playing (rigdrive schedule stop)";
   std::unique_ptr<Session> s;
   try {
@@ -178,6 +179,7 @@ std::string ScheduleJob::run(const std::string& schedule_path) {
 
 std::string ScheduleJob::resume() {
   if (refusing_.load()) return "refused the daemon is shutting down";
+  std::lock_guard<std::mutex> one_at_a_time(starting_);
   if (!idle()) return "refused a schedule is playing";
   schedule::Progress p;
   std::unique_ptr<Session> s;

@@ -96,6 +96,9 @@ class ScheduleJob {
   std::function<void(const std::string&)> log_;
   std::atomic<bool> refusing_{false};
   std::atomic<bool> abandoned_{false};
+  // One run or resume at a time, from its idle check to its start: two at once would write the
+  // same checked rows under each other's feet.
+  std::mutex starting_;
   mutable std::mutex mutex_;
   std::unique_ptr<Session> session_;  // guarded by mutex_ (the running or last schedule)
   std::thread feeder_;
