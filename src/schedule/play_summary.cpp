@@ -1,6 +1,8 @@
 #include "rigdrive/schedule/play_summary.hpp"
 
 #include "rigdrive/io/file_error.hpp"
+#include "rigdrive/signal/damage.hpp"
+#include "rigdrive/signal/rainflow.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -22,7 +24,11 @@ PlayStats::PlayStats(int channels, const std::vector<float>* reference)
       sum_sq_(static_cast<std::size_t>(channels), 0.0),
       peak_(static_cast<std::size_t>(channels), 0.0),
       err_sq_(static_cast<std::size_t>(channels), 0.0),
-      ref_sq_(static_cast<std::size_t>(channels), 0.0) {}
+      ref_sq_(static_cast<std::size_t>(channels), 0.0),
+      turning_(static_cast<std::size_t>(channels)),
+      direction_(static_cast<std::size_t>(channels), 0),
+      extreme_(static_cast<std::size_t>(channels), 0.0),
+      first_(static_cast<std::size_t>(channels), 0.0) {}
 
 void PlayStats::add(long long sample, const float* response, bool complete) {
   ++samples_;
@@ -39,6 +45,40 @@ void PlayStats::add(long long sample, const float* response, bool complete) {
       ref_sq_[i] += ref * ref;
     }
     if (keep_) response_.push_back(response[c]);
+    // signal::turning_points, gate 0, one sample at a time.
+    std::vector<double>& tp = turning_[i];
+    int& dir = direction_[i];
+    double& ext = extreme_[i];
+    if (!std::isfinite(x)) continue;  // a DAQ's NaN is no turning point
+    if (tp.empty()) {
+      tp.push_back(x);
+      first_[i] = x;
+      ext = x;
+    } else if (dir == 0) {
+      if (x > first_[i]) {
+        dir = 1;
+        ext = x;
+      } else if (x < first_[i]) {
+        dir = -1;
+        ext = x;
+      }
+    } else if (dir > 0) {
+      if (x > ext) {
+        ext = x;
+      } else if (x < ext) {
+        tp.push_back(ext);
+        dir = -1;
+        ext = x;
+      }
+    } else {
+      if (x < ext) {
+        ext = x;
+      } else if (x > ext) {
+        tp.push_back(ext);
+        dir = 1;
+        ext = x;
+      }
+    }
   }
 }
 
@@ -58,7 +98,22 @@ double PlayStats::max_drift() const {
   return m;
 }
 
+std::vector<double> PlayStats::damage(int c) const {
+  const auto i = static_cast<std::size_t>(c);
+  std::vector<double> points = turning_[i];
+  if (direction_[i] != 0) points.push_back(extreme_[i]);
+  const Eigen::VectorXd d = signal::pseudo_damage(signal::rainflow_turning_points(points, signal::RainflowResidue::HalfCycles),
+                                                  signal::default_damage_exponents());
+  return std::vector<double>(d.data(), d.data() + d.size());
+}
+
 namespace {
+
+std::string number_text(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
 
 std::string csv_text(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
@@ -98,12 +153,18 @@ void append_play(const std::string& path, const std::vector<std::string>& channe
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0 || st.st_size == 0) {
     out << "play,cycle,entry,drive,level,repeat,pass,samples,lost_ticks,end_utc";
-    for (const std::string& c : channels) out << "," << csv_text(c + "_rms") << "," << csv_text(c + "_peak") << "," << csv_text(c + "_drift");
+    for (const std::string& c : channels) {
+      out << "," << csv_text(c + "_rms") << "," << csv_text(c + "_peak") << "," << csv_text(c + "_drift");
+      for (const double b : signal::default_damage_exponents()) out << "," << csv_text(c + "_damage_b" + number_text(b));
+    }
     out << "\n";
   }
   out << r.play << "," << r.cycle << "," << csv_text(r.entry) << "," << csv_text(r.drive) << "," << r.level << ","
       << r.repeat << "," << r.pass << "," << s.samples() << "," << s.lost() << "," << r.utc;
-  for (int c = 0; c < s.channels(); ++c) out << "," << s.rms(c) << "," << s.peak(c) << "," << s.drift(c);
+  for (int c = 0; c < s.channels(); ++c) {
+    out << "," << s.rms(c) << "," << s.peak(c) << "," << s.drift(c);
+    for (const double d : s.damage(c)) out << "," << d;
+  }
   out << "\n";
   write_synced(path, out.str());
 }

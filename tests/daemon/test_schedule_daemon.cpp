@@ -25,6 +25,7 @@
 #include <fstream>
 #include <map>
 #include <numeric>
+#include <sstream>
 #include <thread>
 
 using namespace rigdrive;
@@ -129,7 +130,25 @@ TEST(DaemonSchedule, PlaysTheWholePlanAsOneCommandWithASummaryLinePerPlay) {
   while (std::getline(in, line)) lines.push_back(line);
   ASSERT_EQ(lines.size(), 6u);
   EXPECT_NE(lines[2].find(",entry[1],b.drv,0.5,0,0,"), std::string::npos) << lines[2];
-  const auto last_field = [](const std::string& l) { return std::stod(l.substr(l.rfind(',') + 1)); };
+  // The largest of a line's <channel>_drift columns.
+  std::vector<std::size_t> drift_columns;
+  {
+    std::istringstream h(header);
+    std::string name;
+    for (std::size_t i = 0; std::getline(h, name, ','); ++i) {
+      if (name.size() > 6 && name.compare(name.size() - 6, 6, "_drift") == 0) drift_columns.push_back(i);
+    }
+  }
+  ASSERT_EQ(drift_columns.size(), 2u) << header;
+  const auto last_field = [&](const std::string& l) {
+    std::vector<std::string> cells;
+    std::istringstream c(l);
+    std::string cell;
+    while (std::getline(c, cell, ',')) cells.push_back(cell);
+    double m = 0.0;
+    for (const std::size_t i : drift_columns) m = std::max(m, std::stod(cells.at(i)));
+    return m;
+  };
   EXPECT_EQ(last_field(lines[0]), 0.0);
   EXPECT_EQ(last_field(lines[2]), 0.0);
   EXPECT_LT(last_field(lines[1]), 0.05) << lines[1];

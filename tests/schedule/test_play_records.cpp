@@ -6,6 +6,7 @@
 #include "rigdrive/schedule/play_summary.hpp"
 #include "rigdrive/schedule/progress_file.hpp"
 #include "rigdrive/schedule/schedule_file.hpp"
+#include "rigdrive/signal/damage.hpp"
 
 #include <gtest/gtest.h>
 
@@ -42,6 +43,25 @@ TEST(PlayStats, RmsPeakAndDriftAgainstTheReference) {
   EXPECT_EQ(first.response(), ref);
 }
 
+TEST(PlayStats, PseudoDamageAsTheDamageMeasureComputesItOnTheWholeResponse) {
+  // A noisy signal with plateaus and repeated values: the turning points collected sample by
+  // sample must give what signal::pseudo_damage finds on the whole record.
+  const auto d = test::burst(3.0, 1.0, 3.0);
+  Eigen::MatrixXd x(d.samples(), 1);
+  schedule::PlayStats s(1, nullptr);
+  for (Eigen::Index k = 0; k < d.samples(); ++k) {
+    float v = static_cast<float>(d(k, 0) + 0.2 * std::sin(1.7 * static_cast<double>(k * k % 97)));
+    if (k % 13 == 0 && k > 0) v = static_cast<float>(x(k - 1, 0));  // plateaus
+    x(k, 0) = v;
+    s.add(k, &v, true);
+  }
+  const Eigen::MatrixXd expected = signal::pseudo_damage(x, signal::default_damage_exponents());
+  const std::vector<double> got = s.damage(0);
+  ASSERT_EQ(got.size(), 3u);
+  for (std::size_t e = 0; e < 3; ++e) EXPECT_NEAR(got[e], expected(static_cast<Eigen::Index>(e), 0), 1e-9 * expected(static_cast<Eigen::Index>(e), 0)) << e;
+  EXPECT_GT(got[0], 0.0);
+}
+
 TEST(PlaySummary, AppendsLinesAndCountsOnlyWholeOnes) {
   test::ScheduleDir dir;
   const std::string path = dir.file("summary.csv");
@@ -56,9 +76,11 @@ TEST(PlaySummary, AppendsLinesAndCountsOnlyWholeOnes) {
   std::ifstream in(path);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_EQ(header, "play,cycle,entry,drive,level,repeat,pass,samples,lost_ticks,end_utc,SPINDLE_L_AZ_rms,SPINDLE_L_AZ_peak,SPINDLE_L_AZ_drift");
+  EXPECT_EQ(header,
+            "play,cycle,entry,drive,level,repeat,pass,samples,lost_ticks,end_utc,SPINDLE_L_AZ_rms,SPINDLE_L_AZ_peak,"
+            "SPINDLE_L_AZ_drift,SPINDLE_L_AZ_damage_b3,SPINDLE_L_AZ_damage_b5,SPINDLE_L_AZ_damage_b8");
   std::getline(in, line);
-  EXPECT_EQ(line, "0,0,entry[0],\"a,b.drv\",1,0,0,1,0,T,0.5,0.5,0");
+  EXPECT_EQ(line, "0,0,entry[0],\"a,b.drv\",1,0,0,1,0,T,0.5,0.5,0,0,0,0");
   std::ofstream(path, std::ios::app) << "3,0,entry[0],a.drv";  // a crash mid-append: no newline
   EXPECT_EQ(schedule::plays_in(path), (std::vector<long long>{0, 1, 2}));
 }

@@ -1,8 +1,10 @@
 #pragma once
 // One line per play of a schedule, appended to one CSV file as each play ends: which play (its
 // ordinal, entry, cycle, repeat), the ticks with an answer missing, and per response channel the
-// RMS, the peak (largest magnitude) and the drift: the RMS error ratio of this play's response
-// against the first play of the same entry, sample by sample. A specimen that wears (a bushing
+// RMS, the peak (largest magnitude), the drift (the RMS error ratio of this play's response
+// against the first play of the same entry, sample by sample) and the pseudo-damage for the
+// exponents 3, 5 and 8 (signal/damage.hpp: rainflow, half cycles for the residue; the turning
+// points are collected as the play goes, so no play's response is kept for it). A specimen that wears (a bushing
 // that softens) shows as a drift that grows over the test.
 //
 // Each line is written and synced (fdatasync) before the play counts as done: the file is the
@@ -29,6 +31,8 @@ class PlayStats {
   // RMS error ratio against the reference; 0 without one.
   double drift(int c) const;
   double max_drift() const;
+  // Pseudo-damage of channel c for signal::default_damage_exponents() (3, 5, 8).
+  std::vector<double> damage(int c) const;
   // The response as played, for keeping as a reference (filled only when asked to).
   void keep_response(bool keep) { keep_ = keep; }
   const std::vector<float>& response() const { return response_; }
@@ -38,6 +42,10 @@ class PlayStats {
   const std::vector<float>* reference_;
   std::vector<double> sum_sq_, peak_, err_sq_, ref_sq_;
   std::vector<float> response_;
+  // Turning points as signal::turning_points finds them (gate 0), one sample at a time.
+  std::vector<std::vector<double>> turning_;
+  std::vector<int> direction_;
+  std::vector<double> extreme_, first_;
   bool keep_ = false;
   long long samples_ = 0;
   long long lost_ = 0;
@@ -55,7 +63,7 @@ struct PlayRecord {
 };
 
 // Creates the file with its header line (play,cycle,entry,...,<channel>_rms,<channel>_peak,
-// <channel>_drift) when it does not exist yet; appends one synced line. Throws io::FileError.
+// <channel>_drift, <channel>_damage_b3, _b5, _b8) when it does not exist yet; appends one synced line. Throws io::FileError.
 void append_play(const std::string& path, const std::vector<std::string>& channels, const PlayRecord& r,
                  const PlayStats& s);
 // The plays listed in the file (their ordinals, in file order); none when it does not exist.
