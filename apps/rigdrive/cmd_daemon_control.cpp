@@ -30,7 +30,7 @@ rigdrive::cli::Setup simple(Verb verb) {
     }
     return [socket, key_value, verb]() {
       ControlClient client(*socket);
-      const std::string reply = client.request(rigdrive::daemon::format_request({verb, 0}));
+      const std::string reply = client.request(rigdrive::daemon::format_request({verb, 0, {}}));
       const ReplyWord word = rigdrive::daemon::reply_word(reply);
       if (verb == Verb::status && word == ReplyWord::status) {
         std::cout << (*key_value ? reply : rigdrive::cli::status_sentence(reply)) << "\n";

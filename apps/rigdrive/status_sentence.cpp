@@ -38,6 +38,31 @@ std::string state_words(const Fields& f, double rate_hz) {
   return "in state " + state;
 }
 
+// A schedule's progress, from the schedule_* fields (ScheduleJob::status_fields); empty with none.
+std::string schedule_words(const Fields& f) {
+  const std::string state = field(f, "schedule");
+  if (state.empty() || state == "none") return "";
+  const std::string plays = field(f, "schedule_plays");
+  if (!field(f, "schedule_next_play").empty()) {
+    if (state == "done") return " The last schedule (" + plural(plays, "play", "plays") + ") ran to its end.";
+    return " A schedule was interrupted before play " + field(f, "schedule_next_play") + " of " + plays +
+           ": `rigdrive schedule resume` goes on from there.";
+  }
+  std::string s = " Schedule: " + field(f, "schedule_plays_done") + " of " + plural(plays, "play", "plays") + " done";
+  if (!field(f, "schedule_play").empty()) {
+    s += ", playing entry " + field(f, "schedule_entry") + " (cycle " + field(f, "schedule_cycle") + ", repeat " +
+         field(f, "schedule_repeat") + ")";
+  }
+  char t[96];
+  std::snprintf(t, sizeof t, ", %.0f s played, %.0f s to go", std::atof(field(f, "schedule_elapsed_s").c_str()),
+                std::atof(field(f, "schedule_remaining_s").c_str()));
+  s += t;
+  s += "; the response drifted at most " + field(f, "schedule_drift_max") + " from its first play";
+  const std::string end = field(f, "schedule_end");
+  if (!end.empty()) s += "; it ended: " + end;
+  return s + ".";
+}
+
 }  // namespace
 
 std::string status_sentence(const std::string& status) {
@@ -55,6 +80,7 @@ std::string status_sentence(const std::string& status) {
   s += ".";
   const std::string cause = field(f, "last_fault");
   if (!cause.empty() && cause != "none") s += " The last fault, not yet reset: " + fault_words(f, rate_hz) + ".";
+  s += schedule_words(f);
   const bool fifo = field(f, "fifo") == "1";
   const bool mlock = field(f, "mlock") == "1";
   s += std::string(" The real-time loop runs ") + (fifo ? "SCHED_FIFO" : "without SCHED_FIFO (its timing is not guaranteed)") +

@@ -47,3 +47,22 @@ TEST(StatusSentence, PlayingSaysWhereAndAFaultSaysWhat) {
 TEST(StatusSentence, ALineOfAnotherKindIsShownAsItIs) {
   EXPECT_EQ(status_sentence("refused uid 65534 is not in group rigdrive"), "refused uid 65534 is not in group rigdrive");
 }
+
+TEST(StatusSentence, AScheduleSaysWhereItIsAndHowToGoOn) {
+  const std::string head = "status state=PLAYING tick=900 drive_index=10 drive_samples=4096 ticks=5000 lost_ticks=0 "
+                           "faults=0 last_fault=none response_warnings=0";
+  std::string s = status_sentence(head + " schedule=playing schedule_plays=600 schedule_plays_done=41 schedule_play=41 "
+                                  "schedule_entry=belgian schedule_cycle=13 schedule_repeat=2 schedule_sample=10 "
+                                  "schedule_elapsed_s=2460.4 schedule_remaining_s=33600 schedule_drift_max=0.031 "
+                                  "schedule_warnings=0 schedule_records_dropped=0" + tail);
+  EXPECT_NE(s.find(" Schedule: 41 of 600 plays done, playing entry belgian (cycle 13, repeat 2), 2460 s played, "
+                   "33600 s to go; the response drifted at most 0.031 from its first play."),
+            std::string::npos)
+      << s;
+  s = status_sentence(head + " schedule=interrupted schedule_plays=600 schedule_next_play=41" + tail);
+  EXPECT_NE(s.find(" A schedule was interrupted before play 41 of 600: `rigdrive schedule resume` goes on from there."),
+            std::string::npos)
+      << s;
+  s = status_sentence(head + " schedule=none" + tail);
+  EXPECT_EQ(s.find("chedule"), std::string::npos) << s;
+}

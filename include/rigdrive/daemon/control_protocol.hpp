@@ -12,6 +12,9 @@
 //                                   warning channel=<name> ... (per response warning, fault_fields.hpp)
 //                                   done <ok|fault|stopped> lost=<k> ... warnings=<w>
 //                                   file <m> + m bytes       (the recorded response, RPC III)
+//   schedule run <absolute path>    ok schedule started play=0 plays=N duration_s=... progress=...
+//   schedule resume | schedule stop | refused <why>  (schedule_job.hpp; the schedule plays on
+//                                   its own, its progress is in the status line)
 // A play refused before its bytes were read (too large, bad line) ends the connection: the bytes
 // that follow cannot be told from lines. The verbs and reply words: control_messages.hpp.
 //
