@@ -9,10 +9,16 @@
 #include "rigdrive/can/playback_session.hpp"
 #include "rigdrive/can/protocol.hpp"
 #include "rigdrive/can/socketcan_bus.hpp"
+#include "rigdrive/daemon/control_client.hpp"
+#include "rigdrive/daemon/control_protocol.hpp"
+#include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/recorder.hpp"
 #include "rigdrive/sim/plant.hpp"
 #include "rigdrive/sim/rig_nodes.hpp"
+#include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/schedule/play_summary.hpp"
+#include "rigdrive/schedule/progress_file.hpp"
 #include "rigdrive/sim/trailer.hpp"
 
 #include <gtest/gtest.h>
@@ -31,8 +37,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <string>
@@ -631,4 +639,82 @@ TEST(VcanDaemon, BusOffWhilePlayingFaultsAndRampsOut) {
   EXPECT_LE(e.tick, 303U) << "seen within a tick or two of the error frame: " << daemon::describe(e);
   expect_ramped_out(recorder.result(), rig);
   inject_error_frame(CAN_ERR_RESTARTED);  // leave vcan0's readers as they were
+}
+
+namespace {
+
+std::map<std::string, std::string> daemon_status(const std::string& socket) {
+  std::map<std::string, std::string> f;
+  for (const auto& [k, v] : daemon::parse_fields(daemon::ControlClient(socket).request("status"))) f[k] = v;
+  return f;
+}
+
+// Polls rigdrived's status until `done` holds or `seconds` pass; returns the last status.
+template <typename Done>
+std::map<std::string, std::string> wait_for_status(const std::string& socket, Done done, double seconds) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long long>(seconds * 1000));
+  std::map<std::string, std::string> f;
+  while (std::chrono::steady_clock::now() < give_up) {
+    try {
+      f = daemon_status(socket);
+      if (done(f)) return f;
+    } catch (const std::exception&) {
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  return f;
+}
+
+}  // namespace
+
+// A durability schedule played by rigdrived over vcan0 to rigdrive-sim: two drives, one twice
+// and one at level 0.5 joined by a taper, two cycles (6 plays). Stopped during the second play
+// and resumed, every play of the plan is in the summary exactly once, in order, and the rig did
+// not fault.
+TEST(VcanDaemon, ScheduleStoppedAndResumedPlaysEveryRepeatExactlyOnce) {
+  auto sim = start_sim();
+  const std::string dir = ::testing::TempDir() + "vcan-schedule-" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir + "/in");
+  daemon::DaemonOptions o;
+  o.rig = vcan_trailer_rig();
+  o.rig.can_interface = interface;
+  o.rig.socket_path = dir + "/control.sock";
+  o.rig.recording_dir = dir + "/rec";
+  o.use_lcm = false;
+  o.lock_memory = false;
+  o.socket_group_check = false;
+  daemon::Daemon d(o);
+  d.start();
+
+  io::Rpc3WriteOptions w;
+  w.floating_point = true;
+  w.date = "";
+  io::write_rpc3(dir + "/in/a.drv", tapered_sine(410), w);
+  io::write_rpc3(dir + "/in/b.drv", tapered_sine(300), w);
+  const std::string schedule = dir + "/in/SCHEDULE.toml";
+  std::ofstream(schedule) << "[schedule]\nrepeats = 2\n[[entry]]\ndrive = \"a.drv\"\nrepeats = 2\n"
+                             "[[entry]]\ndrive = \"b.drv\"\nlevel = 0.5\njoin_s = 0.2\n";
+  const std::string socket = d.socket_path();
+  const std::string reply = daemon::ControlClient(socket).request("schedule run " + schedule);
+  ASSERT_EQ(reply.rfind("ok schedule started play=0 plays=6", 0), 0u) << reply;
+  auto f = wait_for_status(socket, [](auto& s) { return s["schedule_play"] == "1"; }, 60.0);
+  ASSERT_EQ(f["schedule_play"], "1") << d.status_line();
+  const std::string stopped = daemon::ControlClient(socket).request("schedule stop");
+  EXPECT_EQ(stopped.rfind("ok stop", 0), 0u) << stopped;
+  f = wait_for_status(socket, [](auto& s) { return s["schedule"] != "playing" && s["state"] == "IDLE"; }, 60.0);
+  ASSERT_EQ(f["schedule"], "interrupted") << d.status_line();
+  const std::string next = std::to_string(schedule::read_progress(o.rig.recording_dir + "/schedule/progress").next_play);
+
+  const std::string resumed = daemon::ControlClient(socket).request("schedule resume");
+  ASSERT_EQ(resumed.rfind("ok schedule resumed play=" + next + " plays=6", 0), 0u) << resumed;
+  f = wait_for_status(socket, [](auto& s) { return s["schedule"] != "playing"; }, 120.0);
+  EXPECT_EQ(f["schedule"], "done") << d.status_line();
+  EXPECT_EQ(f["schedule_end"], "complete") << d.status_line();
+  EXPECT_EQ(f["last_fault"], "none") << d.status_line();
+  const schedule::Progress p = schedule::read_progress(o.rig.recording_dir + "/schedule/progress");
+  std::vector<long long> expected(6);
+  std::iota(expected.begin(), expected.end(), 0);
+  EXPECT_EQ(schedule::plays_in(p.summary), expected);
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
 }
