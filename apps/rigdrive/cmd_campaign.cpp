@@ -29,7 +29,9 @@ rigdrive::cli::Runner setup(CLI::App& app) {
   run->add_option("--lcm", args->lcm_url,
                   "publish each iteration's m_i table on this LCM URL (channel RIGDRIVE_ITERATION; overrides [lcm] url)");
   run->add_option("--limits", args->limits,
-                  "what to do with a drive over the actuators' limits: refuse (stop), clip, optimize (overrides [limits] policy)")
+                  "what an iteration's drive over the actuators' limits becomes: optimize (the default: the nearest drive "
+                  "within them), clip, or refuse (it does not play, and its strategy stops at its best drive); overrides "
+                  "[limits] policy")
       ->check(CLI::IsMember({"refuse", "clip", "optimize"}));
   run->footer(
       "Steps: the noise drive, its play, the inverse FIR (and the FRF baseline), psi_0, the desired "
@@ -46,7 +48,9 @@ rigdrive::cli::Runner setup(CLI::App& app) {
     auto spec = rigdrive::campaign::load_campaign_spec(args->file);
     if (!args->limits.empty()) {
       spec.limits.policy = rigdrive::campaign::parse_limit_policy(args->limits);
-      if (spec.limits.policy != rigdrive::campaign::LimitPolicy::refuse && spec.limits.rig_config.empty()) {
+      // rigdrived says its own limits; any other rig needs them named.
+      if (spec.limits.policy != rigdrive::campaign::LimitPolicy::refuse && spec.limits.rig_config.empty() &&
+          spec.rig.kind != rigdrive::campaign::RigKind::daemon) {
         throw std::runtime_error("--limits " + args->limits + " needs the actuators' limits: [limits] rig_config = \"rigdrive.toml\" in " + args->file);
       }
     }

@@ -1,5 +1,7 @@
 #include "rigdrive/campaign/campaign_spec.hpp"
 
+#include "strategy_table.hpp"
+
 #include "rigdrive/io/atomic_file.hpp"
 #include "../config/toml_reader.hpp"
 
@@ -10,12 +12,6 @@
 namespace rigdrive::campaign {
 
 namespace fs = std::filesystem;
-
-const std::vector<std::string>& strategy_keys() {
-  static const std::vector<std::string> keys = {"frf-linear", "linear", "predict-correct", "predict-correct-forward",
-                                                "observe-adapt", "observe-adapt-diff"};
-  return keys;
-}
 
 LimitPolicy parse_limit_policy(const std::string& name) {
   if (name == "refuse") return LimitPolicy::refuse;
@@ -282,11 +278,11 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     r.texts(*t, p, "strategies", it.strategies);
     if (it.strategies.empty()) r.fail(t->get("strategies"), p + "strategies", "needs at least one strategy");
     for (const auto& s : it.strategies) {
-      bool known = false;
-      for (const auto& k : strategy_keys()) known = known || k == s;
-      std::string list;
-      for (const auto& k : strategy_keys()) list += (list.empty() ? "" : ", ") + k;
-      if (!known) r.fail(t->get("strategies"), p + "strategies", "unknown strategy \"" + s + "\" (known: " + list + ")");
+      try {
+        strategy_kind(s);
+      } catch (const std::invalid_argument& e) {
+        r.fail(t->get("strategies"), p + "strategies", e.what());
+      }
       // Run twice, the same strategy asks for the same drives and adds nothing but rig time.
       if (std::count(it.strategies.begin(), it.strategies.end(), s) > 1) {
         r.fail(t->get("strategies"), p + "strategies", "strategy \"" + s + "\" is listed twice");
@@ -312,13 +308,12 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     }
     read_gain(r, *t, it);
   }
-  const bool needs_frf = std::find(c.iteration.strategies.begin(), c.iteration.strategies.end(), "frf-linear") !=
-                         c.iteration.strategies.end();
-  if (needs_frf && !c.identification.frf) {
-    r.fail(root.get("identification"), "identification.frf", "strategy \"frf-linear\" needs frf = true");
-  }
   for (const auto& s : c.iteration.strategies) {
-    if (!c.nonlinear.enabled && (s == "predict-correct" || s.rfind("observe-adapt", 0) == 0)) {
+    const StrategyKind& kind = strategy_kind(s);
+    if (kind.needs_frf && !c.identification.frf) {
+      r.fail(root.get("identification"), "identification.frf", "strategy \"" + s + "\" needs frf = true");
+    }
+    if (kind.psi == PsiUse::required && !c.nonlinear.enabled) {
       r.fail(root.get("nonlinear"), "nonlinear.enabled", "strategy \"" + s + "\" needs the nonlinear part (enabled = true)");
     }
   }
@@ -346,14 +341,16 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
 
   if (const toml::table* t = r.table(root, "", "limits")) {
     r.only(*t, "limits.", {"policy", "rig_config"});
-    std::string policy = "refuse";
+    std::string policy = "optimize";
     r.choice(*t, "limits.", "policy", {"refuse", "clip", "optimize"}, policy);
     c.limits.policy = parse_limit_policy(policy);
     std::string rig_config;
     r.text(*t, "limits.", "rig_config", rig_config);
     c.limits.rig_config = resolve(base_dir, rig_config);
-    // rigdrived says its own limits (its `limits` request); any other rig needs them named.
-    if (c.limits.policy != LimitPolicy::refuse && rig_config.empty() && c.rig.kind != RigKind::daemon) {
+    // rigdrived says its own limits (its `limits` request); any other rig needs them named. The
+    // default policy applies where limits are known; one asked for by name needs them.
+    if (t->contains("policy") && c.limits.policy != LimitPolicy::refuse && rig_config.empty() &&
+        c.rig.kind != RigKind::daemon) {
       r.fail(t->get("policy"), "limits.policy", "clip and optimize need the actuators' limits: rig_config = \"rigdrive.toml\"");
     }
   }

@@ -6,8 +6,10 @@
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/signal/psd.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 namespace rigdrive::campaign {
 
@@ -34,6 +36,11 @@ void write_report(const std::string& path, const ReportInput& in) {
   for (Eigen::Index c = 0; c < a.channels(); ++c) html << "<th>m<sub>" << a.info(c).name << "</sub></th>";
   html << "<th>stopped because</th></tr>\n";
   for (const auto& run : in.runs) {
+    if (run.result->steps.empty()) {
+      html << "<tr><td style=\"text-align:left\">" << run.name << "</td><td colspan=\"" << a.channels() + 2
+           << "\">no drive played</td><td style=\"text-align:left\">" << run.result->stop_reason << "</td></tr>\n";
+      continue;
+    }
     const auto& best = run.result->best_step();
     char b[64];
     html << "<tr><td style=\"text-align:left\">" << run.name << "</td><td>" << best.iteration << "</td>";
@@ -47,9 +54,16 @@ void write_report(const std::string& path, const ReportInput& in) {
   }
   html << "</table>\n";
 
+  // The plots show the strategies that played a drive.
+  ReportInput played{.desired = in.desired, .linear_model = in.linear_model, .frf_model = in.frf_model, .runs = {},
+                     .coherence = in.coherence};
+  for (const auto& run : in.runs) {
+    if (!run.result->steps.empty()) played.runs.push_back(run);
+  }
+
   // m_i per iteration.
   std::vector<PlotSeries> conv;
-  for (const auto& run : in.runs) {
+  for (const auto& run : played.runs) {
     PlotSeries s{run.name, {}, {}, "", true};
     s.x.resize(static_cast<Eigen::Index>(run.result->steps.size()));
     s.y.resize(s.x.size());
@@ -64,7 +78,7 @@ void write_report(const std::string& path, const ReportInput& in) {
                                .width = 640, .height = 320, .log_y = true})
        << "</div>\n";
 
-  html << damage_report_sections(in);
+  html << damage_report_sections(played);
 
   // Impulse responses of the inverse models.
   html << "<h2>Inverse impulse responses H<sup>inv</sup>(k)</h2><div class=\"row\">";
@@ -91,7 +105,7 @@ void write_report(const std::string& path, const ReportInput& in) {
     html << "<h2>" << a.info(c).name << ": desired vs achieved</h2><div class=\"row\">";
     std::vector<PlotSeries> ts{{"desired", time_axis(first, window, fs), a.channel(c).segment(first, window), "#000", false}};
     std::vector<PlotSeries> psd{{"desired", desired_psd.frequency_hz, desired_psd.psd.col(c), "#000", false}};
-    for (const auto& run : in.runs) {
+    for (const auto& run : played.runs) {
       const auto& best = run.result->best_step();
       ts.push_back({run.name, time_axis(first, window, fs), best.response.channel(c).segment(first, window), "", false});
       const signal::Spectrum sp = signal::welch_psd(best.response, welch);
@@ -106,6 +120,58 @@ void write_report(const std::string& path, const ReportInput& in) {
   html << "</body></html>\n";
   const std::string text = html.str();
   io::write_file_atomically(path, std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+}
+
+std::string iteration_table(const std::vector<ReportRun>& runs, double tau, int max_iterations) {
+  const auto format = [](const char* fmt, auto... args) {
+    char b[512];
+    std::snprintf(b, sizeof b, fmt, args...);
+    return std::string(b);
+  };
+  int width = 18;
+  for (const auto& r : runs) width = std::max(width, static_cast<int>(r.name.size()));
+  std::string table = format("\nmax m_i per iteration (tau = %g; '*': the drive was rejected, its error grew)\n%5s", tau, "iter");
+  for (const auto& r : runs) table += format(" %*s", width, r.name.c_str());
+  table += "\n";
+  for (int i = 0; i <= max_iterations; ++i) {
+    bool any = false;
+    std::string row = format("%5d", i);
+    for (const auto& r : runs) {
+      if (static_cast<std::size_t>(i) < r.result->steps.size()) {
+        const auto& st = r.result->steps[static_cast<std::size_t>(i)];
+        row += format(" %*.4f%s", width - 1, st.max_error_ratio(), st.accepted ? " " : "*");
+        any = true;
+      } else {
+        row += format(" %*s", width, "");
+      }
+    }
+    if (any) table += row + "\n";
+  }
+  table += "\n";
+  for (const auto& r : runs) {
+    if (r.result->steps.empty()) {
+      table += format("%-*s no drive played; %s\n", width, r.name.c_str(), r.result->stop_reason.c_str());
+      continue;
+    }
+    table += format("%-*s best max m_i %.4f at iteration %d; %s\n", width, r.name.c_str(), r.result->best_step().max_error_ratio(),
+                    r.result->best_step().iteration, r.result->stop_reason.c_str());
+  }
+  return table;
+}
+
+IterationCsv::IterationCsv(const std::string& path, const signal::TimeHistory& desired) : out_(path) {
+  if (!out_) throw std::runtime_error(path + ": cannot write the iterations file");
+  out_ << "strategy,iteration,accepted,step";
+  for (Eigen::Index c = 0; c < desired.channels(); ++c) out_ << ",m_" << desired.info(c).name;
+  for (Eigen::Index c = 0; c < desired.channels(); ++c) out_ << ",damage_" << desired.info(c).name;
+  out_ << "\n";
+}
+
+void IterationCsv::add(const std::string& strategy_key, const control::IterationStep& s) {
+  out_ << strategy_key << "," << s.iteration << "," << (s.accepted ? 1 : 0) << "," << s.step;
+  for (Eigen::Index c = 0; c < s.error_ratio.size(); ++c) out_ << "," << s.error_ratio[c];
+  for (Eigen::Index c = 0; c < s.damage_ratio.size(); ++c) out_ << "," << s.damage_ratio[c];
+  out_ << "\n" << std::flush;
 }
 
 }  // namespace rigdrive::campaign

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 
 namespace rigdrive::control {
@@ -32,6 +33,13 @@ bool done(const IterationStep& s, const IterationOptions& opt) {
   if (!(s.error_ratio.array() <= opt.tau).all()) return false;
   return !opt.damage_band ||
          (s.damage_ratio.array() >= opt.damage_band->first && s.damage_ratio.array() <= opt.damage_band->second).all();
+}
+
+// A refusal that ends the iteration at the best drive so far (IterationOptions::stop_when_refused).
+void stop_at_best(IterationResult& result, const DriveRefused& e) {
+  result.refusal = e.what();
+  result.stop_reason = std::string("stopped at the best drive so far (iteration ") + std::to_string(result.best_step().iteration) +
+                       "): " + e.what();
 }
 
 std::string finish(IterationResult& result, const IterationOptions& opt) {
@@ -62,7 +70,15 @@ void iterate_with_gains(IterationResult& result, const signal::TimeHistory& desi
     const IterationStep& best = result.best_step();
     signal::TimeHistory target = best.response;
     target.data() += gain.gained(error_of(best));
-    IterationStep s = next(target, best, i, gain.gains().maxCoeff());
+    std::optional<IterationStep> played;
+    try {
+      played = next(target, best, i, gain.gains().maxCoeff());
+    } catch (const DriveRefused& e) {
+      if (!opt.stop_when_refused) throw;
+      stop_at_best(result, e);
+      break;
+    }
+    IterationStep s = std::move(*played);
     const Eigen::MatrixXd cells = gain.cell_rms(error_of(s));
     const double before = result.best_step().max_error_ratio();
     if (s.max_error_ratio() > before) {
@@ -135,17 +151,22 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
 
   auto play = [&](signal::TimeHistory drive, int iteration, double step, double computing) {
     check_shape(drive, rig.drive_channels(), desired.samples(), fs, "the drive");
-    if (opt.limit_drive) {
-      drive = opt.limit_drive(drive);
-      check_shape(drive, rig.drive_channels(), desired.samples(), fs, "the limited drive");
-    }
-    if (opt.check_drive) {
-      if (auto why = opt.check_drive(drive)) throw DriveRefused("iteration " + std::to_string(iteration) + ": " + *why);
-    }
+    const std::string which = "iteration " + std::to_string(iteration) + ": ";
     IterationStep s;
     s.iteration = iteration;
     s.step = step;
-    s.response = rig.play(drive);
+    try {
+      if (opt.limit_drive) {
+        drive = opt.limit_drive(drive);
+        check_shape(drive, rig.drive_channels(), desired.samples(), fs, "the limited drive");
+      }
+      if (opt.check_drive) {
+        if (auto why = opt.check_drive(drive)) throw DriveRefused(*why);
+      }
+      s.response = rig.play(drive);
+    } catch (const DriveRefused& e) {
+      throw DriveRefused(which + e.what());  // the same refusal, saying which drive it was
+    }
     check_shape(s.response, desired.channels(), desired.samples(), fs, "the rig's response");
     s.drive = std::move(drive);
     s.error_ratio = signal::rms_error_ratio(desired, s.response);
@@ -185,7 +206,15 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
     check_shape(candidate, rig.drive_channels(), desired.samples(), fs, "the proposed drive");
     signal::TimeHistory drive = best.drive;
     drive.data() += step * limit_band(candidate.data() - best.drive.data(), fs, opt.correction_band);
-    IterationStep s = play(std::move(drive), i, step, observed_seconds + since(t));
+    std::optional<IterationStep> played;
+    try {
+      played = play(std::move(drive), i, step, observed_seconds + since(t));
+    } catch (const DriveRefused& e) {
+      if (!opt.stop_when_refused) throw;
+      stop_at_best(result, e);
+      break;
+    }
+    IterationStep s = std::move(*played);
     const double before = result.steps[result.best].max_error_ratio();
     if (s.max_error_ratio() > before) {
       s.accepted = false;

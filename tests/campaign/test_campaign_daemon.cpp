@@ -6,12 +6,17 @@
 
 #include "rigdrive/campaign/campaign.hpp"
 #include "rigdrive/campaign/daemon_rig.hpp"
+#include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/daemon/config_file.hpp"
 #include "rigdrive/daemon/daemon.hpp"
+#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/limits/actuator_limits.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -34,6 +39,17 @@ daemon::DaemonOptions daemon_options(const fs::path& dir) {
   o.lock_memory = false;
   o.socket_group_check = false;
   return o;
+}
+
+// Every strategy ran, and the drive it ends with passes the shipped configuration's check.
+void expect_every_best_drive_within(const campaign::CampaignOutcome& outcome, const std::string& log) {
+  const auto shipped = daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
+  for (const auto& s : outcome.strategies) {
+    ASSERT_FALSE(s.result.steps.empty()) << s.key << ": " << s.result.stop_reason << "\n" << log;
+    EXPECT_TRUE(s.result.refusal.empty()) << s.key << ": " << s.result.refusal << "\n" << log;
+    const auto refusal = daemon::check_drive(s.result.best_step().drive, shipped);
+    EXPECT_FALSE(refusal.has_value()) << s.key << ": " << (refusal ? refusal->message() : "");
+  }
 }
 
 }  // namespace
@@ -105,4 +121,66 @@ TEST(CampaignOnTheDaemon, TheNoiseIsSizedToTheLimitsTheDaemonSays) {
   EXPECT_NE(log.str().find("80 % of the"), std::string::npos) << log.str();
   EXPECT_EQ(outcome.plays_played, 4) << log.str();
   ASSERT_EQ(outcome.strategies.size(), 1u);
+}
+
+TEST(CampaignOnTheDaemon, TheShippedConfigurationWithNoExcitationTableRunsToTheEnd) {
+  // What a new user runs first: rigdrived with config/rigdrive.toml, a campaign file with no
+  // [excitation] and no [limits]: the noise is sized to the limits rigdrived says, each
+  // strategy's drives are solved within them, and every strategy runs.
+  const fs::path dir = fresh_dir("shipped-" + std::to_string(::getpid()));
+  daemon::Daemon d(daemon_options(dir));
+  d.start();
+  const std::string text = "[campaign]\nname = \"shipped\"\n[rig]\nkind = \"daemon\"\nsocket = \"" +
+                           (dir / "control.sock").string() +
+                           "\"\n[identification]\nkmin = -20\nkmax = 60\n[nonlinear]\npoints_per_record = 150\nmax_points = 600\n"
+                           "[target.road]\nduration_s = 4.0\n[iteration]\nmax_iterations = 2\ntau = 0.001\n";
+  const auto [spec, rig] = prepare_campaign_in(dir, text);
+  ASSERT_EQ(spec.iteration.strategies.size(), 2u) << "the default strategies";
+  std::ostringstream log;
+  const auto outcome = campaign::run_campaign(spec, *rig, log);
+  EXPECT_NE(log.str().find("noise sized to the actuators' limits: "), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("solved within them (limits.policy = \"optimize\")"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("step 7/7 done"), std::string::npos) << log.str();
+  ASSERT_EQ(outcome.strategies.size(), 2u);
+  expect_every_best_drive_within(outcome, log.str());
+}
+
+TEST(CampaignOnTheDaemon, ATargetBeyondTheRigEndsWithEveryStrategysBestDriveWithinTheLimits) {
+  // The rig's answer to a road, scaled until its drive would ask 2.5 times what the actuators
+  // have: every strategy's drives beyond the limits are replaced by the nearest drive within
+  // them, no drive is refused, and every strategy runs.
+  const fs::path dir = fresh_dir("beyond-" + std::to_string(::getpid()));
+  daemon::Daemon d(daemon_options(dir));
+  d.start();
+  campaign::DaemonRig probe((dir / "control.sock").string());
+  campaign::RoadSpec road;
+  road.duration_s = 4.0;
+  road.sample_rate_hz = probe.sample_rate();
+  const signal::TimeHistory road_drive = campaign::road_drive(road, probe.drive_channels());
+  const auto shipped = probe.limits();
+  ASSERT_TRUE(shipped.has_value());
+  double worst = 0.0;
+  for (const auto& u : limits::limit_use(road_drive, limits::limits_for_drive(road_drive.channel_infos(), *shipped))) {
+    worst = std::max(worst, u.worst());
+  }
+  ASSERT_GT(worst, 0.0);
+  signal::TimeHistory target = probe.play(road_drive);
+  target.data() *= 2.5 / worst;
+  io::Rpc3WriteOptions o;
+  o.floating_point = true;
+  io::write_rpc3((dir / "beyond.rsp").string(), target, o);
+
+  const std::string text = "[campaign]\nname = \"beyond\"\n[rig]\nkind = \"daemon\"\nsocket = \"" +
+                           (dir / "control.sock").string() +
+                           "\"\n[excitation]\nduration_s = 20.0\n[identification]\nkmin = -20\nkmax = 60\n"
+                           "[nonlinear]\npoints_per_record = 150\nmax_points = 600\n[target]\nfile = \"beyond.rsp\"\n"
+                           "[iteration]\nstrategies = [\"linear\", \"predict-correct\", \"observe-adapt-diff\"]\n"
+                           "max_iterations = 2\nband_high_hz = 25.0\ntau = 0.001\n";
+  const auto [spec, rig] = prepare_campaign_in(dir, text);
+  std::ostringstream log;
+  const auto outcome = campaign::run_campaign(spec, *rig, log);
+  EXPECT_NE(log.str().find("replaced by the nearest drive within them"), std::string::npos) << log.str();
+  ASSERT_EQ(outcome.strategies.size(), 3u);
+  expect_every_best_drive_within(outcome, log.str());
+  for (const auto& s : outcome.strategies) EXPECT_EQ(s.result.steps.size(), 3u) << s.key << ": " << s.result.stop_reason;
 }

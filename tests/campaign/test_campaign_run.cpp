@@ -309,3 +309,50 @@ TEST(CampaignLimits, RefuseStopsBeforeAnOverLimitDrivePlaysAndClipKeepsEveryPlay
   EXPECT_GE(checked, 3);
   EXPECT_EQ(out.strategies.size(), 1u);
 }
+
+TEST(CampaignLimits, AStrategyThatCannotGoOnStopsAtItsBestDriveAndTheNextOneRuns) {
+  // The rig's check (here a hook, as a real rig's daemon would) refuses the second drive it sees
+  // after the noise (linear's first: linear has no drive at all) and the fourth
+  // (observe-adapt-diff's iteration 1: it stops at its first drive). Both are said, recorded in
+  // the report, and the campaign runs every strategy to its end.
+  const fs::path dir = fresh_dir("stopped");
+  auto [spec, rig] = prepare_campaign_in(dir, small_campaign("[target.road]\nduration_s = 6.0\n",
+                                                             R"(["linear", "observe-adapt-diff", "frf-linear"])", 2));
+  int checked = 0;
+  campaign::CampaignHooks hooks;
+  hooks.check_drive = [&checked](const signal::TimeHistory&) -> std::optional<std::string> {
+    ++checked;
+    if (checked == 2 || checked == 4) return "test refusal number " + std::to_string(checked);
+    return std::nullopt;
+  };
+  std::ostringstream log;
+  const auto out = campaign::run_campaign(spec, *rig, log, hooks);
+  ASSERT_EQ(out.strategies.size(), 3u) << log.str();
+
+  const auto& linear = out.strategies[0].result;
+  EXPECT_TRUE(linear.steps.empty());
+  EXPECT_NE(linear.refusal.find("iteration 0: test refusal number 2"), std::string::npos) << linear.refusal;
+  EXPECT_NE(linear.stop_reason.find("no drive could play"), std::string::npos) << linear.stop_reason;
+  EXPECT_FALSE(fs::exists(spec.directory / "drive_linear.drv"));
+
+  const auto& adapt = out.strategies[1].result;
+  ASSERT_EQ(adapt.steps.size(), 1u) << log.str();
+  EXPECT_NE(adapt.refusal.find("iteration 1: test refusal number 4"), std::string::npos) << adapt.refusal;
+  EXPECT_NE(adapt.stop_reason.find("stopped at the best drive so far (iteration 0)"), std::string::npos) << adapt.stop_reason;
+  EXPECT_TRUE(fs::exists(spec.directory / "drive_observe-adapt-diff.drv"));
+
+  const auto& frf = out.strategies[2].result;
+  EXPECT_EQ(frf.steps.size(), 3u) << "the last strategy runs its course: " << log.str();
+  EXPECT_TRUE(frf.refusal.empty()) << frf.refusal;
+
+  EXPECT_NE(log.str().find("linear stopped: no drive could play"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("observe-adapt-diff stopped: stopped at the best drive"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("no drive played; no drive could play"), std::string::npos) << "the table says it: " << log.str();
+  const std::string report = file_text(spec.directory / "report.html");
+  EXPECT_NE(report.find("test refusal number 2"), std::string::npos);
+  EXPECT_NE(report.find("test refusal number 4"), std::string::npos);
+  const std::string csv = file_text(spec.directory / "iterations.csv");
+  EXPECT_EQ(csv.find("\nlinear,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nobserve-adapt-diff,0,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\nfrf-linear,2,"), std::string::npos) << csv;
+}

@@ -129,3 +129,29 @@ TEST(LinearIteration, RefusesADriveTheRigCheckRejectsBeforeItPlays) {
   }
   EXPECT_EQ(rig.plays, 0);
 }
+
+TEST(LinearIteration, ARefusedDriveAfterTheFirstStopsAtTheBestDriveWhenAskedTo) {
+  FirRig rig;
+  control::LinearIteration strategy(approximate_inverse(rig, 0.6));
+  control::IterationOptions opt;
+  opt.max_iterations = 5;
+  opt.tau = 1e-6;
+  opt.stop_when_refused = true;
+  int checked = 0;
+  opt.check_drive = [&checked](const TimeHistory&) -> std::optional<std::string> {
+    if (++checked == 3) return "velocity limit exceeded";  // the third drive: iteration 2
+    return std::nullopt;
+  };
+  const auto result = control::iterate(rig, strategy, target(), opt);
+  ASSERT_EQ(result.steps.size(), 2u) << "the first drive and iteration 1 played, iteration 2 was refused";
+  EXPECT_EQ(rig.plays, 2);
+  EXPECT_FALSE(result.converged);
+  EXPECT_NE(result.refusal.find("iteration 2: velocity limit exceeded"), std::string::npos) << result.refusal;
+  EXPECT_NE(result.stop_reason.find("stopped at the best drive so far (iteration 1)"), std::string::npos) << result.stop_reason;
+  EXPECT_EQ(result.best_step().iteration, 1);
+
+  // Without stop_when_refused the refusal is thrown, as before.
+  opt.stop_when_refused = false;
+  checked = 0;
+  EXPECT_THROW(control::iterate(rig, strategy, target(), opt), control::DriveRefused);
+}

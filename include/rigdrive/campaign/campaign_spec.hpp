@@ -27,12 +27,14 @@
 //                     its drive solve, for "predict-correct-forward" and limits.policy =
 //                     "optimize": taps (its last lag K), gamma (a number or "auto"), lambda,
 //                     difference_order; identified from the same noise play as Hinv
-//   [limits]          policy = "refuse" (default: a drive over an actuator's limits stops the
-//                     campaign, nothing plays that the engineer did not choose), "clip" (the
-//                     industry's way) or "optimize" (the limit-respecting drive whose predicted
-//                     response is nearest the computed drive's, limits/constrain.hpp);
-//                     rig_config = "rigdrive.toml" gives the actuators' limits (a daemon rig
-//                     checks its own in any case)
+//   [limits]          what an iteration's drive beyond an actuator's limits becomes:
+//                     policy = "optimize" (default: the limit-respecting drive whose predicted
+//                     response is nearest the computed drive's, limits/constrain.hpp, through
+//                     [forward]'s model), "clip" (the industry's way) or "refuse" (it does not
+//                     play); rig_config = "rigdrive.toml" gives the actuators' limits, needed
+//                     except on [rig] kind = "daemon", whose rigdrived says its own. A strategy
+//                     whose drive still cannot play (refused, or no drive within the limits)
+//                     stops at its best drive, saying why, and the next strategy runs
 //   [lcm]             url: each iteration's m_i table is published there (empty: not published)
 
 #include "rigdrive/campaign/road_target.hpp"
@@ -131,8 +133,10 @@ struct ForwardStep {
 
 enum class LimitPolicy { refuse, clip, optimize };
 
+// The policy applies where the actuators' limits are known (rig_config, or rigdrived's own);
+// without them drives play as computed, and only the rig checks them.
 struct LimitsStep {
-  LimitPolicy policy = LimitPolicy::refuse;
+  LimitPolicy policy = LimitPolicy::optimize;
   std::filesystem::path rig_config;  // the daemon's configuration file, for its [[actuator]] limits
 };
 

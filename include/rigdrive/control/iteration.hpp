@@ -90,6 +90,11 @@ struct IterationOptions {
   // When set ({low, high}), convergence also needs every damage ratio within [low, high]: a
   // durability sign-off (e.g. 0.8-1.25 at b = 5).
   std::optional<std::pair<double, double>> damage_band;
+  // true: a drive refused after the first (by check_drive, limit_drive or the rig) ends the
+  // iteration at the best drive so far, the refusal in the result (a campaign then goes on with
+  // its next strategy); false: DriveRefused is thrown. A refused first drive always throws: there
+  // is no drive to stop at.
+  bool stop_when_refused = false;
 };
 
 // Thrown when a drive fails the rig's check; nothing was played.
@@ -118,6 +123,7 @@ struct IterationResult {
   std::size_t best = 0;  // index into steps
   bool converged = false;
   std::string stop_reason;
+  std::string refusal;  // why a drive was refused, when that ended the iteration (stop_when_refused)
   const IterationStep& best_step() const { return steps.at(best); }
 };
 
