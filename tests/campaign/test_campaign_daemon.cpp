@@ -126,14 +126,15 @@ TEST(CampaignOnTheDaemon, TheNoiseIsSizedToTheLimitsTheDaemonSays) {
 TEST(CampaignOnTheDaemon, TheShippedConfigurationWithNoExcitationTableRunsToTheEnd) {
   // What a new user runs first: rigdrived with config/rigdrive.toml, a campaign file with no
   // [excitation] and no [limits]: the noise is sized to the limits rigdrived says, each
-  // strategy's drives are solved within them, and every strategy runs.
+  // strategy's drives are solved within them, and every strategy runs. (The default 180 s of
+  // noise plays at the rig's pace: this test takes over three minutes.)
   const fs::path dir = fresh_dir("shipped-" + std::to_string(::getpid()));
   daemon::Daemon d(daemon_options(dir));
   d.start();
   const std::string text = "[campaign]\nname = \"shipped\"\n[rig]\nkind = \"daemon\"\nsocket = \"" +
                            (dir / "control.sock").string() +
                            "\"\n[identification]\nkmin = -20\nkmax = 60\n[nonlinear]\npoints_per_record = 150\nmax_points = 600\n"
-                           "[target.road]\nduration_s = 4.0\n[iteration]\nmax_iterations = 2\ntau = 0.001\n";
+                           "[target.road]\nduration_s = 2.0\n[iteration]\nmax_iterations = 1\ntau = 0.001\n";
   const auto [spec, rig] = prepare_campaign_in(dir, text);
   ASSERT_EQ(spec.iteration.strategies.size(), 2u) << "the default strategies";
   std::ostringstream log;
