@@ -10,6 +10,17 @@
 
 namespace rigdrive::campaign {
 
+namespace {
+
+// A line per actuator as one progress line: "LEFT_Z: ...; RIGHT_Z: ...".
+std::string one_line(std::string text) {
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at)) text.replace(at, 1, "; ");
+  return text;
+}
+
+}  // namespace
+
 DriveLimits::DriveLimits(const LimitsStep& step, control::Rig& rig, const CampaignHooks& hooks)
     : policy_(step.policy), check_(hooks.check_drive) {
   if (!step.rig_config.empty()) rig_ = daemon::load_rig_config(step.rig_config.string());
@@ -56,7 +67,7 @@ std::function<signal::TimeHistory(const signal::TimeHistory&)> DriveLimits::poli
       co.solve = solve;
       const limits::ConstrainedDrive c = limits::constrain_drive(*forward, forward->apply(d), exact, co);
       p.say("        the drive exceeds the actuators' limits: replaced by the nearest drive within them (Ipopt, " +
-            std::to_string(c.iterations) + " iterations); " + limits::describe(c.use));
+            std::to_string(c.iterations) + " iterations); " + one_line(limits::describe(c.use)));
       return rounded_to_float(c.drive);
     } catch (const limits::LimitsError& e) {
       throw control::DriveRefused(std::string("no drive within the actuators' limits was found: ") + e.what());
