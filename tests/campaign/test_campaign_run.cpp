@@ -356,3 +356,13 @@ TEST(CampaignLimits, AStrategyThatCannotGoOnStopsAtItsBestDriveAndTheNextOneRuns
   EXPECT_NE(csv.find("\nobserve-adapt-diff,0,"), std::string::npos) << csv;
   EXPECT_NE(csv.find("\nfrf-linear,2,"), std::string::npos) << csv;
 }
+
+TEST(CampaignLimits, TheDefaultPolicySolvesWithinTheLimitsAndTheDaemonNeedsNoRigConfig) {
+  const auto spec = campaign::parse_campaign_spec("[campaign]\nname = \"c\"\n", "c.toml", "/tmp");
+  EXPECT_EQ(spec.limits.policy, campaign::LimitPolicy::optimize);
+  EXPECT_TRUE(spec.limits.rig_config.empty());
+  // rigdrived says its own limits; an offline rig needs them named for a policy asked for by name.
+  EXPECT_EQ(error_of("[rig]\nkind = \"daemon\"\n[limits]\npolicy = \"clip\"\n"), "");
+  EXPECT_NE(error_of("[limits]\npolicy = \"optimize\"\n").find("rig_config"), std::string::npos);
+  EXPECT_EQ(error_of("[limits]\npolicy = \"refuse\"\n"), "");
+}
