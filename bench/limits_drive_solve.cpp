@@ -41,7 +41,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-limits::ForwardModel rig(Eigen::Index n, int max_lag, double fs) {
+limits::ForwardModel rig_model(Eigen::Index n, int max_lag, double fs) {
   std::vector<Eigen::MatrixXd> taps(static_cast<std::size_t>(max_lag) + 1, Eigen::MatrixXd::Zero(n, n));
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index c = 0; c < n; ++c) {
@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
   std::printf("machine: %s %s, %u hardware threads (shared; CHOLMOD and MUMPS single-threaded here)\n", u.sysname,
               u.machine, std::thread::hardware_concurrency());
   for (const Eigen::Index n : {Eigen::Index{2}, Eigen::Index{4}}) {
-    const limits::ForwardModel model = rig(n, max_lag, fs);
+    const limits::ForwardModel model = rig_model(n, max_lag, fs);
     const signal::TimeHistory target = model.apply(road(samples, n, fs));
     limits::DriveSolveOptions so;
     so.lambda = 1e-4;

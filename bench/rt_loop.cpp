@@ -89,13 +89,13 @@ struct LoopResult {
 };
 
 LoopResult run_loop(double rate, int priority, int cpu, int seconds) {
-  daemon::RigConfig rig;
+  rig::RigConfig rig;
   rig.sample_rate_hz = rate;
-  rig.pacing = daemon::Pacing::realtime;
+  rig.pacing = rig::Pacing::realtime;
   rig.rt_priority = priority;
   rig.rt_cpu = cpu;
   for (int i = 0; i < 2; ++i) {
-    daemon::ActuatorConfig a;
+    rig::ActuatorConfig a;
     a.name = i == 0 ? "LEFT_Z" : "RIGHT_Z";
     a.node = static_cast<std::uint8_t>(i + 1);
     rig.actuators.push_back(a);

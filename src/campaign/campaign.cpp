@@ -11,7 +11,7 @@
 #include "rigdrive/control/composite_file.hpp"
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/daemon/config_file.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/limits/clip.hpp"
 #include "rigdrive/limits/constrain.hpp"
 #include "rigdrive/limits/forward_correction.hpp"
@@ -172,7 +172,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
 
   // The actuators' limits, when the campaign names them: the noise is sized to them, and every
   // drive is checked before it plays.
-  std::optional<daemon::RigConfig> limit_rig;
+  std::optional<rig::RigConfig> limit_rig;
   if (!spec.limits.rig_config.empty()) limit_rig = daemon::load_rig_config(spec.limits.rig_config.string());
   if (!limit_rig) limit_rig = daemon_limits(real_rig);
 
@@ -203,7 +203,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
                static_cast<long long>(noise.channels()), noise.duration()));
   const auto refusal = [&](const signal::TimeHistory& d) -> std::optional<std::string> {
     if (limit_rig) {
-      if (auto r = daemon::check_drive(d, *limit_rig)) return r->message();
+      if (auto r = rig::check_drive(d, *limit_rig)) return r->message();
     }
     if (hooks.check_drive) return hooks.check_drive(d);
     return std::nullopt;

@@ -38,7 +38,7 @@ DaemonRig::DaemonRig(std::string socket_path) : socket_(std::move(socket_path)) 
   response_channels_ = std::stol(responses);
 }
 
-std::optional<daemon::RigConfig> DaemonRig::limits() const {
+std::optional<rig::RigConfig> DaemonRig::limits() const {
   daemon::ControlClient client(socket_);
   const std::string reply = client.request("limits");
   if (reply.rfind("refused unknown command", 0) == 0) return std::nullopt;

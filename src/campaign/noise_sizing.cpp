@@ -8,13 +8,13 @@
 
 namespace rigdrive::campaign {
 
-std::optional<daemon::RigConfig> daemon_limits(control::Rig& rig) {
+std::optional<rig::RigConfig> daemon_limits(control::Rig& rig) {
   if (auto* d = dynamic_cast<DaemonRig*>(&rig)) return d->limits();
   return std::nullopt;
 }
 
 CampaignNoise campaign_noise(signal::ExcitationSpec spec, const ExcitationStep& step,
-                             const std::optional<daemon::RigConfig>& limits) {
+                             const std::optional<rig::RigConfig>& limits) {
   if (!limits) return {signal::generate_excitation(spec), ""};
   if (spec.names.empty()) {
     for (const auto& a : limits->actuators) spec.names.push_back(a.name);

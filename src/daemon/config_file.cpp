@@ -16,11 +16,11 @@ constexpr double kMaxSeconds = 3600.0;
 // Classic CAN carries a few kHz of ticks at most; a rate above this is a typo.
 constexpr double kMaxRateHz = 100000.0;
 
-RigConfig parse(const std::string& toml_text, const std::string& origin) {
+rig::RigConfig parse(const std::string& toml_text, const std::string& origin) {
   const toml::table root = config::parse_toml(toml_text, origin);
   const config::TomlReader r(origin);
   r.only(root, "", {"can", "playback", "rt", "lcm", "control", "recording", "actuator", "response"});
-  RigConfig c;
+  rig::RigConfig c;
   if (const toml::table* t = r.table(root, "", "can")) {
     r.only(*t, "can.", {"interface", "bit_rate"});
     r.text(*t, "can.", "interface", c.can_interface);
@@ -41,9 +41,9 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
     std::string pacing = "realtime";
     r.text(*t, "playback.", "pacing", pacing);
     if (pacing == "realtime") {
-      c.pacing = Pacing::realtime;
+      c.pacing = rig::Pacing::realtime;
     } else if (pacing == "lockstep") {
-      c.pacing = Pacing::lockstep;
+      c.pacing = rig::Pacing::lockstep;
     } else {
       r.fail(t->get("pacing"), "playback.pacing", "must be \"realtime\" or \"lockstep\"");
     }
@@ -81,7 +81,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
     const std::string p = "actuator[" + std::to_string(index++) + "].";
     r.only(t, p, {"name", "node", "scale_m", "stroke_min_m", "stroke_max_m", "max_velocity_m_s",
                   "max_acceleration_m_s2", "hold_position_m", "max_following_error_m"});
-    ActuatorConfig a;
+    rig::ActuatorConfig a;
     if (!t.contains("name")) r.fail(&t, p + "name", "every actuator needs a name");
     r.text(t, p, "name", a.name);
     long long node = index;
@@ -107,7 +107,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
       const toml::table& t = *n.as_table();
       const std::string p = "response[" + std::to_string(index++) + "].";
       r.only(t, p, {"name", "unit", "channel"});
-      ResponseChannelConfig ch;
+      rig::ResponseChannelConfig ch;
       if (!t.contains("name")) r.fail(&t, p + "name", "every response channel needs a name");
       r.text(t, p, "name", ch.name);
       r.text(t, p, "unit", ch.unit);
@@ -118,7 +118,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
     }
   }
   try {
-    validate(c);
+    rig::validate(c);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(origin + ": " + e.what());
   }
@@ -127,7 +127,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
 
 }  // namespace
 
-RigConfig parse_rig_config(const std::string& toml_text, const std::string& origin) {
+rig::RigConfig parse_rig_config(const std::string& toml_text, const std::string& origin) {
   try {
     return parse(toml_text, origin);
   } catch (const config::ConfigFileError& e) {
@@ -135,7 +135,7 @@ RigConfig parse_rig_config(const std::string& toml_text, const std::string& orig
   }
 }
 
-RigConfig load_rig_config(const std::string& path) {
+rig::RigConfig load_rig_config(const std::string& path) {
   io::require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the configuration file");

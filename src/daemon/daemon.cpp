@@ -5,7 +5,6 @@
 #include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/control_server.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
 #include "rigdrive/daemon/limits_reply.hpp"
 #include "rigdrive/daemon/play_job.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
@@ -13,6 +12,7 @@
 #include "rigdrive/daemon/rt_driver.hpp"
 #include "rigdrive/daemon/systemd_notify.hpp"
 #include "rigdrive/daemon/telemetry_messages.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/rt/wakeup.hpp"
 #include "rigdrive/sim/rig_nodes.hpp"
 #include "rigdrive/sim/trailer.hpp"
@@ -69,7 +69,7 @@ struct Daemon::Impl {
   explicit Impl(DaemonOptions o) : opt(std::move(o)) {
     // Two ticks (one to take the request, one to publish) of the slowest tick the pacing allows,
     // with room for a loaded machine; never under a second unless the options say so.
-    const double tick_s = opt.rig.pacing == Pacing::lockstep ? opt.rig.period_s() + opt.rig.lockstep_timeout_s : opt.rig.period_s();
+    const double tick_s = opt.rig.pacing == rig::Pacing::lockstep ? opt.rig.period_s() + opt.rig.lockstep_timeout_s : opt.rig.period_s();
     const auto derived = std::chrono::milliseconds(static_cast<long long>(std::ceil(4.0 * tick_s * 1000.0)));
     answer_timeout = opt.answer_timeout.count() > 0 ? opt.answer_timeout : std::max(std::chrono::milliseconds(1000), derived);
   }
@@ -189,7 +189,7 @@ struct Daemon::Impl {
 };
 
 Daemon::Daemon(DaemonOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
-  validate(impl_->opt.rig);
+  rig::validate(impl_->opt.rig);
 }
 
 Daemon::~Daemon() {
@@ -215,7 +215,7 @@ Daemon::~Daemon() {
 
 void Daemon::start() {
   Impl& d = *impl_;
-  const RigConfig& rig = d.opt.rig;
+  const rig::RigConfig& rig = d.opt.rig;
   // The socket first: a second daemon on a live socket must not touch the rig at all.
   ControlServerOptions so;
   so.socket_path = rig.socket_path;
@@ -248,11 +248,11 @@ void Daemon::start() {
     nc.host_heartbeat_timeout += slack;
     d.nodes = std::make_unique<sim::RigNodes>(std::move(plant), *d.node_bus, nc);
     d.nodes_thread = std::jthread([&d](std::stop_token s) { d.nodes->run(s); });
-    RigConfig waiting = rig;
-    waiting.pacing = Pacing::lockstep;
+    rig::RigConfig waiting = rig;
+    waiting.pacing = rig::Pacing::lockstep;
     session = session_config(waiting);
     session.node_heartbeat_timeout += slack;
-    if (rig.pacing == Pacing::realtime) {
+    if (rig.pacing == rig::Pacing::realtime) {
       log_line("rigdrived: --sim waits up to lockstep_timeout_s for the simulator's answers (lockstep), whatever "
                "playback.pacing says");
     }

@@ -66,10 +66,10 @@ double number(const std::string& text, const std::string& line) {
 
 }  // namespace
 
-std::string limits_reply(const RigConfig& rig) {
+std::string limits_reply(const rig::RigConfig& rig) {
   std::string out = "limits rate_hz=" + exact(rig.sample_rate_hz) + " ramp_in_s=" + exact(rig.ramp_in_s) +
                     " ramp_out_s=" + exact(rig.ramp_out_s);
-  for (const ActuatorConfig& a : rig.actuators) {
+  for (const rig::ActuatorConfig& a : rig.actuators) {
     out += " actuator=" + encode_name(a.name) + "," + std::to_string(a.node) + "," + exact(a.stroke_min_m) + "," +
            exact(a.stroke_max_m) + "," + exact(a.max_velocity_m_s) + "," + exact(a.max_acceleration_m_s2) + "," +
            exact(a.hold_position_m);
@@ -77,9 +77,9 @@ std::string limits_reply(const RigConfig& rig) {
   return out;
 }
 
-RigConfig parse_limits_reply(const std::string& line) {
+rig::RigConfig parse_limits_reply(const std::string& line) {
   if (line.rfind("limits ", 0) != 0) bad(line, "does not start with 'limits'");
-  RigConfig rig;
+  rig::RigConfig rig;
   rig.responses.clear();
   bool rate = false;
   for (const auto& [key, value] : parse_fields(line.substr(7))) {
@@ -95,7 +95,7 @@ RigConfig parse_limits_reply(const std::string& line) {
       std::stringstream in(value);
       for (std::string p; std::getline(in, p, ',');) part.push_back(p);
       if (part.size() != 7) bad(line, "has an actuator of " + std::to_string(part.size()) + " fields, not 7");
-      ActuatorConfig a;
+      rig::ActuatorConfig a;
       a.name = decode_name(part[0]);
       a.node = static_cast<std::uint8_t>(number(part[1], line));
       a.stroke_min_m = number(part[2], line);

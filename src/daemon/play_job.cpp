@@ -1,7 +1,7 @@
 #include "rigdrive/daemon/play_job.hpp"
 
 #include "rigdrive/daemon/control_messages.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/io/rpc3.hpp"
 
 #include <cmath>
@@ -15,14 +15,14 @@ namespace rigdrive::daemon {
 // Every channel a drive may carry (the actuators, and room for as many channels the rig ignores
 // as it has responses, plus two) as 4-byte values for max_drive_s, padded by 4096 samples per
 // channel (RPC III groups), plus 256 KiB of header. Computed in double: no overflow to wrap.
-std::size_t max_drive_bytes(const RigConfig& rig) {
+std::size_t max_drive_bytes(const rig::RigConfig& rig) {
   const double samples = std::ceil(rig.max_drive_s * rig.sample_rate_hz) + 4096.0;
   const double channels = static_cast<double>(rig.actuators.size() + rig.responses.size()) + 2.0;
   const double bytes = 256.0 * 1024.0 + channels * samples * 4.0;
   return bytes >= static_cast<double>(max_blob_bytes) ? max_blob_bytes : static_cast<std::size_t>(bytes);
 }
 
-PlayJob::PlayJob(const RigConfig& rig, RequestBoard& board, const EngineStatus& status,
+PlayJob::PlayJob(const rig::RigConfig& rig, RequestBoard& board, const EngineStatus& status,
                  std::chrono::milliseconds answer_timeout, std::function<void(const std::string&)> log)
     : rig_(rig), board_(board), status_(status), answer_timeout_(answer_timeout), log_(std::move(log)) {}
 
@@ -71,9 +71,9 @@ bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
     ch.send_line(std::string("refused cannot read the drive: ") + e.what());
     return true;
   }
-  std::optional<DriveRefusal> refusal;
+  std::optional<rig::DriveRefusal> refusal;
   try {
-    refusal = check_drive(drive, rig_);
+    refusal = rig::check_drive(drive, rig_);
   } catch (const std::exception& e) {
     ch.send_line(std::string("refused ") + e.what());
     return true;

@@ -1,6 +1,6 @@
 #include "rigdrive/daemon/playback_engine.hpp"
 
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 
 #include <time.h>
 
@@ -13,8 +13,8 @@ namespace rigdrive::daemon {
 using can::command_flags::enable;
 using can::command_flags::estop;
 
-LoadedDrive load_drive(const signal::TimeHistory& drive, const RigConfig& rig) {
-  const std::vector<Eigen::Index> columns = map_drive_channels(drive, rig);
+LoadedDrive load_drive(const signal::TimeHistory& drive, const rig::RigConfig& rig) {
+  const std::vector<Eigen::Index> columns = rig::map_drive_channels(drive, rig);
   LoadedDrive d;
   d.samples = drive.samples();
   d.actuators = static_cast<int>(columns.size());
@@ -54,7 +54,7 @@ std::string describe(const FaultEvent& e) {
   return out.str();
 }
 
-PlaybackEngine::PlaybackEngine(const RigConfig& rig, can::PlaybackSession& session,
+PlaybackEngine::PlaybackEngine(const rig::RigConfig& rig, can::PlaybackSession& session,
                                rt::Handoff<TickRecord>* recorder, rt::Handoff<TickRecord>* telemetry,
                                rt::Handoff<FaultEvent>* faults, rt::Handoff<RequestOutcome>* outcomes)
     : rig_(rig),
@@ -64,7 +64,7 @@ PlaybackEngine::PlaybackEngine(const RigConfig& rig, can::PlaybackSession& sessi
       faults_(faults),
       outcomes_(outcomes),
       requests_(64) {
-  validate(rig_);
+  rig::validate(rig_);
   n_ = static_cast<int>(rig_.actuators.size());
   m_ = static_cast<int>(rig_.responses.size());
   if (session.config().actuators != n_ || session.config().response_channels != m_) {
@@ -309,7 +309,7 @@ void PlaybackEngine::check_answers(const can::TickSample& s, PlaybackState tick_
   }
   for (int a = 0; a < n_; ++a) {
     if (!s.feedback_received[static_cast<std::size_t>(a)]) continue;
-    const ActuatorConfig& cfg = rig_.actuators[static_cast<std::size_t>(a)];
+    const rig::ActuatorConfig& cfg = rig_.actuators[static_cast<std::size_t>(a)];
     const double pos = s.positions_counts[static_cast<std::size_t>(a)] * cfg.scale_m;
     const std::uint8_t st = s.feedback_status[static_cast<std::size_t>(a)];
     FaultEvent e;
@@ -339,14 +339,14 @@ void PlaybackEngine::check_answers(const can::TickSample& s, PlaybackState tick_
 }  // namespace rigdrive::daemon
 
 namespace rigdrive::daemon {
-can::SessionConfig session_config(const RigConfig& rig, double realtime_window) {
+can::SessionConfig session_config(const rig::RigConfig& rig, double realtime_window) {
   can::SessionConfig c;
   c.actuators = static_cast<int>(rig.actuators.size());
   c.response_channels = static_cast<int>(rig.responses.size());
   c.sample_rate_hz = rig.sample_rate_hz;
   c.bit_rate = rig.bit_rate;
   c.pacing = can::Pacing::lockstep;
-  const double window_s = rig.pacing == Pacing::realtime ? realtime_window * rig.period_s() : rig.lockstep_timeout_s;
+  const double window_s = rig.pacing == rig::Pacing::realtime ? realtime_window * rig.period_s() : rig.lockstep_timeout_s;
   c.lockstep_timeout = std::chrono::nanoseconds(static_cast<std::int64_t>(window_s * 1e9));
   c.max_consecutive_losses = rig.max_consecutive_lost;
   c.node_heartbeat_timeout = std::chrono::nanoseconds(static_cast<std::int64_t>(rig.heartbeat_timeout_s * 1e9));

@@ -15,7 +15,7 @@ io::Rpc3Header recording_records(const Recording& rec) {
   return h;
 }
 
-Recorder::Recorder(const RigConfig& rig, long long drive_samples, RecordingFile file)
+Recorder::Recorder(const rig::RigConfig& rig, long long drive_samples, RecordingFile file)
     : rig_(rig),
       drive_samples_(drive_samples),
       n_(static_cast<int>(rig.actuators.size())),

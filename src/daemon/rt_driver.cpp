@@ -4,7 +4,7 @@
 
 namespace rigdrive::daemon {
 
-rt::LoopOptions loop_options(const RigConfig& rig, bool lock_memory) {
+rt::LoopOptions loop_options(const rig::RigConfig& rig, bool lock_memory) {
   rt::LoopOptions o;
   o.period_ns = static_cast<std::int64_t>(std::llround(1e9 / rig.sample_rate_hz));
   o.priority = rig.rt_priority;

@@ -25,12 +25,12 @@ std::string num(double v) {
 }  // namespace
 
 std::vector<ActuatorLimits> limits_for_drive(const std::vector<signal::ChannelInfo>& drive_channels,
-                                             const daemon::RigConfig& rig) {
+                                             const rig::RigConfig& rig) {
   std::vector<ActuatorLimits> out;
   bool by_name = !drive_channels.empty();
   for (const signal::ChannelInfo& ch : drive_channels) {
     const auto it = std::find_if(rig.actuators.begin(), rig.actuators.end(),
-                                 [&](const daemon::ActuatorConfig& a) { return a.name == ch.name; });
+                                 [&](const rig::ActuatorConfig& a) { return a.name == ch.name; });
     if (it == rig.actuators.end()) {
       by_name = false;
       break;
@@ -42,7 +42,7 @@ std::vector<ActuatorLimits> limits_for_drive(const std::vector<signal::ChannelIn
   std::string missing;
   for (const signal::ChannelInfo& ch : drive_channels) {
     const bool found = std::any_of(rig.actuators.begin(), rig.actuators.end(),
-                                   [&](const daemon::ActuatorConfig& a) { return a.name == ch.name; });
+                                   [&](const rig::ActuatorConfig& a) { return a.name == ch.name; });
     if (!found) {
       missing = ch.name;
       break;
@@ -128,7 +128,7 @@ bool within_limits(const signal::TimeHistory& drive, const std::vector<ActuatorL
     const ActuatorLimits& a = limits[static_cast<std::size_t>(c)];
     const auto x = drive.channel(c);
     const Eigen::Index n = x.size();
-    // The same expressions as daemon::check_drive, so "within" here means "passes" there.
+    // The same expressions as rig::check_drive, so "within" here means "passes" there.
     for (Eigen::Index k = 0; k < n; ++k) {
       if (!std::isfinite(x(k)) || x(k) > a.stroke_max_m || x(k) < a.stroke_min_m) return false;
       if (k >= 1 && std::fabs((x(k) - x(k - 1)) * fs) > a.max_velocity_m_s) return false;

@@ -26,7 +26,7 @@ namespace {
 daemon::DaemonOptions daemon_options(const fs::path& dir) {
   daemon::DaemonOptions o;
   o.rig = daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
-  o.rig.pacing = daemon::Pacing::lockstep;
+  o.rig.pacing = rig::Pacing::lockstep;
   o.rig.socket_path = (dir / "control.sock").string();
   o.rig.recording_dir = (dir / "recordings").string();
   o.embedded_sim = true;

@@ -7,9 +7,9 @@
 #include "rigdrive/control/composite_file.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/daemon/config_file.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/signal/filter.hpp"
 #include "rigdrive/sim/trailer.hpp"
 #include "rigdrive/sysid/model_file.hpp"
@@ -302,7 +302,7 @@ TEST(CampaignLimits, RefuseStopsBeforeAnOverLimitDrivePlaysAndClipKeepsEveryPlay
   for (const auto& e : campaign::read_journal(spec.directory)) {
     if (e.label == "target-road") continue;  // the road itself is the hidden truth, not a campaign drive
     const auto drive = io::read_rpc3((spec.directory / e.drive_file).string()).history;
-    const auto refusal = daemon::check_drive(drive, rig_config);
+    const auto refusal = rig::check_drive(drive, rig_config);
     EXPECT_FALSE(refusal.has_value()) << e.label << ": " << (refusal ? refusal->message() : "");
     ++checked;
   }

@@ -27,7 +27,7 @@ inline std::string recording_dir(const std::string& tag) {
 inline daemon::DaemonOptions daemon_options(const std::string& tag) {
   daemon::DaemonOptions o;
   // Lockstep: exact whatever the machine load (the realtime guarantee has its own test).
-  o.rig = trailer_rig(daemon::Pacing::lockstep);
+  o.rig = trailer_rig(rig::Pacing::lockstep);
   o.rig.rt_priority = 80;
   o.rig.socket_path = "/tmp/rigdrive-test-" + tag + "-" + std::to_string(::getpid()) + ".sock";
   o.rig.recording_dir = recording_dir(tag);

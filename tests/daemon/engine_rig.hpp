@@ -3,9 +3,9 @@
 // end-to-end tests: the nodes (sim/) run on their own thread, the test thread plays the RT loop.
 
 #include "rigdrive/can/in_process_bus.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/recorder.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/sim/rig_nodes.hpp"
 #include "rigdrive/sim/trailer.hpp"
 
@@ -16,15 +16,15 @@
 
 namespace rigdrive::test {
 
-inline daemon::RigConfig trailer_rig(daemon::Pacing pacing = daemon::Pacing::lockstep) {
-  daemon::RigConfig rig;
+inline rig::RigConfig trailer_rig(rig::Pacing pacing = rig::Pacing::lockstep) {
+  rig::RigConfig rig;
   rig.sample_rate_hz = 204.8;
   rig.pacing = pacing;
   rig.ramp_in_s = 0.25;
   rig.ramp_out_s = 0.25;
   rig.lockstep_timeout_s = 0.5;
   for (int i = 0; i < 2; ++i) {
-    daemon::ActuatorConfig a;
+    rig::ActuatorConfig a;
     a.name = i == 0 ? "LEFT_Z" : "RIGHT_Z";
     a.node = static_cast<std::uint8_t>(i + 1);
     a.stroke_min_m = -0.08;
@@ -38,7 +38,7 @@ inline daemon::RigConfig trailer_rig(daemon::Pacing pacing = daemon::Pacing::loc
     const auto& info = plant.response_channels()[static_cast<std::size_t>(j)];
     rig.responses.push_back({info.name, info.unit, static_cast<std::uint8_t>(j + 1)});
   }
-  daemon::validate(rig);
+  rig::validate(rig);
   return rig;
 }
 
@@ -57,7 +57,7 @@ inline signal::TimeHistory smooth_drive(double seconds, double amplitude_m = 0.0
 }
 
 struct EngineRig {
-  explicit EngineRig(daemon::RigConfig rig_config = trailer_rig(), sim::NodeConfig nodes_config = {})
+  explicit EngineRig(rig::RigConfig rig_config = trailer_rig(), sim::NodeConfig nodes_config = {})
       : rig(std::move(rig_config)),
         host(bus.open(can::host_filters())),
         node_bus(bus.open(sim::RigNodes::filters())),
@@ -89,7 +89,7 @@ struct EngineRig {
     return out;
   }
 
-  daemon::RigConfig rig;
+  rig::RigConfig rig;
   can::InProcessBus bus{"inproc-daemon"};
   std::unique_ptr<can::Bus> host;
   std::unique_ptr<can::Bus> node_bus;

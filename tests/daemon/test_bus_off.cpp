@@ -45,7 +45,7 @@ class BusOffSwitch final : public can::Bus {
 
 // The trailer rig of engine_rig.hpp with the host's bus behind the switch.
 struct BusOffRig {
-  explicit BusOffRig(daemon::RigConfig r)
+  explicit BusOffRig(rig::RigConfig r)
       : rig(std::move(r)),
         host(bus.open(can::host_filters())),
         node_bus(bus.open(sim::RigNodes::filters())),
@@ -58,7 +58,7 @@ struct BusOffRig {
     thread.join();
   }
 
-  daemon::RigConfig rig;
+  rig::RigConfig rig;
   can::InProcessBus bus{"inproc-busoff"};
   BusOffSwitch host;
   std::unique_ptr<can::Bus> node_bus;
@@ -73,7 +73,7 @@ struct BusOffRig {
 }  // namespace
 
 TEST(BusOff, WhilePlayingFaultsAtOnceAndRampsOutToHold) {
-  daemon::RigConfig cfg = test::trailer_rig();
+  rig::RigConfig cfg = test::trailer_rig();
   cfg.max_consecutive_lost = 100000;  // only the bus state may raise this fault
   BusOffRig rig(cfg);
   const auto drive = test::smooth_drive(3.0);
@@ -130,7 +130,7 @@ TEST(BusOff, WhilePlayingFaultsAtOnceAndRampsOutToHold) {
 TEST(BusOff, WhileIdleIsNotAFaultButArmingOnItIs) {
   // Nothing is enabled in IDLE, so nothing to fault; the first ARMED tick sees the bus-off and
   // latches FAULT before any motion starts.
-  daemon::RigConfig cfg = test::trailer_rig();
+  rig::RigConfig cfg = test::trailer_rig();
   BusOffRig rig(cfg);
   rig.host.set_bus_off(true);
   for (int t = 0; t < 5; ++t) rig.engine.tick();

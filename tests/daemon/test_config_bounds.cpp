@@ -11,6 +11,7 @@
 #include <limits>
 
 using namespace rigdrive::daemon;
+using namespace rigdrive::rig;
 
 namespace {
 std::string error_of(const std::string& playback) {

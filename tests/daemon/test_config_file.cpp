@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 using namespace rigdrive::daemon;
+using namespace rigdrive::rig;
 
 namespace {
 std::string error_of(const std::string& text) {

@@ -123,7 +123,7 @@ INSTANTIATE_TEST_SUITE_P(EverySignal, DaemonSignals, ::testing::Values(SIGTERM, 
 // the simulator (a normal thread of this process) answers late, and --sim must wait for it.
 TEST(DaemonSim, PlaysEverySampleOnABusyMachine) {
   daemon::DaemonOptions o = test::daemon_options("busy");
-  o.rig.pacing = daemon::Pacing::realtime;
+  o.rig.pacing = rig::Pacing::realtime;
   daemon::Daemon d(o);
   d.start();
   std::atomic<bool> stop{false};

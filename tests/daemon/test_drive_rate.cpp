@@ -3,14 +3,15 @@
 // rates that read differently. The drives go through the real RPC III reader, as the daemon's
 // control socket hands them on.
 #include "engine_rig.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rpc3_records.hpp"
 
 #include <gtest/gtest.h>
 
 using namespace rigdrive;
 using namespace rigdrive::daemon;
+using namespace rigdrive::rig;
 
 namespace {
 

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 using namespace rigdrive::daemon;
+using namespace rigdrive::rig;
 
 TEST(LimitsReply, CarriesTheShippedRigsLimitsExactly) {
   const RigConfig rig = load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");

@@ -38,7 +38,7 @@ double max_step(const signal::TimeHistory& h, Eigen::Index c, Eigen::Index from 
 TEST(PlaybackEngine, PlaysADriveEndToEndNothingLost) {
   test::EngineRig rig;
   const auto drive = test::smooth_drive(3.0);
-  ASSERT_FALSE(daemon::check_drive(drive, rig.rig).has_value());
+  ASSERT_FALSE(rig::check_drive(drive, rig.rig).has_value());
   const daemon::LoadedDrive loaded = daemon::load_drive(drive, rig.rig);
   daemon::Recorder recorder(rig.rig, loaded.samples);
   rig.engine.tick();  // one idle tick first: the recorder must ignore it
@@ -91,7 +91,7 @@ TEST(PlaybackEngine, SilentNodeIsLostSamplesFaultAndRampsOut) {
   sim::NodeConfig nodes;
   nodes.faults.silent_from_tick = 300;
   nodes.faults.silent_node = 2;
-  daemon::RigConfig cfg = test::trailer_rig();
+  rig::RigConfig cfg = test::trailer_rig();
   cfg.lockstep_timeout_s = 0.02;
   test::EngineRig rig(cfg, nodes);
   const auto drive = test::smooth_drive(3.0);
@@ -146,12 +146,12 @@ TEST(PlaybackEngine, EmcyFromTheNodesIsAFault) {
 }
 
 TEST(PlaybackEngine, FeedbackOutsideTheStrokeIsAFault) {
-  daemon::RigConfig cfg = test::trailer_rig();
+  rig::RigConfig cfg = test::trailer_rig();
   cfg.actuators[0].stroke_max_m = 0.005;  // the drive goes to ~1 cm: feedback crosses 5 mm
   cfg.actuators[0].stroke_min_m = -0.08;
   test::EngineRig rig(cfg);
   const auto drive = test::smooth_drive(3.0);
-  ASSERT_TRUE(daemon::check_drive(drive, rig.rig).has_value()) << "check_drive would refuse it";
+  ASSERT_TRUE(rig::check_drive(drive, rig.rig).has_value()) << "check_drive would refuse it";
   const daemon::LoadedDrive loaded = daemon::load_drive(drive, rig.rig);  // played anyway: the RT check must catch it
   daemon::Recorder recorder(rig.rig, loaded.samples);
   arm_and_start(rig, loaded);
@@ -217,7 +217,7 @@ TEST(PlaybackEngine, NodeHeartbeatLostIsAFault) {
   sim::NodeConfig nodes;
   nodes.faults.silent_from_tick = 150;
   nodes.faults.silent_node = 1;
-  daemon::RigConfig cfg = test::trailer_rig();
+  rig::RigConfig cfg = test::trailer_rig();
   cfg.max_consecutive_lost = 100000;
   cfg.lockstep_timeout_s = 0.005;
   test::EngineRig rig(cfg, nodes);

@@ -52,7 +52,7 @@ struct LoopRun {
 
 // Plays a 2 s drive through the RT loop at 204.8 Hz: the loop at SCHED_FIFO 80 and the simulated
 // nodes just below it, so other work on the machine cannot delay them (when permitted).
-LoopRun run_on_rt_loop(daemon::Pacing pacing) {
+LoopRun run_on_rt_loop(rig::Pacing pacing) {
   LoopRun out;
   test::EngineRig rig(test::trailer_rig(pacing));
   const auto drive = test::smooth_drive(2.0);
@@ -102,7 +102,7 @@ LoopRun run_on_rt_loop(daemon::Pacing pacing) {
 // Unit: the engine on the real RT loop (lockstep, so the result does not depend on how busy the
 // machine is): complete, nothing dropped, and no allocation on the RT thread.
 TEST(RealtimePlayback, RtLoopPlaysTheDriveWithoutAllocating) {
-  const LoopRun r = run_on_rt_loop(daemon::Pacing::lockstep);
+  const LoopRun r = run_on_rt_loop(rig::Pacing::lockstep);
   ASSERT_TRUE(r.finished);
   EXPECT_TRUE(r.rec.drive_completed);
   EXPECT_EQ(r.rec.window.samples(), test::smooth_drive(2.0).samples());
@@ -115,7 +115,7 @@ TEST(RealtimePlayback, RtLoopPlaysTheDriveWithoutAllocating) {
 // Disabled in the unit run (a shared CI machine with a CPU quota throttles even SCHED_FIFO
 // threads); ctest runs it under the label "rt" (tests/daemon/tests.cmake).
 TEST(RealtimePlayback, DISABLED_ZeroOverrunsZeroLossesAt204Hz) {
-  const LoopRun r = run_on_rt_loop(daemon::Pacing::realtime);
+  const LoopRun r = run_on_rt_loop(rig::Pacing::realtime);
   ASSERT_TRUE(r.fifo) << "zero overruns are a SCHED_FIFO guarantee: " << r.why_not_fifo;
   ASSERT_TRUE(r.finished);
   EXPECT_TRUE(r.rec.drive_completed);

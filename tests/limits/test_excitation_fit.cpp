@@ -15,9 +15,9 @@ using namespace rigdrive;
 
 namespace {
 
-daemon::RigConfig shipped_rig() { return daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml"); }
+rig::RigConfig shipped_rig() { return daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml"); }
 
-signal::ExcitationSpec campaign_default(const daemon::RigConfig& rig) {
+signal::ExcitationSpec campaign_default(const rig::RigConfig& rig) {
   signal::ExcitationSpec s;  // the campaign's default noise: flat velocity above 5 Hz, 0.5-50 Hz, 5 -> 25 mm
   s.shape = signal::ExcitationShape::FlatVelocity;
   s.duration_s = 60.0;
@@ -29,7 +29,7 @@ signal::ExcitationSpec campaign_default(const daemon::RigConfig& rig) {
 
 // The largest share of stroke, velocity and acceleration any actuator's drive uses, from the
 // samples: |x - hold| over the stroke side it heads to, |dx| fs, |d2x| fs^2.
-double worst_share(const signal::TimeHistory& d, const daemon::RigConfig& rig) {
+double worst_share(const signal::TimeHistory& d, const rig::RigConfig& rig) {
   const double fs = d.sample_rate();
   double worst = 0.0;
   for (Eigen::Index c = 0; c < d.channels(); ++c) {
@@ -49,7 +49,7 @@ double worst_share(const signal::TimeHistory& d, const daemon::RigConfig& rig) {
 }  // namespace
 
 TEST(ExcitationFit, ThePapersLevelsDoNotFitTheShippedRigAndTheFittedOnesUseEightyPercent) {
-  const daemon::RigConfig rig = shipped_rig();
+  const rig::RigConfig rig = shipped_rig();
   const signal::ExcitationSpec paper = campaign_default(rig);
   const auto lim = limits::limits_for_drive(signal::generate_excitation(paper).channel_infos(), rig);
   EXPECT_GT(worst_share(signal::generate_excitation(paper), rig), 1.0) << "the issue's finding: 25 mm asks too much";
@@ -79,7 +79,7 @@ TEST(ExcitationFit, ThePapersLevelsDoNotFitTheShippedRigAndTheFittedOnesUseEight
 }
 
 TEST(ExcitationFit, ABadShareIsRefused) {
-  const daemon::RigConfig rig = shipped_rig();
+  const rig::RigConfig rig = shipped_rig();
   const signal::ExcitationSpec s = campaign_default(rig);
   const auto lim = limits::limits_for_drive(signal::generate_excitation(s).channel_infos(), rig);
   EXPECT_THROW(limits::fit_excitation(s, lim, 0.0), std::invalid_argument);

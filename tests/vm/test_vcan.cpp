@@ -457,22 +457,22 @@ TEST(VcanSocket, BusOffErrorFrameSetsTheStateAndRestartClearsIt) {
 // latches.
 TEST(VcanDaemon, BusOffWhilePlayingFaultsAndRampsOut) {
   auto sim = start_sim();
-  daemon::RigConfig rig;
+  rig::RigConfig rig;
   rig.sample_rate_hz = rate;
-  rig.pacing = daemon::Pacing::lockstep;
+  rig.pacing = rig::Pacing::lockstep;
   rig.lockstep_timeout_s = 0.5;
   rig.ramp_in_s = 0.25;
   rig.ramp_out_s = 0.25;
   rig.max_consecutive_lost = 1 << 20;  // only the bus state may raise this fault
   rig.heartbeat_timeout_s = 5.0;       // QEMU stalls must not look like a lost node
   for (int i = 0; i < 2; ++i) {
-    daemon::ActuatorConfig a;
+    rig::ActuatorConfig a;
     a.name = "A" + std::to_string(i + 1);
     a.node = static_cast<std::uint8_t>(i + 1);
     rig.actuators.push_back(a);
   }
   rig.responses = {{"R1", "m/s^2", 1}, {"R2", "m/s^2", 2}};
-  daemon::validate(rig);
+  rig::validate(rig);
   SocketCanBus host = open_host();
   can::PlaybackSession session(host, daemon::session_config(rig));
   rt::Handoff<daemon::TickRecord> records(8192);

@@ -4,7 +4,7 @@
 // nothing moves), plays it in real time over CAN and returns the recorded play window.
 
 #include "rigdrive/control/rig.hpp"
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 
 #include <functional>
 #include <optional>
@@ -26,7 +26,7 @@ class DaemonRig final : public control::Rig {
   long long lost_ticks_last_play() const { return lost_last_; }
   // The limits the daemon checks every drive against (its `limits` request), or nullopt from a
   // rigdrived too old to say them.
-  std::optional<daemon::RigConfig> limits() const;
+  std::optional<rig::RigConfig> limits() const;
 
  private:
   std::string socket_;

@@ -7,7 +7,7 @@
 
 #include "rigdrive/campaign/campaign_spec.hpp"
 #include "rigdrive/control/rig.hpp"
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
 #include <optional>
@@ -23,10 +23,10 @@ struct CampaignNoise {
 // `spec` is the campaign's excitation with the rig's channels and rate filled in. Throws
 // std::runtime_error when given levels do not fit `limits`.
 CampaignNoise campaign_noise(signal::ExcitationSpec spec, const ExcitationStep& step,
-                             const std::optional<daemon::RigConfig>& limits);
+                             const std::optional<rig::RigConfig>& limits);
 
 // The limits of the rig when it is rigdrived (campaign/daemon_rig.hpp), asked over its socket;
 // nullopt for any other rig.
-std::optional<daemon::RigConfig> daemon_limits(control::Rig& rig);
+std::optional<rig::RigConfig> daemon_limits(control::Rig& rig);
 
 }  // namespace rigdrive::campaign

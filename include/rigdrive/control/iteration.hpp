@@ -73,7 +73,7 @@ struct IterationOptions {
   signal::BandPass correction_band;  // {0, 0}: no band limit
   double min_step = 1.0 / 16.0;
   // The rig's pre-play check of every drive: returns why the drive must not play, or nullopt.
-  // On a real rig this is the daemon's arming check (daemon/drive_check.hpp: stroke, velocity,
+  // On a real rig this is the daemon's arming check (rig/drive_check.hpp: stroke, velocity,
   // acceleration, NaN/Inf, ramps, bus load), so iteration and daemon refuse the same drives.
   // Empty: not checked (offline what-if studies).
   std::function<std::optional<std::string>(const signal::TimeHistory&)> check_drive;

@@ -14,7 +14,7 @@
 // Shutdown (SIGTERM, SIGINT, SIGHUP, SIGQUIT, request_shutdown): a playback in progress ramps out
 // first, its recording is finished and sent, then the threads stop and the process exits 0.
 
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 
 #include <chrono>
 #include <cstddef>
@@ -29,7 +29,7 @@ class MemoryPublisher;
 namespace rigdrive::daemon {
 
 struct DaemonOptions {
-  RigConfig rig;
+  rig::RigConfig rig;
   bool embedded_sim = false;  // in-process bus with the simulated trailer (rigdrive-sim's plant)
   bool lock_memory = true;    // mlockall for the RT loop
   bool use_lcm = true;        // false: telemetry kept in memory (tests, machines without multicast)

@@ -10,16 +10,16 @@
 // max_acceleration_m_s2, hold_position_m, numbers in their shortest exact text. A name's space,
 // comma, '%' and control bytes travel as %XX. At most 32 actuators keep the line under 4096 bytes.
 
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 
 #include <string>
 
 namespace rigdrive::daemon {
 
-std::string limits_reply(const RigConfig& rig);
+std::string limits_reply(const rig::RigConfig& rig);
 
 // The rig a reply describes: rate, ramps and actuators (the fields the drive check uses); every
 // other field keeps its default. Throws std::runtime_error on a line that is not a limits reply.
-RigConfig parse_limits_reply(const std::string& line);
+rig::RigConfig parse_limits_reply(const std::string& line);
 
 }  // namespace rigdrive::daemon

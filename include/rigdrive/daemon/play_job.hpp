@@ -15,7 +15,7 @@
 #include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/recorder.hpp"
 #include "rigdrive/daemon/request_board.hpp"
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -31,11 +31,11 @@ namespace rigdrive::daemon {
 // The most bytes a `play` may announce for `rig` (playback.max_drive_s at the rig's rate, every
 // channel as 4-byte values, RPC III padding and header): a larger announcement is refused before
 // a byte of it is read.
-std::size_t max_drive_bytes(const RigConfig& rig);
+std::size_t max_drive_bytes(const rig::RigConfig& rig);
 
 class PlayJob {
  public:
-  PlayJob(const RigConfig& rig, RequestBoard& board, const EngineStatus& status, std::chrono::milliseconds answer_timeout,
+  PlayJob(const rig::RigConfig& rig, RequestBoard& board, const EngineStatus& status, std::chrono::milliseconds answer_timeout,
           std::function<void(const std::string&)> log);
 
   // Serves one `play <bytes>` on `ch`; false when the connection must end (the bytes were not
@@ -60,7 +60,7 @@ class PlayJob {
   template <typename Pred>
   bool wait_for(Pred pred, std::chrono::milliseconds timeout);
 
-  RigConfig rig_;
+  rig::RigConfig rig_;
   RequestBoard& board_;
   const EngineStatus& status_;
   std::chrono::milliseconds answer_timeout_;

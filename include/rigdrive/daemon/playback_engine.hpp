@@ -14,8 +14,8 @@
 
 #include "rigdrive/can/playback_session.hpp"
 #include "rigdrive/daemon/ramp.hpp"
-#include "rigdrive/daemon/rig_config.hpp"
 #include "rigdrive/daemon/state.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/rt/handoff.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
@@ -39,7 +39,7 @@ struct LoadedDrive {
   int actuators = 0;
 };
 // Converts (after check_drive passed) a drive into the RT layout. Throws like map_drive_channels.
-LoadedDrive load_drive(const signal::TimeHistory& drive, const RigConfig& rig);
+LoadedDrive load_drive(const signal::TimeHistory& drive, const rig::RigConfig& rig);
 
 enum class RequestKind : std::uint8_t { arm, start, stop, estop, reset, disarm };
 std::string_view to_string(RequestKind k) noexcept;
@@ -135,7 +135,7 @@ class PlaybackEngine {
  public:
   // `session` must be configured for the rig (nodes 1..N, channels 1..M). The hand-offs are
   // optional (nullptr: not handed on).
-  PlaybackEngine(const RigConfig& rig, can::PlaybackSession& session, rt::Handoff<TickRecord>* recorder,
+  PlaybackEngine(const rig::RigConfig& rig, can::PlaybackSession& session, rt::Handoff<TickRecord>* recorder,
                  rt::Handoff<TickRecord>* telemetry, rt::Handoff<FaultEvent>* faults,
                  rt::Handoff<RequestOutcome>* outcomes = nullptr);
 
@@ -155,7 +155,7 @@ class PlaybackEngine {
   void check_answers(const can::TickSample& s, PlaybackState tick_state) noexcept;
   void start_ramp_out() noexcept;
 
-  RigConfig rig_;
+  rig::RigConfig rig_;
   can::PlaybackSession& session_;
   rt::Handoff<TickRecord>* recorder_;
   rt::Handoff<TickRecord>* telemetry_;
@@ -187,5 +187,5 @@ namespace rigdrive::daemon {
 // session always runs its exchange "lockstep" within a collection window: in realtime pacing the
 // window is `realtime_window` of the period (answers later than that are lost samples, as
 // PROTOCOL.md requires answers before SYNC(t+1)); in lockstep pacing it is lockstep_timeout_s.
-can::SessionConfig session_config(const RigConfig& rig, double realtime_window = 0.8);
+can::SessionConfig session_config(const rig::RigConfig& rig, double realtime_window = 0.8);
 }  // namespace rigdrive::daemon

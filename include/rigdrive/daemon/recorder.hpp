@@ -46,7 +46,7 @@ struct RecordingFile {
 class Recorder {
  public:
   // With a file, creates PATH.partial at once and throws io::FileError if it cannot.
-  Recorder(const RigConfig& rig, long long drive_samples, RecordingFile file = {});
+  Recorder(const rig::RigConfig& rig, long long drive_samples, RecordingFile file = {});
   ~Recorder();
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
@@ -64,7 +64,7 @@ class Recorder {
   void record_file_error(const std::exception& e);
   void update_file_records();
 
-  RigConfig rig_;
+  rig::RigConfig rig_;
   long long drive_samples_;
   int n_ = 0;
   int m_ = 0;

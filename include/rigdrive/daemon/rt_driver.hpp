@@ -38,6 +38,6 @@ class RtDriver final : public rt::TickHandler {
 };
 
 // Loop options from the rig configuration (period, priority, CPU).
-rt::LoopOptions loop_options(const RigConfig& rig, bool lock_memory);
+rt::LoopOptions loop_options(const rig::RigConfig& rig, bool lock_memory);
 
 }  // namespace rigdrive::daemon

@@ -1,11 +1,11 @@
 #pragma once
-// Each actuator's limits as the daemon checks them before it arms (daemon/drive_check.hpp): the
-// same struct, daemon::ActuatorConfig, so a drive computed here passes that check by
+// Each actuator's limits as the daemon checks them before it arms (rig/drive_check.hpp): the
+// same struct, rig::ActuatorConfig, so a drive computed here passes that check by
 // construction. Used fields: name, stroke_min_m, stroke_max_m, max_velocity_m_s (on the first
 // difference times the rate), max_acceleration_m_s2 (on the second difference times the rate
 // squared), hold_position_m. Units are the drive's (the simulated rig's metres).
 
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
 #include <string>
@@ -13,13 +13,13 @@
 
 namespace rigdrive::limits {
 
-using ActuatorLimits = daemon::ActuatorConfig;
+using ActuatorLimits = rig::ActuatorConfig;
 
 // One entry per drive channel, in the drive's channel order: by name when every drive channel
 // names an actuator of the rig, else by position when the counts match. Throws
 // std::invalid_argument saying which channel has no actuator.
 std::vector<ActuatorLimits> limits_for_drive(const std::vector<signal::ChannelInfo>& drive_channels,
-                                             const daemon::RigConfig& rig);
+                                             const rig::RigConfig& rig);
 
 // Checks each entry (stroke ordered and containing the hold position, velocity and acceleration
 // limits positive and finite) and the count against `drives`. Throws std::invalid_argument naming

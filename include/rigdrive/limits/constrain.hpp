@@ -7,7 +7,7 @@
 //       |c(k) - c(k-1)| fs <= max_velocity,                 k = 1..L-1
 //       |c(k+1) - 2 c(k) + c(k-1)| fs^2 <= max_acceleration,  k = 1..L-2
 //
-// (the daemon's own checks, daemon/drive_check.hpp), solved by Ipopt with exact sparse
+// (the daemon's own checks, rig/drive_check.hpp), solved by Ipopt with exact sparse
 // derivatives: the Hessian is the constant banded normal matrix, the constraints are linear with
 // a constant Jacobian of 2 and 3 entries a row. Long records go in overlapping windows; each
 // window starts from the drive already committed (FIR memory taken off the target, difference

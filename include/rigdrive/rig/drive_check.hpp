@@ -7,14 +7,14 @@
 // A refusal names the channel, the sample and the limit, with the value found, so the engineer can
 // open the drive at that sample and see it.
 
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
 #include <optional>
 #include <string>
 #include <vector>
 
-namespace rigdrive::daemon {
+namespace rigdrive::rig {
 
 struct DriveRefusal {
   std::string channel;   // drive channel (actuator) name, "" for whole-drive refusals
@@ -33,4 +33,4 @@ std::vector<Eigen::Index> map_drive_channels(const signal::TimeHistory& drive, c
 // be played. The rig configuration must have passed validate().
 std::optional<DriveRefusal> check_drive(const signal::TimeHistory& drive, const RigConfig& rig);
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::rig

@@ -1,4 +1,4 @@
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 
 #include "rigdrive/can/protocol.hpp"
 
@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace rigdrive::daemon {
+namespace rigdrive::rig {
 
 int RigConfig::ramp_ticks(double seconds) const {
   const double ticks = std::ceil(seconds * sample_rate_hz - 1e-9);
@@ -90,4 +90,4 @@ void validate(const RigConfig& c) {
   }
 }
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::rig

@@ -1,12 +1,12 @@
 // Pre-arm checks: every refusal names channel, sample and limit; a drive inside the limits passes.
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-using namespace rigdrive::daemon;
+using namespace rigdrive::rig;
 using rigdrive::signal::TimeHistory;
 
 namespace {

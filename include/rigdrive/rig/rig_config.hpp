@@ -2,13 +2,14 @@
 // The rig as the daemon drives it: CAN interface, sample rate, actuators with their limits and
 // hold positions, response channels, ramp times, loss policy, and where telemetry and the control
 // socket live. Read from config/rigdrive.toml by daemon/config_file.hpp; plain values here so the
-// RT loop and the checks need no parser.
+// RT loop and the checks need no parser. Its own part (rig), below the daemon, the limits and the
+// campaign, which all describe the same rig with it.
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-namespace rigdrive::daemon {
+namespace rigdrive::rig {
 
 struct ActuatorConfig {
   std::string name;             // drive channel of this actuator, e.g. "LF_Z"
@@ -85,4 +86,4 @@ inline constexpr double max_flush_s = 3600.0;
 inline constexpr double max_bit_rate = 8e6;     // CAN FD's data phase
 }  // namespace config_bounds
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::rig

@@ -1,4 +1,4 @@
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 
 #include "rigdrive/can/bus_load.hpp"
 #include "rigdrive/signal/sample_rate.hpp"
@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace rigdrive::daemon {
+namespace rigdrive::rig {
 
 std::string DriveRefusal::message() const {
   std::ostringstream out;
@@ -116,4 +116,4 @@ std::optional<DriveRefusal> check_drive(const signal::TimeHistory& drive, const 
   return std::nullopt;
 }
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::rig
