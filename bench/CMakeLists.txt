@@ -1,7 +1,8 @@
-# Benchmarks: bench/*.cpp each become bench_<name>, built with Google Benchmark, never run by ctest.
+# Benchmarks: bench/*.cpp each become bench_<name>, plain programs that time and print their
+# figures (docs/performance.md), never run by ctest.
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src IN LISTS bench_sources)
   get_filename_component(name ${src} NAME_WE)
   add_executable(bench_${name} ${src})
-  target_link_libraries(bench_${name} PRIVATE rigdrive::rigdrive rigdrive_options benchmark::benchmark)
+  target_link_libraries(bench_${name} PRIVATE rigdrive::rigdrive rigdrive_options)
 endforeach()

@@ -5,6 +5,12 @@ include(GoogleTest)
 set(RIGDRIVE_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
 find_program(RIGDRIVE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 
+# The parts depend one way (src/CMakeLists.txt): no part includes a part above it, relative includes
+# included (cmake/CheckPartIncludes.cmake).
+add_test(NAME part_includes COMMAND ${CMAKE_COMMAND} -DTABLE=${PROJECT_BINARY_DIR}/part-table.cmake
+  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckPartIncludes.cmake)
+set_tests_properties(part_includes PROPERTIES LABELS unit)
+
 file(GLOB test_parts LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(part_dir IN LISTS test_parts)
   if(NOT IS_DIRECTORY ${part_dir})

@@ -1,5 +1,4 @@
-# daemon/: the configuration file is TOML (toml++, libtomlplusplus-dev, header-only but found by
-# pkg-config); systemd notification uses libsystemd (libsystemd-dev).
-target_link_libraries(rigdrive PRIVATE PkgConfig::TOMLPP)
+# daemon/: systemd notification uses libsystemd (libsystemd-dev). Its TOML file is read through
+# config/ (toml++ comes from there).
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
-target_link_libraries(rigdrive PRIVATE PkgConfig::LIBSYSTEMD)
+target_link_libraries(rigdrive_daemon PRIVATE PkgConfig::LIBSYSTEMD)

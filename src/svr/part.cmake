@@ -1,6 +1,6 @@
-# The Ipopt reference solver of the SVR dual (svr/ipopt_solver.hpp): coinor-libipopt-dev.
-pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
-target_link_libraries(rigdrive PRIVATE PkgConfig::IPOPT)
+# The Ipopt reference solver of the SVR dual (svr/ipopt_solver.hpp): coinor-libipopt-dev, found
+# once for svr and limits in cmake/RigdriveDependencies.cmake.
+target_link_libraries(rigdrive_svr PRIVATE PkgConfig::IPOPT)
 
 # bench_svr_smo times our solver beside LIBSVM (libsvm-dev) in the same run. bench/CMakeLists.txt
 # is shared by every part, so the extra link is added here, deferred until all directories

@@ -9,7 +9,7 @@
 # declares the three routines itself), so no other source's compile line changes.
 find_library(RIGDRIVE_SYSID_OPENBLAS_LIBRARY NAMES openblas)
 if(RIGDRIVE_SYSID_OPENBLAS_LIBRARY)
-  target_link_libraries(rigdrive PRIVATE ${RIGDRIVE_SYSID_OPENBLAS_LIBRARY})
+  target_link_libraries(rigdrive_sysid PRIVATE ${RIGDRIVE_SYSID_OPENBLAS_LIBRARY})
   set_property(SOURCE ${CMAKE_CURRENT_LIST_DIR}/cholesky.cpp APPEND PROPERTY COMPILE_DEFINITIONS RIGDRIVE_SYSID_LAPACK)
   message(STATUS "sysid: Cholesky solve through OpenBLAS (${RIGDRIVE_SYSID_OPENBLAS_LIBRARY})")
 else()

@@ -4,7 +4,7 @@
 # rigdrive-lcmtypes.jar for lcm-spy (liblcm-java, javac).
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 find_program(LCM_GEN lcm-gen REQUIRED)
-target_link_libraries(rigdrive PUBLIC PkgConfig::LCM)
+target_link_libraries(rigdrive_telemetry PUBLIC PkgConfig::LCM Threads::Threads)
 
 file(GLOB RIGDRIVE_LCM_TYPES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lcmtypes/*.lcm)
 set(RIGDRIVE_LCM_GEN_DIR ${PROJECT_BINARY_DIR}/generated/lcmtypes)
@@ -21,9 +21,9 @@ add_custom_command(
   COMMENT "lcm-gen: C++ types of lcmtypes/*.lcm"
   VERBATIM)
 add_custom_target(rigdrive_lcmtypes_cpp DEPENDS ${RIGDRIVE_LCM_HEADERS})
-add_dependencies(rigdrive rigdrive_lcmtypes_cpp)
+add_dependencies(rigdrive_telemetry rigdrive_lcmtypes_cpp)
 # SYSTEM: the generated code is LCM's, not ours; our warning flags are not its business.
-target_include_directories(rigdrive SYSTEM PUBLIC $<BUILD_INTERFACE:${RIGDRIVE_LCM_GEN_DIR}>)
+target_include_directories(rigdrive_telemetry SYSTEM PUBLIC $<BUILD_INTERFACE:${RIGDRIVE_LCM_GEN_DIR}>)
 
 # The Java jar for lcm-spy: `CLASSPATH=/usr/share/java/lcm.jar:rigdrive-lcmtypes.jar lcm-spy`.
 find_program(RIGDRIVE_JAVAC javac)
