@@ -19,6 +19,7 @@
 #include "rigdrive/limits/forward_model_file.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/rt/clock.hpp"
 #include "rigdrive/signal/filter.hpp"
 #include "rigdrive/signal/metrics.hpp"
 #include "rigdrive/signal/sample_rate.hpp"
@@ -61,13 +62,9 @@ std::string prepare_campaign_directory(const CampaignSpec& spec, bool restart) {
                                copy.string() + "): run it with that file to resume, or add --restart to start over " +
                                "(the old plays are moved to " + (dir / "superseded-<time>").string() + ", not deleted)");
     }
-    char stamp[32];
-    const std::time_t now = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&now, &tm);
-    std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
-    fs::path aside = dir / (std::string("superseded-") + stamp);
-    for (int n = 2; fs::exists(aside); ++n) aside = dir / (std::string("superseded-") + stamp + "-" + std::to_string(n));
+    const std::string stamp = rt::utc_stamp(std::time(nullptr));
+    fs::path aside = dir / ("superseded-" + stamp);
+    for (int n = 2; fs::exists(aside); ++n) aside = dir / ("superseded-" + stamp + "-" + std::to_string(n));
     fs::create_directories(aside);
     for (const char* name : {"journal.tsv", "plays", "campaign.toml"}) {
       if (fs::exists(dir / name)) fs::rename(dir / name, aside / name);

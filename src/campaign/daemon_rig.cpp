@@ -68,8 +68,6 @@ signal::TimeHistory DaemonRig::play(const signal::TimeHistory& drive) {
   if (done != "done" || state != "ok") {
     throw std::runtime_error("the rig did not complete the drive (" + result.reply + "): the response is not used");
   }
-  const std::string lost = field(result.reply, "lost");
-  lost_last_ = lost.empty() ? 0 : std::stoll(lost);
   signal::TimeHistory response = io::read_rpc3_from_memory(result.file, "the recorded response").history;
   if (response.samples() != drive.samples()) {
     throw std::runtime_error("rigdrived returned " + std::to_string(response.samples()) + " response samples for a drive of " +

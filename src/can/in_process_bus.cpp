@@ -1,5 +1,7 @@
 #include "rigdrive/can/in_process_bus.hpp"
 
+#include "rigdrive/rt/clock.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -10,12 +12,6 @@
 
 namespace rigdrive::can {
 namespace {
-
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 class Endpoint;
 
@@ -48,7 +44,7 @@ class Endpoint final : public Bus {
 
   IoResult send(const Frame& frame, std::chrono::nanoseconds /*timeout*/) noexcept override {
     Frame stamped = frame;
-    stamped.timestamp_ns = monotonic_ns();
+    stamped.timestamp_ns = rt::monotonic_now_ns();
     std::lock_guard lock(shared_->mutex);
     if (shared_->down) {
       last_errno_.store(ENETDOWN, std::memory_order_relaxed);

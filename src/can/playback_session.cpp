@@ -22,22 +22,6 @@ void sleep_until(std::chrono::nanoseconds deadline) noexcept {
 
 }  // namespace
 
-std::chrono::nanoseconds monotonic_now() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::chrono::seconds(ts.tv_sec) + std::chrono::nanoseconds(ts.tv_nsec);
-}
-
-std::string_view to_string(Pacing p) noexcept {
-  return p == Pacing::realtime ? "realtime" : "lockstep";
-}
-
-Pacing parse_pacing(std::string_view text) {
-  if (text == "realtime") return Pacing::realtime;
-  if (text == "lockstep") return Pacing::lockstep;
-  throw std::invalid_argument("pacing must be 'realtime' or 'lockstep', not '" + std::string(text) + "'");
-}
-
 std::string_view to_string(SessionFault f) noexcept {
   switch (f) {
     case SessionFault::none: return "none";
@@ -98,7 +82,7 @@ void PlaybackSession::arm() noexcept {
   tick_ = 0;
   counters_ = {};
   fault_ = {};
-  const auto now = monotonic_now();
+  const auto now = rt::monotonic_now();
   for (auto& seen : node_heartbeat_seen_) seen = now;  // a grace period of one timeout
   for (auto& c : consecutive_feedback_losses_) c = 0;
   for (auto& c : consecutive_response_losses_) c = 0;
@@ -133,14 +117,14 @@ const TickSample& PlaybackSession::run_tick(std::span<const std::int32_t> setpoi
                                             std::uint8_t flags) noexcept {
   if (config_.pacing == Pacing::realtime) {
     sleep_until(next_start_);
-    const auto now = monotonic_now();
+    const auto now = rt::monotonic_now();
     if (now - next_start_ > period_) {
       // More than a period late: skip ahead instead of bursting ticks to catch up.
       ++counters_.overruns;
       next_start_ = now;
     }
   }
-  const auto start = config_.pacing == Pacing::realtime ? next_start_ : monotonic_now();
+  const auto start = config_.pacing == Pacing::realtime ? next_start_ : rt::monotonic_now();
   service_heartbeats(start);
   for (auto& r : feedback_received_) r = 0;
   for (auto& r : response_received_) r = 0;
@@ -166,11 +150,11 @@ const TickSample& PlaybackSession::run_tick(std::span<const std::int32_t> setpoi
 void PlaybackSession::collect(std::chrono::nanoseconds deadline) noexcept {
   Frame f;
   while (outstanding_ > 0) {
-    const auto now = monotonic_now();
+    const auto now = rt::monotonic_now();
     if (now >= deadline) break;
     const IoResult r = bus_.receive(f, deadline - now);
     if (r == IoResult::ok) {
-      handle(f, monotonic_now());
+      handle(f, rt::monotonic_now());
     } else if (r == IoResult::bus_down) {
       record_fault(SessionFault::bus_down, 0, 0, 0);
       break;  // reported, not spun on: the tick's answers are lost
@@ -186,7 +170,7 @@ void PlaybackSession::collect(std::chrono::nanoseconds deadline) noexcept {
   for (;;) {
     const IoResult r = bus_.receive(f, std::chrono::nanoseconds::zero());
     if (r == IoResult::ok) {
-      handle(f, monotonic_now());
+      handle(f, rt::monotonic_now());
       continue;
     }
     if (r == IoResult::bus_down) record_fault(SessionFault::bus_down, 0, 0, 0);
@@ -277,57 +261,6 @@ void PlaybackSession::close_tick() noexcept {
   ++counters_.ticks;
   if (complete) ++counters_.complete_ticks;
   ++tick_;
-}
-
-PlaybackResult play_record(PlaybackSession& session, const signal::TimeHistory& drive, double scale_m,
-                           const std::vector<signal::ChannelInfo>& response_info) {
-  const SessionConfig& c = session.config();
-  if (drive.channels() != c.actuators) {
-    throw std::invalid_argument("play_record: the drive has " + std::to_string(drive.channels()) +
-                                " channels, the session " + std::to_string(c.actuators) + " actuators");
-  }
-  if (!(scale_m > 0)) throw std::invalid_argument("play_record: scale_m must be positive");
-  std::vector<signal::ChannelInfo> info = response_info;
-  if (info.empty()) info = signal::numbered_channels(c.response_channels, "", "RSP");
-  if (static_cast<int>(info.size()) != c.response_channels) {
-    throw std::invalid_argument("play_record: " + std::to_string(info.size()) + " response names for " +
-                                std::to_string(c.response_channels) + " channels");
-  }
-  // Convert the whole drive to counts before arming, refusing values that do not fit.
-  const Eigen::Index n = drive.samples();
-  std::vector<std::int32_t> counts(static_cast<std::size_t>(n * c.actuators));
-  for (Eigen::Index t = 0; t < n; ++t) {
-    for (int a = 0; a < c.actuators; ++a) {
-      const double v = std::round(drive(t, a) / scale_m);
-      if (!std::isfinite(v) || v > std::numeric_limits<std::int32_t>::max() ||
-          v < std::numeric_limits<std::int32_t>::min()) {
-        throw std::invalid_argument("play_record: drive sample " + std::to_string(t) + " of channel " +
-                                    std::to_string(a + 1) + " does not fit a 32-bit count");
-      }
-      counts[static_cast<std::size_t>(t * c.actuators + a)] = static_cast<std::int32_t>(v);
-    }
-  }
-  PlaybackResult result;
-  result.response = signal::TimeHistory(info, c.sample_rate_hz, n);
-  result.feedback = signal::TimeHistory(signal::numbered_channels(c.actuators, "m", "FB"), c.sample_rate_hz, n);
-  result.tick_complete.assign(static_cast<std::size_t>(n), 0);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  session.arm();
-  for (Eigen::Index t = 0; t < n; ++t) {
-    const std::span<const std::int32_t> setpoints(counts.data() + t * c.actuators, static_cast<std::size_t>(c.actuators));
-    const TickSample& s = session.run_tick(setpoints, command_flags::enable);
-    for (int a = 0; a < c.actuators; ++a) {
-      result.feedback(t, a) = s.feedback_received[a] ? s.positions_counts[a] * scale_m : nan;
-    }
-    for (int j = 0; j < c.response_channels; ++j) {
-      result.response(t, j) = s.response_received[j] ? static_cast<double>(s.responses[j]) : nan;
-    }
-    result.tick_complete[static_cast<std::size_t>(t)] = s.complete ? 1 : 0;
-    if (session.fault().kind == SessionFault::bus_down) break;
-  }
-  result.counters = session.counters();
-  result.fault = session.fault();
-  return result;
 }
 
 }  // namespace rigdrive::can

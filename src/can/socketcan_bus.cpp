@@ -1,5 +1,7 @@
 #include "rigdrive/can/socketcan_bus.hpp"
 
+#include "rigdrive/rt/clock.hpp"
+
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
@@ -32,16 +34,10 @@ timespec to_timespec(std::chrono::nanoseconds d) noexcept {
   return ts;
 }
 
-std::chrono::nanoseconds now_monotonic() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::chrono::seconds(ts.tv_sec) + std::chrono::nanoseconds(ts.tv_nsec);
-}
-
 // Waits for `events` on fd until `deadline` (monotonic). Returns 1 ready, 0 timeout, -1 error.
 int wait_for(int fd, short events, std::chrono::nanoseconds deadline) noexcept {
   for (;;) {
-    const std::chrono::nanoseconds left = deadline - now_monotonic();
+    const std::chrono::nanoseconds left = deadline - rt::monotonic_now();
     if (left <= std::chrono::nanoseconds::zero()) return 0;
     pollfd p{fd, events, 0};
     const timespec ts = to_timespec(left);
@@ -133,7 +129,7 @@ IoResult SocketCanBus::send(const Frame& frame, std::chrono::nanoseconds timeout
   cf.can_id = frame.id & CAN_SFF_MASK;
   cf.len = frame.dlc > 8 ? 8 : frame.dlc;
   std::memcpy(cf.data, frame.data.data(), cf.len);
-  const std::chrono::nanoseconds deadline = now_monotonic() + timeout;
+  const std::chrono::nanoseconds deadline = rt::monotonic_now() + timeout;
   bool waited = false;
   for (;;) {
     const ssize_t n = ::write(fd_, &cf, sizeof cf);
@@ -155,7 +151,7 @@ IoResult SocketCanBus::send(const Frame& frame, std::chrono::nanoseconds timeout
     }
     const int r = wait_for(fd_, POLLOUT, deadline);
     if (r < 0) return fail(errno);
-    if (r == 0 && now_monotonic() >= deadline) {
+    if (r == 0 && rt::monotonic_now() >= deadline) {
       tx_timeouts_.fetch_add(1, std::memory_order_relaxed);
       return IoResult::timeout;
     }
@@ -163,7 +159,7 @@ IoResult SocketCanBus::send(const Frame& frame, std::chrono::nanoseconds timeout
 }
 
 IoResult SocketCanBus::receive(Frame& frame, std::chrono::nanoseconds timeout) noexcept {
-  const std::chrono::nanoseconds deadline = now_monotonic() + timeout;
+  const std::chrono::nanoseconds deadline = rt::monotonic_now() + timeout;
   for (;;) {
     can_frame cf{};
     iovec iov{&cf, sizeof cf};

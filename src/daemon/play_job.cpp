@@ -1,8 +1,9 @@
 #include "rigdrive/daemon/play_job.hpp"
 
 #include "rigdrive/daemon/control_messages.hpp"
-#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/rig/drive_check.hpp"
+#include "rigdrive/rt/clock.hpp"
 
 #include <cmath>
 #include <ctime>
@@ -231,13 +232,8 @@ bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
 // <recording_dir>/play-<UTC time>-<n>.rsp: sortable by time, unique within a daemon's life
 // (two playbacks in one second differ by n) and across restarts (the time moves on).
 std::string PlayJob::next_recording_path() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
   return (std::filesystem::path(rig_.recording_dir) /
-          ("play-" + std::string(stamp) + "-" + std::to_string(++recordings_) + ".rsp"))
+          ("play-" + rt::utc_stamp(std::time(nullptr)) + "-" + std::to_string(++recordings_) + ".rsp"))
       .string();
 }
 

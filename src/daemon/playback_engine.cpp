@@ -1,6 +1,7 @@
 #include "rigdrive/daemon/playback_engine.hpp"
 
 #include "rigdrive/rig/drive_check.hpp"
+#include "rigdrive/rt/clock.hpp"
 
 #include <time.h>
 
@@ -248,7 +249,7 @@ void PlaybackEngine::tick() noexcept {
   if (active) check_answers(s, tick_state);
 
   record_.tick = s.tick;
-  record_.monotonic_ns = can::monotonic_now().count();
+  record_.monotonic_ns = rt::monotonic_now().count();
   timespec wall{};
   clock_gettime(CLOCK_REALTIME, &wall);
   record_.utime_us = static_cast<std::int64_t>(wall.tv_sec) * 1000000 + wall.tv_nsec / 1000;

@@ -153,20 +153,4 @@ Recording Recorder::result() const {
   return rec;
 }
 
-void write_recording(const Recording& rec, const std::string& path, const std::string& full_path) {
-  io::Rpc3WriteOptions o;
-  o.floating_point = true;  // responses in SI units as measured; no quantization of a recording
-  o.time_type = io::Rpc3TimeType::Response;
-  o.operation = "rigdrived";
-  o.extra = recording_records(rec);
-  if (rec.window.samples() > 0) {
-    io::Rpc3Header window_records = o.extra;
-    window_records.erase("RIGDRIVE_FIRST_PLAY_SAMPLE");  // the window starts at the first played sample
-    io::Rpc3WriteOptions w = o;
-    w.extra = window_records;
-    io::write_rpc3(path, rec.window, w);
-  }
-  if (!full_path.empty() && rec.full.samples() > 0) io::write_rpc3(full_path, rec.full, o);
-}
-
 }  // namespace rigdrive::daemon

@@ -32,12 +32,6 @@ __attribute__((noinline)) void prefault_stack(std::size_t bytes) {
 
 }  // namespace
 
-std::int64_t monotonic_now_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
-}
-
 PeriodicLoop::PeriodicLoop(LoopOptions options, TickHandler& handler) : options_(options), handler_(handler) {
   if (options_.period_ns <= 0) throw std::invalid_argument("PeriodicLoop: period must be > 0 ns");
   if (options_.priority < 0 || options_.priority > 99) {

@@ -1,5 +1,7 @@
 #include "rigdrive/sim/rig_nodes.hpp"
 
+#include "rigdrive/rt/clock.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,12 +14,6 @@ using namespace rigdrive::can;
 using std::chrono::nanoseconds;
 
 namespace {
-
-nanoseconds now_monotonic() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return std::chrono::seconds(ts.tv_sec) + nanoseconds(ts.tv_nsec);
-}
 
 double parse_number(const std::string& text, const std::string& option) {
   std::size_t used = 0;
@@ -155,7 +151,7 @@ void RigNodes::on_command(const Frame& frame) {
   }
   if ((cmd.flags & command_flags::estop) != 0) {
     start_fault_reaction(emcy_codes::estop, static_cast<std::uint32_t>(std::max<std::int64_t>(last_tick_, 0)),
-                         now_monotonic());
+                         rt::monotonic_now());
   } else if (fault_ && host_heartbeat_present_ && (cmd.flags & command_flags::enable) == 0) {
     // The host acknowledges the fault by disabling: clear it, stay disabled until ENABLE.
     fault_ = false;
@@ -331,12 +327,12 @@ void RigNodes::on_time(nanoseconds now) {
 void RigNodes::run(std::stop_token stop) {
   Frame frame;
   while (!stop.stop_requested()) {
-    nanoseconds now = now_monotonic();
+    nanoseconds now = rt::monotonic_now();
     on_time(now);
     nanoseconds wait = std::min(period_, std::max(nanoseconds::zero(), next_heartbeat_ - now));
     wait = std::min(wait, std::chrono::duration_cast<nanoseconds>(std::chrono::milliseconds(20)));
     const IoResult r = bus_.receive(frame, wait);
-    now = now_monotonic();
+    now = rt::monotonic_now();
     if (r == IoResult::ok) {
       on_frame(frame, now);
     } else if (r == IoResult::bus_down || r == IoResult::error) {

@@ -5,6 +5,7 @@
 # neither is possible.
 add_executable(test_vcan ${PROJECT_SOURCE_DIR}/tests/vm/test_vcan.cpp)
 target_link_libraries(test_vcan PRIVATE rigdrive::rigdrive rigdrive_options GTest::gtest GTest::gtest_main)
+target_include_directories(test_vcan PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_vcan PRIVATE
   RIGDRIVE_BINARY_DIR="${PROJECT_BINARY_DIR}"
   RIGDRIVE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -7,6 +7,7 @@
 #include "rigdrive/sim/trailer.hpp"
 
 #include "drive_helpers.hpp"
+#include "play_record.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,6 +20,8 @@
 using namespace rigdrive;
 using namespace rigdrive::can;
 using namespace rigdrive::sim;
+using rigdrive::test::play_record;
+using rigdrive::test::PlaybackResult;
 using namespace std::chrono_literals;
 
 namespace {
@@ -79,7 +82,7 @@ signal::TimeHistory quantized(const signal::TimeHistory& d) {
 TEST(Playback, LockstepTwentySecondsZeroLossesEveryTickMatched) {
   Rig rig;
   PlaybackSession session(*rig.host, trailer_session(Pacing::lockstep));
-  const auto drive = test::noise_drive(2, rate, 4096, 0.005, 20, 1);  // 20 s
+  const auto drive = sim::test::noise_drive(2, rate, 4096, 0.005, 20, 1);  // 20 s
   const PlaybackResult r = play_record(session, drive, 1e-6);
   EXPECT_EQ(r.counters.ticks, 4096U);
   EXPECT_EQ(r.counters.complete_ticks, 4096U);
@@ -115,7 +118,7 @@ TEST(Playback, RealtimeOnTheInProcessBusLosesNothing) {
   for (int attempt = 0; attempt < 3 && !clean; ++attempt) {
     Rig rig({}, {}, true);
     PlaybackSession session(*rig.host, trailer_session(Pacing::realtime));
-    const auto drive = test::noise_drive(2, rate, 410, 0.005, 20, 2);  // 2 s of wall time
+    const auto drive = sim::test::noise_drive(2, rate, 410, 0.005, 20, 2);  // 2 s of wall time
     const auto t0 = std::chrono::steady_clock::now();
     const PlaybackResult r = play_record(session, drive, 1e-6);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -139,7 +142,7 @@ TEST(Playback, BadCrcIsCountedAndDropped) {
   sc.lockstep_timeout = 20ms;
   sc.max_consecutive_losses = 1000;
   PlaybackSession session(*rig.host, sc);
-  const PlaybackResult r = play_record(session, test::noise_drive(2, rate, 400, 0.005, 20, 3), 1e-6);
+  const PlaybackResult r = play_record(session, sim::test::noise_drive(2, rate, 400, 0.005, 20, 3), 1e-6);
   const auto corrupted = rig.nodes.counters().answers_corrupted.load();
   EXPECT_GT(corrupted, 5U);
   EXPECT_EQ(r.counters.bad_crc, corrupted);
@@ -161,7 +164,7 @@ TEST(Playback, SilentNodeIsDetectedWithinTheConfiguredTicks) {
   sc.lockstep_timeout = 10ms;
   sc.max_consecutive_losses = 3;
   PlaybackSession session(*rig.host, sc);
-  const PlaybackResult r = play_record(session, test::noise_drive(2, rate, 120, 0.005, 20, 4), 1e-6);
+  const PlaybackResult r = play_record(session, sim::test::noise_drive(2, rate, 120, 0.005, 20, 4), 1e-6);
   EXPECT_EQ(r.fault.kind, SessionFault::node_silent) << to_string(r.fault.kind);
   EXPECT_EQ(r.fault.node, 2);
   EXPECT_EQ(r.fault.tick, 102U);  // ticks 100, 101, 102 lost: the third is the fault
@@ -177,14 +180,14 @@ TEST(Playback, LateAnswersAreLostInRealtimeButNotInLockstep) {
     SessionConfig sc = trailer_session(Pacing::realtime);
     sc.max_consecutive_losses = 1000;
     PlaybackSession session(*rig.host, sc);
-    const PlaybackResult r = play_record(session, test::noise_drive(2, rate, 60, 0.002, 20, 5), 1e-6);
+    const PlaybackResult r = play_record(session, sim::test::noise_drive(2, rate, 60, 0.002, 20, 5), 1e-6);
     EXPECT_GT(r.counters.lost_samples(), 100U);
     EXPECT_GT(r.counters.late_frames, 50U);
   }
   {
     Rig rig(nc);
     PlaybackSession session(*rig.host, trailer_session(Pacing::lockstep));
-    const PlaybackResult r = play_record(session, test::noise_drive(2, rate, 60, 0.002, 20, 5), 1e-6);
+    const PlaybackResult r = play_record(session, sim::test::noise_drive(2, rate, 60, 0.002, 20, 5), 1e-6);
     EXPECT_EQ(r.counters.lost_samples(), 0U);
   }
 }
@@ -205,12 +208,12 @@ TEST(Playback, NodesRampToHoldWhenTheHostHeartbeatStops) {
   EXPECT_TRUE(settled.feedback_status[0] & feedback_status::enabled);
   // The host goes quiet on the heartbeat but keeps sending SYNC.
   session.set_host_heartbeat(false);
-  const auto quiet = monotonic_now();
+  const auto quiet = rt::monotonic_now();
   for (int t = 0; t < 205; ++t) session.run_tick(offset, command_flags::enable);  // 1 s
   EXPECT_EQ(session.fault().kind, SessionFault::emcy);
   EXPECT_EQ(session.last_emcy().error_code, emcy_codes::host_heartbeat_lost);
   EXPECT_GE(session.counters().emcy_frames, 2U);  // one per actuator
-  EXPECT_GT(monotonic_now() - quiet, 900ms);
+  EXPECT_GT(rt::monotonic_now() - quiet, 900ms);
   const TickSample& held = session.run_tick(offset, command_flags::enable);
   EXPECT_NEAR(held.positions_counts[0], 0, 100);  // ramped to the hold position
   EXPECT_NEAR(held.positions_counts[1], 0, 100);
@@ -253,7 +256,7 @@ TEST(Playback, BusDownIsReportedAndStopsThePlayback) {
     rig.bus.set_down(true);
   });
   const auto t0 = std::chrono::steady_clock::now();
-  const PlaybackResult r = play_record(session, test::noise_drive(2, rate, 100000, 0.002, 20, 6), 1e-6);
+  const PlaybackResult r = play_record(session, sim::test::noise_drive(2, rate, 100000, 0.002, 20, 6), 1e-6);
   killer.join();
   EXPECT_EQ(r.fault.kind, SessionFault::bus_down);
   EXPECT_LT(r.counters.ticks, 100000U);

@@ -14,6 +14,8 @@
 #include "rigdrive/sim/rig_nodes.hpp"
 #include "rigdrive/sim/trailer.hpp"
 
+#include "play_record.hpp"
+
 #include <gtest/gtest.h>
 
 #include <linux/can.h>
@@ -42,6 +44,8 @@ extern char** environ;
 
 using namespace rigdrive;
 using namespace rigdrive::can;
+using rigdrive::test::play_record;
+using rigdrive::test::PlaybackResult;
 using namespace std::chrono_literals;
 
 namespace {

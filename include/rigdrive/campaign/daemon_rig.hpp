@@ -23,7 +23,6 @@ class DaemonRig final : public control::Rig {
   std::string describe() const override;
   // Called with (sample, samples) while a drive plays.
   std::function<void(long long, long long)> on_progress;
-  long long lost_ticks_last_play() const { return lost_last_; }
   // The limits the daemon checks every drive against (its `limits` request), or nullopt from a
   // rigdrived too old to say them.
   std::optional<rig::RigConfig> limits() const;
@@ -33,7 +32,6 @@ class DaemonRig final : public control::Rig {
   Eigen::Index drive_channels_ = 0, response_channels_ = 0;
   double sample_rate_ = 0.0;
   std::string status_;
-  long long lost_last_ = 0;
 };
 
 }  // namespace rigdrive::campaign

@@ -18,6 +18,7 @@
 
 #include "rigdrive/can/bus.hpp"
 #include "rigdrive/can/protocol.hpp"
+#include "rigdrive/rt/clock.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
 #include <chrono>
@@ -29,9 +30,6 @@
 namespace rigdrive::can {
 
 enum class Pacing : std::uint8_t { realtime, lockstep };
-std::string_view to_string(Pacing p) noexcept;
-// "realtime" or "lockstep"; throws std::invalid_argument otherwise.
-Pacing parse_pacing(std::string_view text);
 
 struct SessionConfig {
   int actuators = 2;            // nodes 1..actuators
@@ -151,22 +149,5 @@ class PlaybackSession {
   FaultRecord fault_;
   Emcy last_emcy_;
 };
-
-// The time a Bus and the session measure in: CLOCK_MONOTONIC since boot.
-std::chrono::nanoseconds monotonic_now() noexcept;
-
-// A whole record through a session (not RT: allocates its result). Arms, plays every sample of
-// `drive` (samples x actuators, in m; converted to counts with scale_m and rounded) with ENABLE,
-// and returns what came back. Stops early on a bus_down fault. `response_info` names the
-// response channels (empty: "RSP1".. with unit "").
-struct PlaybackResult {
-  signal::TimeHistory response;       // samples x response channels, NaN where lost
-  signal::TimeHistory feedback;       // samples x actuators [m], NaN where lost
-  std::vector<std::uint8_t> tick_complete;
-  SessionCounters counters;
-  FaultRecord fault;
-};
-PlaybackResult play_record(PlaybackSession& session, const signal::TimeHistory& drive, double scale_m,
-                           const std::vector<signal::ChannelInfo>& response_info = {});
 
 }  // namespace rigdrive::can

@@ -39,7 +39,6 @@ class Ramp {
   }
   bool done() const noexcept { return k_ >= ticks_; }
   int ticks() const noexcept { return ticks_; }
-  int elapsed() const noexcept { return k_; }
 
  private:
   std::array<double, max_ramp_channels> from_{};

@@ -88,11 +88,6 @@ class Recorder {
   long long flush_every_ = 1;
 };
 
-// Writes a recording kept in memory as RPC III: `path` gets the play window (TIME_TYPE RESPONSE),
-// and, when `full_path` is not empty, the full record with the ramps. Header records RIGDRIVE_*
-// say how the playback went (lost ticks, completed, fault). Atomic (temp file, fsync, rename).
-void write_recording(const Recording& rec, const std::string& path, const std::string& full_path);
-
 // The header records RIGDRIVE_* that describe a playback, as both kinds of file carry them.
 io::Rpc3Header recording_records(const Recording& rec);
 

@@ -11,7 +11,6 @@
 #include "rigdrive/rt/wakeup.hpp"
 
 #include <atomic>
-#include <cstdint>
 #include <vector>
 
 namespace rigdrive::daemon {
@@ -20,20 +19,16 @@ class RtDriver final : public rt::TickHandler {
  public:
   explicit RtDriver(PlaybackEngine& engine, std::vector<rt::Wakeup*> consumers = {})
       : engine_(engine), consumers_(std::move(consumers)) {}
-  void on_tick(const rt::TickContext& tick) noexcept override {
-    if (tick.skipped > 0) skipped_.store(skipped_.load(std::memory_order_relaxed) + tick.skipped, std::memory_order_relaxed);
+  void on_tick(const rt::TickContext& /*tick*/) noexcept override {
     if (held_.load(std::memory_order_relaxed)) return;
     engine_.tick();
     for (rt::Wakeup* w : consumers_) w->signal();
   }
   void hold_for_test(bool held) noexcept { held_.store(held, std::memory_order_relaxed); }
-  // Periods skipped after overruns: each is a tick the rig did not get on time.
-  std::uint64_t skipped() const noexcept { return skipped_.load(std::memory_order_relaxed); }
 
  private:
   PlaybackEngine& engine_;
   std::vector<rt::Wakeup*> consumers_;
-  std::atomic<std::uint64_t> skipped_{0};
   std::atomic<bool> held_{false};
 };
 

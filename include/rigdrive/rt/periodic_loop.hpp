@@ -13,6 +13,7 @@
 // The loop itself makes no allocation, takes no lock and logs nothing between its first and last
 // tick: only clock_gettime and clock_nanosleep. What the handler does is the handler's contract.
 
+#include "rigdrive/rt/clock.hpp"
 #include "rigdrive/rt/timing_stats.hpp"
 
 #include <atomic>
@@ -90,7 +91,5 @@ class PeriodicLoop {
   std::atomic<bool> promoted_{false};
   std::atomic<std::int64_t> last_wake_ns_{0};
 };
-
-std::int64_t monotonic_now_ns() noexcept;
 
 }  // namespace rigdrive::rt

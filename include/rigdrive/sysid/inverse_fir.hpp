@@ -30,7 +30,6 @@ class InverseFir {
 
   // Hinv(lag), drives x responses, in drive unit per response unit. Throws outside kmin..kmax.
   const Eigen::MatrixXd& tap(int lag) const;
-  const std::vector<Eigen::MatrixXd>& all_taps() const { return taps_; }
   // The impulse response h_cj(kmin..kmax) from response channel j to drive channel c.
   Eigen::VectorXd impulse_response(Eigen::Index drive, Eigen::Index response) const;
 
