@@ -52,7 +52,7 @@ TEST(PairStep, GenericPairReachesTheGridMinimum) {
 }
 
 // A row 2e-5 from zero (start) beside a partner on its ball (|s| = C - 1.5e-5; the linear kernel,
-// d = 2, seed 5 of ipopt_agreement_test). The iterate sat at 0, on the soft threshold's kink,
+// d = 2, seed 5 of test_ipopt_agreement). The iterate sat at 0, on the soft threshold's kink,
 // while the dual variables drifted by 1e-5 per iteration; after 5000 iterations 0 was worse than
 // the start, the start was returned and the decrease was 0 where the grid finds 3.7e-6.
 TEST(PairStep, RowNearZeroBesideARowOnItsBall) {
