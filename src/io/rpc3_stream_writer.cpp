@@ -7,6 +7,7 @@
 #include "number_text.hpp"
 #include "rigdrive/io/file_error.hpp"
 #include "rpc3_format.hpp"
+#include "rpc3_header_builder.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -17,7 +18,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <limits>
 #include <stdexcept>
 
@@ -26,31 +26,8 @@ namespace {
 
 [[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("Rpc3StreamWriter: " + what); }
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%H:%M:%S %d-%b-%Y", &tm);
-  return buf;
-}
-
-std::string quoted_if_spaced(const std::string& s) {
-  if (s.find(' ') != std::string::npos && !(s.size() >= 2 && s.front() == '"' && s.back() == '"')) return "\"" + s + "\"";
-  return s;
-}
-
-bool is_writer_key(const std::string& key) {
-  for (const char* k : {"FORMAT", "NUM_HEADER_BLOCKS", "NUM_PARAMS", "FILE_TYPE", "TIME_TYPE", "DELTA_T", "CHANNELS",
-                        "DATE", "OPERATION", "DATA_TYPE", "PTS_PER_FRAME", "PTS_PER_GROUP", "FRAMES", "SAMPLES",
-                        "HALF_FRAMES", "REPEATS", partial_key}) {
-    if (key == k) return true;
-  }
-  for (const char* prefix : {"DESC.CHAN_", "UNITS.CHAN_", "SCALE.CHAN_", "LOWER_LIMIT.CHAN_", "UPPER_LIMIT.CHAN_"}) {
-    if (key.rfind(prefix, 0) == 0) return true;
-  }
-  return false;
-}
+// The stream's own record besides the writers' (rpc3_header_builder.hpp): RIGDRIVE_PARTIAL.
+bool is_writer_key(const std::string& key) { return rpc3::is_writer_key(key) || key == partial_key; }
 
 std::string directory_of(const std::string& path) {
   const auto slash = path.find_last_of('/');
@@ -96,15 +73,8 @@ Rpc3StreamWriter::Rpc3StreamWriter(std::string path, std::vector<signal::Channel
   if (options_.reserve_samples < 0) invalid("reserve_samples " + std::to_string(options_.reserve_samples) + " is negative");
   if (path_.empty()) invalid("empty path");
 
-  auto add = [&](const std::string& key, const std::string& value) {
-    if (key.empty() || key.size() >= rpc3::kKeyBytes) {
-      invalid("header key '" + key + "' must have 1 to " + std::to_string(rpc3::kKeyBytes - 1) + " characters");
-    }
-    if (value.size() >= rpc3::kValueBytes) {
-      invalid("header value of " + key + " has " + std::to_string(value.size()) + " characters, at most " +
-              std::to_string(rpc3::kValueBytes - 1) + " fit");
-    }
-    records_.push_back({key, value});
+  auto add = [this](std::string key, std::string value) {
+    rpc3::add_record(records_, "Rpc3StreamWriter", std::move(key), std::move(value));
   };
   pts_per_group_ = ppf * options_.frames_per_group;
   add("FORMAT", "BINARY_IEEE_LITTLE_END");
@@ -114,7 +84,7 @@ Rpc3StreamWriter::Rpc3StreamWriter(std::string path, std::vector<signal::Channel
   add("TIME_TYPE", options_.time_type == Rpc3TimeType::Drive ? "DRIVE" : "RESPONSE");
   add("DELTA_T", detail::delta_t_text(sample_rate_hz_));
   add("CHANNELS", std::to_string(n));
-  const std::string date = options_.date ? *options_.date : utc_now();
+  const std::string date = options_.date ? *options_.date : rpc3::date_now();
   if (!date.empty()) add("DATE", date);
   if (!options_.operation.empty()) add("OPERATION", options_.operation);
   add("DATA_TYPE", "FLOATING_POINT");
@@ -130,8 +100,8 @@ Rpc3StreamWriter::Rpc3StreamWriter(std::string path, std::vector<signal::Channel
   add("REPEATS", "1");
   for (long long c = 0; c < n; ++c) {
     const auto& info = channels_[static_cast<std::size_t>(c)];
-    add(channel_key("DESC", c + 1), quoted_if_spaced(info.name.empty() ? "CH" + std::to_string(c + 1) : info.name));
-    add(channel_key("UNITS", c + 1), quoted_if_spaced(info.unit));
+    add(channel_key("DESC", c + 1), rpc3::quoted_if_spaced(info.name.empty() ? "CH" + std::to_string(c + 1) : info.name));
+    add(channel_key("UNITS", c + 1), rpc3::quoted_if_spaced(info.unit));
     add(channel_key("SCALE", c + 1), "1.0");
     add(channel_key("LOWER_LIMIT", c + 1), "-1.0");
     add(channel_key("UPPER_LIMIT", c + 1), "1.0");
@@ -140,11 +110,7 @@ Rpc3StreamWriter::Rpc3StreamWriter(std::string path, std::vector<signal::Channel
     if (is_writer_key(r.key)) invalid("header key " + r.key + " is the writer's own; it cannot be passed in extra");
     add(r.key, r.value);
   }
-  const long long num_params = static_cast<long long>(records_.size());
-  const long long blocks = ceil_div(num_params, rpc3::kRecordsPerBlock);
-  records_[1].value = std::to_string(blocks);
-  records_[2].value = std::to_string(num_params);
-  header_size_ = blocks * static_cast<long long>(rpc3::kBlockBytes);
+  header_size_ = static_cast<long long>(rpc3::finish_header(records_));
   group_size_ = pts_per_group_ * n * 4;
   group_.assign(static_cast<std::size_t>(pts_per_group_ * n), 0.0f);
 
@@ -188,11 +154,7 @@ std::vector<std::uint8_t> Rpc3StreamWriter::header_bytes(long long frames, long 
   records[samples_record_].value = std::to_string(samples);
   records[partial_record_].value = partial ? "YES" : "NO";
   std::vector<std::uint8_t> out(static_cast<std::size_t>(header_size_), 0);
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    std::uint8_t* p = out.data() + i * rpc3::kRecordBytes;
-    std::copy(records[i].key.begin(), records[i].key.end(), p);
-    std::copy(records[i].value.begin(), records[i].value.end(), p + rpc3::kKeyBytes);
-  }
+  rpc3::store_records(records, out.data());
   return out;
 }
 

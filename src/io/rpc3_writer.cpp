@@ -6,12 +6,11 @@
 #include "number_text.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rpc3_format.hpp"
+#include "rpc3_header_builder.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -44,37 +43,6 @@ double choose_scale(double peak, double int_full_scale) {
     target *= 1.0 + 2e-6;
   }
   return *parse_double(e_format(target, 16));
-}
-
-bool is_owned_key(const std::string& key) {
-  static const std::array<const char*, 17> owned = {
-      "FORMAT",  "NUM_HEADER_BLOCKS", "NUM_PARAMS",    "FILE_TYPE",     "TIME_TYPE", "DELTA_T",
-      "CHANNELS", "DATE",             "OPERATION",     "DATA_TYPE",     "INT_FULL_SCALE",
-      "PTS_PER_FRAME", "PTS_PER_GROUP", "FRAMES",     "SAMPLES",       "HALF_FRAMES", "REPEATS"};
-  for (const char* k : owned) {
-    if (key == k) return true;
-  }
-  for (const char* prefix : {"DESC.CHAN_", "UNITS.CHAN_", "SCALE.CHAN_", "LOWER_LIMIT.CHAN_", "UPPER_LIMIT.CHAN_"}) {
-    if (key.rfind(prefix, 0) == 0) return true;
-  }
-  return false;
-}
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%H:%M:%S %d-%b-%Y", &tm);
-  return buf;
-}
-
-// Multi-word descriptions go in double quotes (MTS); the reader strips them again.
-std::string quoted_if_spaced(const std::string& s) {
-  if (s.find(' ') != std::string::npos && !(s.size() >= 2 && s.front() == '"' && s.back() == '"')) {
-    return "\"" + s + "\"";
-  }
-  return s;
 }
 
 void validate(const signal::TimeHistory& th, const Rpc3WriteOptions& o) {
@@ -111,24 +79,6 @@ void validate(const signal::TimeHistory& th, const Rpc3WriteOptions& o) {
   }
 }
 
-class HeaderBuilder {
- public:
-  void add(const std::string& key, const std::string& value) {
-    if (key.empty() || key.size() >= rpc3::kKeyBytes) {
-      invalid("header key '" + key + "' must have 1 to " + std::to_string(rpc3::kKeyBytes - 1) + " characters");
-    }
-    if (value.size() >= rpc3::kValueBytes) {
-      invalid("header value of " + key + " has " + std::to_string(value.size()) + " characters, at most " +
-              std::to_string(rpc3::kValueBytes - 1) + " fit");
-    }
-    records_.push_back({key, value});
-  }
-  std::vector<Rpc3Record>& records() { return records_; }
-
- private:
-  std::vector<Rpc3Record> records_;
-};
-
 }  // namespace
 
 double QuantizationReport::worst_max_error_over_rms() const {
@@ -155,31 +105,34 @@ std::vector<std::uint8_t> encode_rpc3(const signal::TimeHistory& th, const Rpc3W
     }
   }
 
-  HeaderBuilder h;
-  h.add("FORMAT", o.endian == Rpc3Endian::Big ? "BINARY_IEEE_BIG_END" : "BINARY_IEEE_LITTLE_END");
-  h.add("NUM_HEADER_BLOCKS", "0");  // filled in below, once the record count is known
-  h.add("NUM_PARAMS", "0");
-  h.add("FILE_TYPE", "TIME_HISTORY");
-  h.add("TIME_TYPE", o.time_type == Rpc3TimeType::Drive ? "DRIVE" : "RESPONSE");
-  h.add("DELTA_T", detail::delta_t_text(th.sample_rate()));
-  h.add("CHANNELS", std::to_string(channels));
-  const std::string date = o.date ? *o.date : utc_now();
-  if (!date.empty()) h.add("DATE", date);
-  if (!o.operation.empty()) h.add("OPERATION", o.operation);
-  h.add("DATA_TYPE", o.floating_point ? "FLOATING_POINT" : "SHORT_INTEGER");
-  if (!o.floating_point) h.add("INT_FULL_SCALE", std::to_string(o.int_full_scale));
-  h.add("PTS_PER_FRAME", std::to_string(ppf));
-  h.add("PTS_PER_GROUP", std::to_string(ppg));
-  h.add("FRAMES", std::to_string(frames));
-  if (frames * ppf != static_cast<long long>(n)) h.add("SAMPLES", std::to_string(n));
-  h.add("HALF_FRAMES", o.extra.get("HALF_FRAMES").value_or("0"));
-  h.add("REPEATS", o.extra.get("REPEATS").value_or("1"));
+  std::vector<Rpc3Record> records;
+  auto add = [&records](std::string key, std::string value) {
+    rpc3::add_record(records, "write_rpc3", std::move(key), std::move(value));
+  };
+  add("FORMAT", o.endian == Rpc3Endian::Big ? "BINARY_IEEE_BIG_END" : "BINARY_IEEE_LITTLE_END");
+  add("NUM_HEADER_BLOCKS", "0");  // filled in below, once the record count is known
+  add("NUM_PARAMS", "0");
+  add("FILE_TYPE", "TIME_HISTORY");
+  add("TIME_TYPE", o.time_type == Rpc3TimeType::Drive ? "DRIVE" : "RESPONSE");
+  add("DELTA_T", detail::delta_t_text(th.sample_rate()));
+  add("CHANNELS", std::to_string(channels));
+  const std::string date = o.date ? *o.date : rpc3::date_now();
+  if (!date.empty()) add("DATE", date);
+  if (!o.operation.empty()) add("OPERATION", o.operation);
+  add("DATA_TYPE", o.floating_point ? "FLOATING_POINT" : "SHORT_INTEGER");
+  if (!o.floating_point) add("INT_FULL_SCALE", std::to_string(o.int_full_scale));
+  add("PTS_PER_FRAME", std::to_string(ppf));
+  add("PTS_PER_GROUP", std::to_string(ppg));
+  add("FRAMES", std::to_string(frames));
+  if (frames * ppf != static_cast<long long>(n)) add("SAMPLES", std::to_string(n));
+  add("HALF_FRAMES", o.extra.get("HALF_FRAMES").value_or("0"));
+  add("REPEATS", o.extra.get("REPEATS").value_or("1"));
   for (Eigen::Index c = 0; c < channels; ++c) {
     const long long k = c + 1;
     const auto& info = th.info(c);
-    h.add(channel_key("DESC", k), quoted_if_spaced(info.name.empty() ? "CH" + std::to_string(k) : info.name));
-    h.add(channel_key("UNITS", k), quoted_if_spaced(info.unit));
-    h.add(channel_key("SCALE", k), o.floating_point ? "1.0" : e_format(scales[static_cast<std::size_t>(c)], 6));
+    add(channel_key("DESC", k), rpc3::quoted_if_spaced(info.name.empty() ? "CH" + std::to_string(k) : info.name));
+    add(channel_key("UNITS", k), rpc3::quoted_if_spaced(info.unit));
+    add(channel_key("SCALE", k), o.floating_point ? "1.0" : e_format(scales[static_cast<std::size_t>(c)], 6));
     std::string lower = "-1.0";
     std::string upper = "1.0";
     if (!o.limits.empty()) {
@@ -189,29 +142,20 @@ std::vector<std::uint8_t> encode_rpc3(const signal::TimeHistory& th, const Rpc3W
       lower = o.extra.get(channel_key("LOWER_LIMIT", k)).value_or(lower);
       upper = o.extra.get(channel_key("UPPER_LIMIT", k)).value_or(upper);
     }
-    h.add(channel_key("LOWER_LIMIT", k), lower);
-    h.add(channel_key("UPPER_LIMIT", k), upper);
+    add(channel_key("LOWER_LIMIT", k), lower);
+    add(channel_key("UPPER_LIMIT", k), upper);
   }
   for (const auto& r : o.extra.records()) {
-    if (!is_owned_key(r.key)) h.add(r.key, r.value);
+    if (!rpc3::is_writer_key(r.key)) add(r.key, r.value);
   }
-  auto& records = h.records();
-  const long long num_params = static_cast<long long>(records.size());
-  const long long header_blocks = (num_params + rpc3::kRecordsPerBlock - 1) / rpc3::kRecordsPerBlock;
-  records[1].value = std::to_string(header_blocks);
-  records[2].value = std::to_string(num_params);
+  const std::size_t header_bytes = rpc3::finish_header(records);
 
   const std::size_t value_bytes = o.floating_point ? 4 : 2;
   const long long per_channel_last = o.short_last_group ? (frames - (groups - 1) * o.frames_per_group) * ppf : ppg;
-  const std::size_t header_bytes = static_cast<std::size_t>(header_blocks) * rpc3::kBlockBytes;
   const std::size_t data_values =
       static_cast<std::size_t>(((groups - 1) * ppg + per_channel_last) * static_cast<long long>(channels));
   std::vector<std::uint8_t> out(header_bytes + data_values * value_bytes, 0);
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    std::uint8_t* p = out.data() + i * rpc3::kRecordBytes;
-    std::copy(records[i].key.begin(), records[i].key.end(), p);
-    std::copy(records[i].value.begin(), records[i].value.end(), p + rpc3::kKeyBytes);
-  }
+  rpc3::store_records(records, out.data());
 
   const bool big = o.endian == Rpc3Endian::Big;
   std::uint8_t* p = out.data() + header_bytes;

@@ -212,6 +212,14 @@ TEST(Rpc3Stream, BadInputIsRefusedWithWhatAndWhere) {
   Rpc3StreamOptions own;
   own.extra.set("SAMPLES", "3");
   EXPECT_THROW(Rpc3StreamWriter(path, channels(1), rate, own), std::invalid_argument);
+  // The keys the whole-file writer owns are the stream's too: INT_FULL_SCALE would claim an integer
+  // scaling a FLOATING_POINT recording does not have.
+  Rpc3StreamOptions scaled;
+  scaled.extra.set("INT_FULL_SCALE", "32767");
+  EXPECT_THROW(Rpc3StreamWriter(path, channels(1), rate, scaled), std::invalid_argument);
+  Rpc3StreamOptions partial;
+  partial.extra.set(partial_key, "NO");
+  EXPECT_THROW(Rpc3StreamWriter(path, channels(1), rate, partial), std::invalid_argument);
   EXPECT_THROW(Rpc3StreamWriter(dir.file("no/such/dir/x.rsp"), channels(1), rate), FileError);
 
   Rpc3StreamWriter w(path, channels(2), rate);
