@@ -4,6 +4,7 @@
 
 #include "rigdrive/daemon/config_file.hpp"
 #include "rigdrive/daemon/daemon.hpp"
+#include "rigdrive/sim/embedded_rig.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
     o.rig = rigdrive::daemon::load_rig_config(config_path);
     if (!socket_override.empty()) o.rig.socket_path = socket_override;
     if (!recording_override.empty()) o.rig.recording_dir = recording_override;
-    o.embedded_sim = sim;
+    if (sim) o.open_bus = rigdrive::sim::embedded_trailer;
     o.use_lcm = !no_lcm;
     o.lock_memory = !no_mlock;
     o.socket_group_check = !any_user;

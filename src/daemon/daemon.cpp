@@ -1,6 +1,5 @@
 #include "rigdrive/daemon/daemon.hpp"
 
-#include "rigdrive/can/in_process_bus.hpp"
 #include "rigdrive/can/socketcan_bus.hpp"
 #include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/daemon/control_protocol.hpp"
@@ -14,8 +13,6 @@
 #include "rigdrive/daemon/telemetry_messages.hpp"
 #include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/rt/wakeup.hpp"
-#include "rigdrive/sim/rig_nodes.hpp"
-#include "rigdrive/sim/trailer.hpp"
 #include "rigdrive/telemetry/publisher.hpp"
 
 #include <unistd.h>
@@ -38,11 +35,8 @@ struct Daemon::Impl {
   DaemonOptions opt;
   std::chrono::milliseconds answer_timeout{1000};
   // Bus and rig.
-  std::unique_ptr<can::InProcessBus> inproc;
   std::unique_ptr<can::Bus> host_bus;
-  std::unique_ptr<can::Bus> node_bus;
-  std::unique_ptr<sim::RigNodes> nodes;
-  std::jthread nodes_thread;
+  std::shared_ptr<void> bus_keep_alive;  // the other end, when it lives in this process
   std::unique_ptr<can::PlaybackSession> session;
   // RT side and what it hands on; the consumers sleep until the loop wakes them.
   rt::Handoff<TickRecord> records{16384};
@@ -207,10 +201,7 @@ Daemon::~Daemon() {
   d.telemetry_wakeup.signal();
   if (d.recorder_thread.joinable()) d.recorder_thread.join();
   if (d.telemetry_thread.joinable()) d.telemetry_thread.join();
-  if (d.nodes_thread.joinable()) {
-    d.nodes_thread.request_stop();
-    d.nodes_thread.join();
-  }
+  d.bus_keep_alive.reset();
 }
 
 void Daemon::start() {
@@ -225,42 +216,28 @@ void Daemon::start() {
   so.send_stall_limit = d.opt.send_stall_limit;
   d.server = std::make_unique<ControlServer>(so, [&d](LineChannel& ch) { d.serve(ch); }, log_line);
   d.server->bind();
-  can::SessionConfig session = session_config(rig);
-  if (d.opt.embedded_sim) {
-    d.inproc = std::make_unique<can::InProcessBus>("inproc-sim");
-    d.host_bus = d.inproc->open(can::host_filters());
-    d.node_bus = d.inproc->open(sim::RigNodes::filters());
-    sim::TrailerParams params;
-    params.sample_rate_hz = rig.sample_rate_hz;
-    auto plant = std::make_unique<sim::TrailerAxle>(params);
-    if (static_cast<int>(rig.actuators.size()) != plant->actuators() ||
-        static_cast<int>(rig.responses.size()) != plant->responses()) {
-      throw std::runtime_error("--sim plays the trailer axle: the configuration must have 2 actuators and 2 responses");
-    }
-    // The simulator is a thread of this process at normal priority: on a loaded machine it
-    // answers late, and in realtime pacing late is lost. Its answers are the rig's, so wait for
-    // them (lockstep window): a late tick is then an overrun, never a lost sample or a fault.
-    // Its heartbeats come late the same way, and a host waiting in lockstep sends none for up to
-    // lockstep_timeout_s: both heartbeat watches get that much more time plus a second.
-    const auto slack = std::chrono::nanoseconds(static_cast<std::int64_t>((rig.lockstep_timeout_s + 1.0) * 1e9));
-    sim::NodeConfig nc;
-    nc.scale_m = rig.actuators[0].scale_m;
-    nc.host_heartbeat_timeout += slack;
-    d.nodes = std::make_unique<sim::RigNodes>(std::move(plant), *d.node_bus, nc);
-    d.nodes_thread = std::jthread([&d](std::stop_token s) { d.nodes->run(s); });
-    rig::RigConfig waiting = rig;
-    waiting.pacing = rig::Pacing::lockstep;
-    session = session_config(waiting);
-    session.node_heartbeat_timeout += slack;
-    if (rig.pacing == rig::Pacing::realtime) {
-      log_line("rigdrived: --sim waits up to lockstep_timeout_s for the simulator's answers (lockstep), whatever "
-               "playback.pacing says");
-    }
+  can::RigBus bus;
+  if (d.opt.open_bus) {
+    bus = d.opt.open_bus(rig);
   } else {
     can::SocketCanOptions co;
     co.interface = rig.can_interface;
     co.filters = can::host_filters();
-    d.host_bus = std::make_unique<can::SocketCanBus>(co);
+    bus.host = std::make_unique<can::SocketCanBus>(co);
+  }
+  d.host_bus = std::move(bus.host);
+  d.bus_keep_alive = std::move(bus.keep_alive);
+  can::SessionConfig session = session_config(rig);
+  if (bus.answers_in_process) {
+    // The other end answers late on a loaded machine (can/rig_bus.hpp): wait for it.
+    rig::RigConfig waiting = rig;
+    waiting.pacing = rig::Pacing::lockstep;
+    session = session_config(waiting);
+    session.node_heartbeat_timeout += bus.heartbeat_slack;
+    if (rig.pacing == rig::Pacing::realtime) {
+      log_line("rigdrived: --sim waits up to lockstep_timeout_s for the simulator's answers (lockstep), whatever "
+               "playback.pacing says");
+    }
   }
   d.prepare_recording_dir();
   d.session = std::make_unique<can::PlaybackSession>(*d.host_bus, session);

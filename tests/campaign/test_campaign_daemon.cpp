@@ -9,6 +9,7 @@
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/daemon/config_file.hpp"
 #include "rigdrive/daemon/daemon.hpp"
+#include "rigdrive/sim/embedded_rig.hpp"
 
 #include <gtest/gtest.h>
 
@@ -29,7 +30,7 @@ daemon::DaemonOptions daemon_options(const fs::path& dir) {
   o.rig.pacing = rig::Pacing::lockstep;
   o.rig.socket_path = (dir / "control.sock").string();
   o.rig.recording_dir = (dir / "recordings").string();
-  o.embedded_sim = true;
+  o.open_bus = sim::embedded_trailer;
   o.use_lcm = false;
   o.lock_memory = false;
   o.socket_group_check = false;

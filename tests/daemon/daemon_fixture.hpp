@@ -8,6 +8,7 @@
 #include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/sim/embedded_rig.hpp"
 
 #include <unistd.h>
 
@@ -31,7 +32,7 @@ inline daemon::DaemonOptions daemon_options(const std::string& tag) {
   o.rig.rt_priority = 80;
   o.rig.socket_path = "/tmp/rigdrive-test-" + tag + "-" + std::to_string(::getpid()) + ".sock";
   o.rig.recording_dir = recording_dir(tag);
-  o.embedded_sim = true;
+  o.open_bus = sim::embedded_trailer;
   o.use_lcm = false;
   o.lock_memory = false;
   o.socket_group_check = false;

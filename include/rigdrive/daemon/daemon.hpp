@@ -1,6 +1,6 @@
 #pragma once
-// rigdrived assembled: the CAN bus (SocketCAN, or an in-process bus with the simulated trailer
-// for demos and tests), the CAN session, the playback engine on the RT loop, and the non-RT
+// rigdrived assembled: the CAN bus (SocketCAN, or whatever bus the caller opens: rigdrived --sim
+// and the tests pass sim::embedded_trailer), the CAN session, the playback engine on the RT loop, and the non-RT
 // threads around it:
 //   recorder   woken by the RT loop: feeds the running play job (play_job.hpp), hands the RT
 //              side's request outcomes to the waiting clients (request_board.hpp), logs faults
@@ -14,10 +14,12 @@
 // Shutdown (SIGTERM, SIGINT, SIGHUP, SIGQUIT, request_shutdown): a playback in progress ramps out
 // first, its recording is finished and sent, then the threads stop and the process exits 0.
 
+#include "rigdrive/can/rig_bus.hpp"
 #include "rigdrive/rig/rig_config.hpp"
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -30,7 +32,9 @@ namespace rigdrive::daemon {
 
 struct DaemonOptions {
   rig::RigConfig rig;
-  bool embedded_sim = false;  // in-process bus with the simulated trailer (rigdrive-sim's plant)
+  // Opens the rig's bus at start(); empty: SocketCAN on rig.can_interface. rigdrived --sim passes
+  // sim::embedded_trailer (the simulated trailer on an in-process bus).
+  std::function<can::RigBus(const rig::RigConfig&)> open_bus;
   bool lock_memory = true;    // mlockall for the RT loop
   bool use_lcm = true;        // false: telemetry kept in memory (tests, machines without multicast)
   bool socket_group_check = true;  // false: any local user (tests without the group)
