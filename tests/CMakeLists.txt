@@ -5,6 +5,12 @@ include(GoogleTest)
 set(RIGDRIVE_TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
 find_program(RIGDRIVE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 
+# The parts depend one way (src/CMakeLists.txt): no part includes a part above it, relative includes
+# included (cmake/CheckPartIncludes.cmake).
+add_test(NAME part_includes COMMAND ${CMAKE_COMMAND} -DTABLE=${PROJECT_BINARY_DIR}/part-table.cmake
+  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckPartIncludes.cmake)
+set_tests_properties(part_includes PROPERTIES LABELS unit)
+
 file(GLOB test_parts LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(part_dir IN LISTS test_parts)
   if(NOT IS_DIRECTORY ${part_dir})
@@ -15,6 +21,13 @@ foreach(part_dir IN LISTS test_parts)
     continue()
   endif()
   file(GLOB part_sources CONFIGURE_DEPENDS ${part_dir}/*.cpp)
+  # One naming rule, so a test is found by the name of what it tests.
+  foreach(source IN LISTS part_sources)
+    get_filename_component(source_name ${source} NAME)
+    if(NOT source_name MATCHES "^test_")
+      message(FATAL_ERROR "${source}: test files are named test_<thing>.cpp")
+    endif()
+  endforeach()
   if(part_sources)
     set(target test_${part})
     add_executable(${target} ${part_sources})

@@ -39,7 +39,7 @@ int show(const ScheduleOptions& o) {
   const rigdrive::schedule::Schedule s = rigdrive::schedule::load_schedule(o.file);
   rigdrive::schedule::Plan plan = rigdrive::schedule::make_plan(s);
   rigdrive::schedule::measure_blocks(plan);
-  std::optional<rigdrive::daemon::RigConfig> rig;
+  std::optional<rigdrive::rig::RigConfig> rig;
   if (!o.config.empty()) rig = rigdrive::daemon::load_rig_config(o.config);
   std::cout << rigdrive::schedule::describe(plan, s, rig ? &*rig : nullptr);
   if (!rig) return 0;

@@ -4,7 +4,7 @@
 #include "rigdrive/campaign/play_journal.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/daemon/config_file.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/limits/clip.hpp"
 #include "rigdrive/limits/constrain.hpp"
 
@@ -29,7 +29,7 @@ DriveLimits::DriveLimits(const LimitsStep& step, control::Rig& rig, const Campai
 
 std::optional<std::string> DriveLimits::refusal(const signal::TimeHistory& drive) const {
   if (rig_) {
-    if (auto r = daemon::check_drive(drive, *rig_)) return r->message();
+    if (auto r = rig::check_drive(drive, *rig_)) return r->message();
   }
   if (check_) return check_(drive);
   return std::nullopt;

@@ -6,7 +6,7 @@
 #include "progress.hpp"
 
 #include "rigdrive/campaign/campaign.hpp"
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/limits/actuator_limits.hpp"
 #include "rigdrive/limits/drive_solve.hpp"
 #include "rigdrive/limits/forward_model.hpp"
@@ -23,7 +23,7 @@ class DriveLimits {
   // `rig` is the campaign's rig as given (a DaemonRig is asked for its limits).
   DriveLimits(const LimitsStep& step, control::Rig& rig, const CampaignHooks& hooks);
 
-  const std::optional<daemon::RigConfig>& rig_limits() const { return rig_; }
+  const std::optional<rig::RigConfig>& rig_limits() const { return rig_; }
   // The policy solves drives within the limits: the forward model must be identified.
   bool solves() const { return rig_ && policy_ == LimitPolicy::optimize; }
 
@@ -43,7 +43,7 @@ class DriveLimits {
 
  private:
   LimitPolicy policy_;
-  std::optional<daemon::RigConfig> rig_;
+  std::optional<rig::RigConfig> rig_;
   std::function<std::optional<std::string>(const signal::TimeHistory&)> check_;
 };
 

@@ -20,7 +20,7 @@ constexpr double kMaxRateHz = 100000.0;
 // warning_level / abort_level (>= 0, 0 = none; abort above warning) and their counts of
 // consecutive samples; a count without its level is refused, as it would do nothing.
 void read_response_levels(const config::TomlReader& r, const toml::table& t, const std::string& p,
-                          ResponseChannelConfig& ch) {
+                          rig::ResponseChannelConfig& ch) {
   r.positive(t, p, "warning_level", ch.warning_level, true);
   r.positive(t, p, "abort_level", ch.abort_level, true);
   if (ch.warning_level > 0.0 && ch.abort_level > 0.0 && !(ch.abort_level > ch.warning_level)) {
@@ -28,8 +28,8 @@ void read_response_levels(const config::TomlReader& r, const toml::table& t, con
     const auto end = std::to_chars(warning, warning + sizeof warning, ch.warning_level).ptr;
     r.fail(t.get("abort_level"), p + "abort_level", "must be above warning_level (" + std::string(warning, end) + ")");
   }
-  r.integer(t, p, "warning_count", 1, config_bounds::max_level_count, ch.warning_count);
-  r.integer(t, p, "abort_count", 1, config_bounds::max_level_count, ch.abort_count);
+  r.integer(t, p, "warning_count", 1, rig::config_bounds::max_level_count, ch.warning_count);
+  r.integer(t, p, "abort_count", 1, rig::config_bounds::max_level_count, ch.abort_count);
   if (t.contains("warning_count") && ch.warning_level == 0.0) {
     r.fail(t.get("warning_count"), p + "warning_count", "has no warning_level to count for");
   }
@@ -38,11 +38,11 @@ void read_response_levels(const config::TomlReader& r, const toml::table& t, con
   }
 }
 
-RigConfig parse(const std::string& toml_text, const std::string& origin) {
+rig::RigConfig parse(const std::string& toml_text, const std::string& origin) {
   const toml::table root = config::parse_toml(toml_text, origin);
   const config::TomlReader r(origin);
   r.only(root, "", {"can", "playback", "rt", "lcm", "control", "recording", "actuator", "response"});
-  RigConfig c;
+  rig::RigConfig c;
   if (const toml::table* t = r.table(root, "", "can")) {
     r.only(*t, "can.", {"interface", "bit_rate"});
     r.text(*t, "can.", "interface", c.can_interface);
@@ -63,9 +63,9 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
     std::string pacing = "realtime";
     r.text(*t, "playback.", "pacing", pacing);
     if (pacing == "realtime") {
-      c.pacing = Pacing::realtime;
+      c.pacing = rig::Pacing::realtime;
     } else if (pacing == "lockstep") {
-      c.pacing = Pacing::lockstep;
+      c.pacing = rig::Pacing::lockstep;
     } else {
       r.fail(t->get("pacing"), "playback.pacing", "must be \"realtime\" or \"lockstep\"");
     }
@@ -103,7 +103,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
     const std::string p = "actuator[" + std::to_string(index++) + "].";
     r.only(t, p, {"name", "node", "scale_m", "stroke_min_m", "stroke_max_m", "max_velocity_m_s",
                   "max_acceleration_m_s2", "hold_position_m", "max_following_error_m"});
-    ActuatorConfig a;
+    rig::ActuatorConfig a;
     if (!t.contains("name")) r.fail(&t, p + "name", "every actuator needs a name");
     r.text(t, p, "name", a.name);
     long long node = index;
@@ -129,7 +129,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
       const toml::table& t = *n.as_table();
       const std::string p = "response[" + std::to_string(index++) + "].";
       r.only(t, p, {"name", "unit", "channel", "warning_level", "abort_level", "warning_count", "abort_count"});
-      ResponseChannelConfig ch;
+      rig::ResponseChannelConfig ch;
       if (!t.contains("name")) r.fail(&t, p + "name", "every response channel needs a name");
       r.text(t, p, "name", ch.name);
       r.text(t, p, "unit", ch.unit);
@@ -141,7 +141,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
     }
   }
   try {
-    validate(c);
+    rig::validate(c);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(origin + ": " + e.what());
   }
@@ -150,7 +150,7 @@ RigConfig parse(const std::string& toml_text, const std::string& origin) {
 
 }  // namespace
 
-RigConfig parse_rig_config(const std::string& toml_text, const std::string& origin) {
+rig::RigConfig parse_rig_config(const std::string& toml_text, const std::string& origin) {
   try {
     return parse(toml_text, origin);
   } catch (const config::ConfigFileError& e) {
@@ -158,7 +158,7 @@ RigConfig parse_rig_config(const std::string& toml_text, const std::string& orig
   }
 }
 
-RigConfig load_rig_config(const std::string& path) {
+rig::RigConfig load_rig_config(const std::string& path) {
   io::require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open the configuration file");

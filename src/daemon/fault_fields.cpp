@@ -9,15 +9,15 @@ namespace rigdrive::daemon {
 
 namespace {
 
-std::string response_name(const RigConfig& rig, int channel_1based) {
+std::string response_name(const rig::RigConfig& rig, int channel_1based) {
   if (channel_1based >= 1 && channel_1based <= static_cast<int>(rig.responses.size())) {
     return rig.responses[static_cast<std::size_t>(channel_1based - 1)].name;
   }
   return std::to_string(channel_1based);
 }
 
-std::string actuator_name(const RigConfig& rig, int node) {
-  for (const ActuatorConfig& a : rig.actuators) {
+std::string actuator_name(const rig::RigConfig& rig, int node) {
+  for (const rig::ActuatorConfig& a : rig.actuators) {
     if (a.node == node) return a.name;
   }
   return {};
@@ -32,7 +32,7 @@ std::string response_text(double v) {
 
 }  // namespace
 
-std::string last_fault_fields(const EngineStatus& s, const RigConfig& rig) {
+std::string last_fault_fields(const EngineStatus& s, const rig::RigConfig& rig) {
   const FaultCause cause = s.last_fault.load(std::memory_order_acquire);
   std::ostringstream out;
   out << " last_fault=" << to_string(cause);
@@ -63,9 +63,9 @@ std::string last_fault_fields(const EngineStatus& s, const RigConfig& rig) {
   return out.str();
 }
 
-std::string warning_line(const ResponseWarning& w, const RigConfig& rig) {
+std::string warning_line(const ResponseWarning& w, const rig::RigConfig& rig) {
   std::ostringstream out;
-  const ResponseChannelConfig* ch =
+  const rig::ResponseChannelConfig* ch =
       w.channel >= 0 && w.channel < static_cast<int>(rig.responses.size()) ? &rig.responses[static_cast<std::size_t>(w.channel)] : nullptr;
   out << "warning channel=" << (ch != nullptr ? ch->name : std::to_string(w.channel + 1));
   if (ch != nullptr && !ch->unit.empty() && ch->unit.find(' ') == std::string::npos) out << " unit=" << ch->unit;

@@ -1,9 +1,11 @@
 #include "rigdrive/daemon/play_job.hpp"
 
 #include "rigdrive/daemon/control_messages.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/daemon/fault_fields.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/rig/drive_check.hpp"
+#include "rigdrive/rt/clock.hpp"
 
 #include <cmath>
 #include <ctime>
@@ -16,14 +18,14 @@ namespace rigdrive::daemon {
 // Every channel a drive may carry (the actuators, and room for as many channels the rig ignores
 // as it has responses, plus two) as 4-byte values for max_drive_s, padded by 4096 samples per
 // channel (RPC III groups), plus 256 KiB of header. Computed in double: no overflow to wrap.
-std::size_t max_drive_bytes(const RigConfig& rig) {
+std::size_t max_drive_bytes(const rig::RigConfig& rig) {
   const double samples = std::ceil(rig.max_drive_s * rig.sample_rate_hz) + 4096.0;
   const double channels = static_cast<double>(rig.actuators.size() + rig.responses.size()) + 2.0;
   const double bytes = 256.0 * 1024.0 + channels * samples * 4.0;
   return bytes >= static_cast<double>(max_blob_bytes) ? max_blob_bytes : static_cast<std::size_t>(bytes);
 }
 
-PlayJob::PlayJob(const RigConfig& rig, RequestBoard& board, const EngineStatus& status,
+PlayJob::PlayJob(const rig::RigConfig& rig, RequestBoard& board, const EngineStatus& status,
                  std::chrono::milliseconds answer_timeout, std::function<void(const std::string&)> log)
     : rig_(rig), board_(board), status_(status), answer_timeout_(answer_timeout), log_(std::move(log)) {}
 
@@ -72,9 +74,9 @@ bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
     ch.send_line(std::string("refused cannot read the drive: ") + e.what());
     return true;
   }
-  std::optional<DriveRefusal> refusal;
+  std::optional<rig::DriveRefusal> refusal;
   try {
-    refusal = check_drive(drive, rig_);
+    refusal = rig::check_drive(drive, rig_);
   } catch (const std::exception& e) {
     ch.send_line(std::string("refused ") + e.what());
     return true;
@@ -235,13 +237,8 @@ bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
 // <recording_dir>/play-<UTC time>-<n>.rsp: sortable by time, unique within a daemon's life
 // (two playbacks in one second differ by n) and across restarts (the time moves on).
 std::string PlayJob::next_recording_path() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
   return (std::filesystem::path(rig_.recording_dir) /
-          ("play-" + std::string(stamp) + "-" + std::to_string(++recordings_) + ".rsp"))
+          ("play-" + rt::utc_stamp(std::time(nullptr)) + "-" + std::to_string(++recordings_) + ".rsp"))
       .string();
 }
 

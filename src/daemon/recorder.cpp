@@ -16,7 +16,7 @@ io::Rpc3Header recording_records(const Recording& rec) {
   return h;
 }
 
-Recorder::Recorder(const RigConfig& rig, long long drive_samples, RecordingFile file)
+Recorder::Recorder(const rig::RigConfig& rig, long long drive_samples, RecordingFile file)
     : rig_(rig),
       drive_samples_(drive_samples),
       n_(static_cast<int>(rig.actuators.size())),
@@ -160,22 +160,6 @@ Recording Recorder::result() const {
   rec.file = file_done_;
   rec.file_error = file_error_;
   return rec;
-}
-
-void write_recording(const Recording& rec, const std::string& path, const std::string& full_path) {
-  io::Rpc3WriteOptions o;
-  o.floating_point = true;  // responses in SI units as measured; no quantization of a recording
-  o.time_type = io::Rpc3TimeType::Response;
-  o.operation = "rigdrived";
-  o.extra = recording_records(rec);
-  if (rec.window.samples() > 0) {
-    io::Rpc3Header window_records = o.extra;
-    window_records.erase("RIGDRIVE_FIRST_PLAY_SAMPLE");  // the window starts at the first played sample
-    io::Rpc3WriteOptions w = o;
-    w.extra = window_records;
-    io::write_rpc3(path, rec.window, w);
-  }
-  if (!full_path.empty() && rec.full.samples() > 0) io::write_rpc3(full_path, rec.full, o);
 }
 
 }  // namespace rigdrive::daemon

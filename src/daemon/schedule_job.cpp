@@ -68,7 +68,7 @@ std::vector<std::pair<long long, std::filesystem::path>> finished_records(const 
 struct ScheduleJob::Session {
   schedule::Schedule sched;
   schedule::Plan plan;
-  RigConfig rig;
+  rig::RigConfig rig;
   std::string dir;
   std::string progress_path;
   std::string summary_path;
@@ -111,7 +111,7 @@ struct ScheduleJob::Session {
   long long records_dropped = 0;
 };
 
-ScheduleJob::ScheduleJob(const RigConfig& rig, RequestBoard& board, const EngineStatus& status,
+ScheduleJob::ScheduleJob(const rig::RigConfig& rig, RequestBoard& board, const EngineStatus& status,
                          std::chrono::milliseconds answer_timeout, std::function<void(const std::string&)> log)
     : rig_(rig), board_(board), status_(status), answer_timeout_(answer_timeout), log_(std::move(log)) {}
 
@@ -137,7 +137,7 @@ namespace {
 
 // Reads, unrolls, measures and checks; throws with the reason.
 // The checked drives' rows go to `dir` (the schedule's state folder), to be played from there.
-std::unique_ptr<ScheduleJob::Session> prepare(const RigConfig& rig, const std::string& path, const std::string& dir) {
+std::unique_ptr<ScheduleJob::Session> prepare(const rig::RigConfig& rig, const std::string& path, const std::string& dir) {
   auto s = std::make_unique<ScheduleJob::Session>();
   s->dir = dir;
   std::error_code ec;
@@ -147,7 +147,7 @@ std::unique_ptr<ScheduleJob::Session> prepare(const RigConfig& rig, const std::s
   schedule::measure_blocks(s->plan);
   if (const auto refusal = schedule::check_plan(s->plan, rig, dir)) throw std::runtime_error(refusal->message());
   s->rig = rig;
-  for (const ResponseChannelConfig& c : rig.responses) s->channels.push_back(c.name);
+  for (const rig::ResponseChannelConfig& c : rig.responses) s->channels.push_back(c.name);
   return s;
 }
 
@@ -421,8 +421,8 @@ void ScheduleJob::play_done(Session& s, long long play) {
 
 void ScheduleJob::start_record(Session& s, long long play) {
   std::vector<signal::ChannelInfo> channels;
-  for (const ResponseChannelConfig& c : rig_.responses) channels.push_back({c.name, c.unit});
-  for (const ActuatorConfig& a : rig_.actuators) channels.push_back({a.name + "_COMMAND", "m"});
+  for (const rig::ResponseChannelConfig& c : rig_.responses) channels.push_back({c.name, c.unit});
+  for (const rig::ActuatorConfig& a : rig_.actuators) channels.push_back({a.name + "_COMMAND", "m"});
   io::Rpc3StreamOptions o;
   o.operation = "rigdrived schedule";
   o.reserve_samples = s.plan.blocks[static_cast<std::size_t>(s.plan.plays[static_cast<std::size_t>(play)].block)].samples;

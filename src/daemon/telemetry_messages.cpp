@@ -47,11 +47,11 @@ rigdrive_lcm::fault_t to_message(const FaultEvent& e, std::int64_t utime_us) {
   return m;
 }
 
-std::vector<rigdrive_lcm::warning_t> warnings_of(const TickRecord& r, const RigConfig& rig) {
+std::vector<rigdrive_lcm::warning_t> warnings_of(const TickRecord& r, const rig::RigConfig& rig) {
   std::vector<rigdrive_lcm::warning_t> out;
   for (int j = 0; j < r.responses && j < static_cast<int>(rig.responses.size()); ++j) {
     if ((r.response_warning & (std::uint64_t{1} << j)) == 0) continue;
-    const ResponseChannelConfig& ch = rig.responses[static_cast<std::size_t>(j)];
+    const rig::ResponseChannelConfig& ch = rig.responses[static_cast<std::size_t>(j)];
     rigdrive_lcm::warning_t m;
     m.utime = r.utime_us;
     m.tick = static_cast<std::int32_t>(r.tick);

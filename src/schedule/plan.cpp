@@ -1,6 +1,6 @@
 #include "rigdrive/schedule/plan.hpp"
 
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/io/file_error.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/sample_rate.hpp"
@@ -101,7 +101,7 @@ void measure_blocks(Plan& plan) {
   }
 }
 
-double plan_seconds(const Plan& plan, const daemon::RigConfig* rig) {
+double plan_seconds(const Plan& plan, const rig::RigConfig* rig) {
   double samples = 0.0;
   for (std::size_t i = 0; i < plan.plays.size(); ++i) {
     samples += static_cast<double>(plan.blocks[static_cast<std::size_t>(plan.plays[i].block)].samples + plan.join_samples(i));
@@ -122,7 +122,7 @@ std::string clock_text(double seconds) {
 }
 }  // namespace
 
-std::string describe(const Plan& plan, const Schedule& s, const daemon::RigConfig* rig) {
+std::string describe(const Plan& plan, const Schedule& s, const rig::RigConfig* rig) {
   std::ostringstream out;
   out.precision(6);
   out << "schedule " << plan.schedule_path << ": " << s.repeats << (s.repeats == 1 ? " pass" : " passes")
@@ -152,10 +152,10 @@ std::string describe(const Plan& plan, const Schedule& s, const daemon::RigConfi
   return out.str();
 }
 
-signal::TimeHistory scale_drive(signal::TimeHistory drive, const Block& b, const daemon::RigConfig& rig) {
+signal::TimeHistory scale_drive(signal::TimeHistory drive, const Block& b, const rig::RigConfig& rig) {
   std::vector<Eigen::Index> columns;
   try {
-    columns = daemon::map_drive_channels(drive, rig);
+    columns = rig::map_drive_channels(drive, rig);
   } catch (const std::exception& e) {
     throw ScheduleError(where(b) + ": " + e.what());
   }

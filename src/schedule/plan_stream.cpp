@@ -1,19 +1,19 @@
 #include "rigdrive/schedule/plan_stream.hpp"
 
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 
 #include <algorithm>
 
 namespace rigdrive::schedule {
 
-void write_plan_rows(const Plan& plan, const daemon::RigConfig& rig, const std::string& dir) {
+void write_plan_rows(const Plan& plan, const rig::RigConfig& rig, const std::string& dir) {
   for (std::size_t b = 0; b < plan.blocks.size(); ++b) {
     const signal::TimeHistory d = scale_drive(read_block_drive(plan.blocks[b]), plan.blocks[b], rig);
-    write_block_rows(block_rows_path(dir, static_cast<int>(b)), d, daemon::map_drive_channels(d, rig));
+    write_block_rows(block_rows_path(dir, static_cast<int>(b)), d, rig::map_drive_channels(d, rig));
   }
 }
 
-PlanStream::PlanStream(const Plan& plan, const daemon::RigConfig& rig, std::size_t first_play, std::string rows_dir)
+PlanStream::PlanStream(const Plan& plan, const rig::RigConfig& rig, std::size_t first_play, std::string rows_dir)
     : plan_(plan), rig_(rig), rows_dir_(std::move(rows_dir)), play_(first_play) {
   if (first_play >= plan.plays.size()) throw ScheduleError(plan.schedule_path + ": no play " + std::to_string(first_play) + " to start at");
   for (std::size_t i = first_play; i < plan.plays.size(); ++i) {

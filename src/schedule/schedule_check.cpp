@@ -39,7 +39,7 @@ Ends ends_of(const signal::TimeHistory& d, const std::vector<Eigen::Index>& colu
 // The seam from `a` into `b` through `join` taper rows: a's last two samples, the taper, b's
 // first two. Velocity between neighbours, acceleration at every inner row.
 std::optional<ScheduleRefusal> check_seam(const Block& from, const Ends& a, const Block& to, const Ends& b, long long join,
-                                          const daemon::RigConfig& rig) {
+                                          const rig::RigConfig& rig) {
   const int n = static_cast<int>(rig.actuators.size());
   std::vector<std::vector<double>> rows;
   rows.emplace_back(a.tail.begin(), a.tail.begin() + n);
@@ -70,7 +70,7 @@ std::optional<ScheduleRefusal> check_seam(const Block& from, const Ends& a, cons
                                                        : (join > 0 ? "the join" : "the step (join_s = 0)") +
                                                              std::string(" from ") + from.label + " into " + to.label;
   for (int c = 0; c < n; ++c) {
-    const daemon::ActuatorConfig& act = rig.actuators[static_cast<std::size_t>(c)];
+    const rig::ActuatorConfig& act = rig.actuators[static_cast<std::size_t>(c)];
     // Velocities first, then accelerations, as the drive check does: a step shows as the
     // velocity into the sample after it.
     for (std::size_t i = 1; i < rows.size(); ++i) {
@@ -102,18 +102,18 @@ std::string ScheduleRefusal::message() const {
   return m + refusal.message();
 }
 
-std::optional<ScheduleRefusal> check_plan(const Plan& plan, const daemon::RigConfig& rig, const std::string& rows_dir) {
+std::optional<ScheduleRefusal> check_plan(const Plan& plan, const rig::RigConfig& rig, const std::string& rows_dir) {
   std::vector<Ends> ends;
   for (const Block& b : plan.blocks) {
     const signal::TimeHistory scaled = scale_drive(read_block_drive(b), b, rig);
-    std::optional<daemon::DriveRefusal> r;
+    std::optional<rig::DriveRefusal> r;
     try {
-      r = daemon::check_drive(scaled, rig);
+      r = rig::check_drive(scaled, rig);
     } catch (const std::exception& e) {
       throw ScheduleError(entry_text(b) + ": " + e.what());
     }
     if (r) return ScheduleRefusal{entry_text(b), "", *r};
-    const std::vector<Eigen::Index> columns = daemon::map_drive_channels(scaled, rig);
+    const std::vector<Eigen::Index> columns = rig::map_drive_channels(scaled, rig);
     ends.push_back(ends_of(scaled, columns));
     if (!rows_dir.empty()) {
       try {

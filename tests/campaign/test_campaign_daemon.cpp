@@ -10,9 +10,10 @@
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/daemon/config_file.hpp"
 #include "rigdrive/daemon/daemon.hpp"
-#include "rigdrive/daemon/drive_check.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/limits/actuator_limits.hpp"
+#include "rigdrive/sim/embedded_rig.hpp"
 
 #include <gtest/gtest.h>
 
@@ -31,10 +32,10 @@ namespace {
 daemon::DaemonOptions daemon_options(const fs::path& dir) {
   daemon::DaemonOptions o;
   o.rig = daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
-  o.rig.pacing = daemon::Pacing::lockstep;
+  o.rig.pacing = rig::Pacing::lockstep;
   o.rig.socket_path = (dir / "control.sock").string();
   o.rig.recording_dir = (dir / "recordings").string();
-  o.embedded_sim = true;
+  o.open_bus = sim::embedded_trailer;
   o.use_lcm = false;
   o.lock_memory = false;
   o.socket_group_check = false;
@@ -47,7 +48,7 @@ void expect_every_best_drive_within(const campaign::CampaignOutcome& outcome, co
   for (const auto& s : outcome.strategies) {
     ASSERT_FALSE(s.result.steps.empty()) << s.key << ": " << s.result.stop_reason << "\n" << log;
     EXPECT_TRUE(s.result.refusal.empty()) << s.key << ": " << s.result.refusal << "\n" << log;
-    const auto refusal = daemon::check_drive(s.result.best_step().drive, shipped);
+    const auto refusal = rig::check_drive(s.result.best_step().drive, shipped);
     EXPECT_FALSE(refusal.has_value()) << s.key << ": " << (refusal ? refusal->message() : "");
   }
 }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 using namespace rigdrive::daemon;
+using namespace rigdrive::rig;
 
 namespace {
 

@@ -26,7 +26,7 @@ struct Played {
   PlaybackState state = PlaybackState::idle;
 };
 
-Played play(const daemon::RigConfig& cfg, const signal::TimeHistory& drive) {
+Played play(const rig::RigConfig& cfg, const signal::TimeHistory& drive) {
   test::EngineRig rig(cfg);
   const daemon::LoadedDrive loaded = daemon::load_drive(drive, rig.rig);
   daemon::Recorder recorder(rig.rig, loaded.samples);
@@ -66,14 +66,14 @@ class ResponseLimits : public ::testing::Test {
     peak_ = peak(reference_.rec.window, 0);
     ASSERT_GT(peak_, 1.0) << "the drive must shake the spindle";
   }
-  const daemon::RigConfig cfg_ = test::trailer_rig();
+  const rig::RigConfig cfg_ = test::trailer_rig();
   const signal::TimeHistory drive_ = test::smooth_drive(3.0);
   Played reference_;
   double peak_ = 0;
 };
 
 // Checks that `p` ended in a response_abort of channel 0 at full-record row `row` and ramped out.
-void expect_abort_at(const Played& p, const Played& reference, const daemon::RigConfig& cfg, Eigen::Index row) {
+void expect_abort_at(const Played& p, const Played& reference, const rig::RigConfig& cfg, Eigen::Index row) {
   ASSERT_FALSE(p.faults.empty());
   const daemon::FaultEvent& e = p.faults[0];
   EXPECT_EQ(e.cause, FaultCause::response_abort) << daemon::describe(e);
@@ -103,7 +103,7 @@ void expect_abort_at(const Played& p, const Played& reference, const daemon::Rig
 }  // namespace
 
 TEST_F(ResponseLimits, AbortLevelExceededFaultsAndRampsOutNamingChannelSampleValue) {
-  daemon::RigConfig cfg = cfg_;
+  rig::RigConfig cfg = cfg_;
   cfg.responses[0].abort_level = 0.5 * peak_;
   const auto expected = count_reached(reference_.rec.full, 0, cfg.responses[0].abort_level, 1);
   ASSERT_FALSE(expected.empty());
@@ -124,7 +124,7 @@ TEST_F(ResponseLimits, AbortCountsConsecutiveSamples) {
   ASSERT_GE(r, 2) << "an excursion of one sample cannot show the count";
   for (const int count : {r, r + 1}) {
     SCOPED_TRACE("abort_count " + std::to_string(count));
-    daemon::RigConfig cfg = cfg_;
+    rig::RigConfig cfg = cfg_;
     cfg.responses[0].abort_level = level;
     cfg.responses[0].abort_count = count;
     const auto expected = count_reached(reference_.rec.full, 0, level, count);
@@ -141,7 +141,7 @@ TEST_F(ResponseLimits, AbortCountsConsecutiveSamples) {
     }
   }
   // A count no excursion reaches: the drive plays to its end.
-  daemon::RigConfig cfg = cfg_;
+  rig::RigConfig cfg = cfg_;
   cfg.responses[0].abort_level = level;
   cfg.responses[0].abort_count = static_cast<int>(reference_.rec.full.samples());
   const Played p = play(cfg, drive_);
@@ -150,7 +150,7 @@ TEST_F(ResponseLimits, AbortCountsConsecutiveSamples) {
 }
 
 TEST_F(ResponseLimits, WarningLevelExceededWarnsOncePerExcursionAndPlaysToTheEnd) {
-  daemon::RigConfig cfg = cfg_;
+  rig::RigConfig cfg = cfg_;
   cfg.responses[0].warning_level = 0.4 * peak_;
   cfg.responses[0].warning_count = 3;
   const auto expected = count_reached(reference_.rec.full, 0, cfg.responses[0].warning_level, 3);
@@ -174,7 +174,7 @@ TEST_F(ResponseLimits, WarningLevelExceededWarnsOncePerExcursionAndPlaysToTheEnd
 }
 
 TEST_F(ResponseLimits, WarningsBeforeAnAbortAreKept) {
-  daemon::RigConfig cfg = cfg_;
+  rig::RigConfig cfg = cfg_;
   cfg.responses[1].warning_level = 0.2 * peak(reference_.rec.window, 1);
   cfg.responses[0].abort_level = 0.7 * peak_;
   const auto abort_at = count_reached(reference_.rec.full, 0, cfg.responses[0].abort_level, 1);
@@ -196,7 +196,7 @@ TEST_F(ResponseLimits, WarningsBeforeAnAbortAreKept) {
 TEST(ResponseLimitsWithLosses, ALostSampleNeitherCountsNorEndsARun) {
   // Answers dropped at random (reproducibly): the warnings each tick marks must follow the count
   // over the samples that arrived, read from the tick records themselves (which answers came).
-  daemon::RigConfig cfg = test::trailer_rig();
+  rig::RigConfig cfg = test::trailer_rig();
   cfg.lockstep_timeout_s = 0.01;     // a dropped answer costs one short wait
   cfg.max_consecutive_lost = 1000;   // losses are the point here, not a fault
   cfg.responses[0].warning_level = 0.5;

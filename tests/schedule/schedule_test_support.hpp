@@ -2,7 +2,7 @@
 // Drives and schedules on disk for the schedule tests: a scratch folder per test, the trailer
 // rig's two actuators, drives as RPC III files.
 
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
@@ -66,13 +66,13 @@ inline signal::TimeHistory burst(double seconds, double amplitude_m, double hz =
   return d;
 }
 
-inline daemon::RigConfig two_actuator_rig() {
-  daemon::RigConfig rig;
+inline rig::RigConfig two_actuator_rig() {
+  rig::RigConfig rig;
   rig.sample_rate_hz = 204.8;
   rig.ramp_in_s = 0.25;
   rig.ramp_out_s = 0.25;
   for (int i = 0; i < 2; ++i) {
-    daemon::ActuatorConfig a;
+    rig::ActuatorConfig a;
     a.name = i == 0 ? "LEFT_Z" : "RIGHT_Z";
     a.node = static_cast<std::uint8_t>(i + 1);
     a.stroke_min_m = -0.08;
@@ -83,7 +83,7 @@ inline daemon::RigConfig two_actuator_rig() {
   }
   rig.responses.push_back({"SPINDLE_L_AZ", "m/s^2", 1});
   rig.responses.push_back({"SPINDLE_R_AZ", "m/s^2", 2});
-  daemon::validate(rig);
+  rig::validate(rig);
   return rig;
 }
 

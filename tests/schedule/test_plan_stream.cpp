@@ -17,7 +17,7 @@ struct Row {
   double left, right;
 };
 
-std::vector<Row> play_out(const schedule::Plan& p, const daemon::RigConfig& rig, std::size_t first, const std::string& dir) {
+std::vector<Row> play_out(const schedule::Plan& p, const rig::RigConfig& rig, std::size_t first, const std::string& dir) {
   schedule::write_plan_rows(p, rig, dir);
   // Chunks of 4096 rows: the drives here are shorter, the chunk boundary is tested below.
   schedule::PlanStream s(p, rig, first, dir);
@@ -38,7 +38,7 @@ TEST(PlanStream, RepeatsBackToBackJoinsTaperedLevelsAboutHold) {
   schedule::Plan p = schedule::make_plan(schedule::load_schedule(
       dir.write("S.toml", "[[entry]]\ndrive = \"a.drv\"\nrepeats = 2\n[[entry]]\ndrive = \"b.drv\"\nlevel = 0.5\njoin_s = 0.1\n")));
   schedule::measure_blocks(p);
-  daemon::RigConfig rig = test::two_actuator_rig();
+  rig::RigConfig rig = test::two_actuator_rig();
   rig.actuators[0].hold_position_m = 0.002;
   const auto rows = play_out(p, rig, 0, dir.file(""));
   const long long na = a.samples(), nb = b.samples(), join = 20;  // 0.1 s at 204.8 Hz

@@ -21,6 +21,8 @@
 #include "rigdrive/schedule/progress_file.hpp"
 #include "rigdrive/sim/trailer.hpp"
 
+#include "play_record.hpp"
+
 #include <gtest/gtest.h>
 
 #include <linux/can.h>
@@ -51,6 +53,8 @@ extern char** environ;
 
 using namespace rigdrive;
 using namespace rigdrive::can;
+using rigdrive::test::play_record;
+using rigdrive::test::PlaybackResult;
 using namespace std::chrono_literals;
 
 namespace {
@@ -467,23 +471,23 @@ TEST(VcanSocket, BusOffErrorFrameSetsTheStateAndRestartClearsIt) {
 namespace {
 
 // The daemon's trailer rig on vcan0: lockstep, generous timeouts for QEMU's stalls.
-daemon::RigConfig vcan_trailer_rig() {
-  daemon::RigConfig rig;
+rig::RigConfig vcan_trailer_rig() {
+  rig::RigConfig rig;
   rig.sample_rate_hz = rate;
-  rig.pacing = daemon::Pacing::lockstep;
+  rig.pacing = rig::Pacing::lockstep;
   rig.lockstep_timeout_s = 0.5;
   rig.ramp_in_s = 0.25;
   rig.ramp_out_s = 0.25;
   rig.max_consecutive_lost = 1 << 20;  // only the bus state may raise this fault
   rig.heartbeat_timeout_s = 5.0;       // QEMU stalls must not look like a lost node
   for (int i = 0; i < 2; ++i) {
-    daemon::ActuatorConfig a;
+    rig::ActuatorConfig a;
     a.name = "A" + std::to_string(i + 1);
     a.node = static_cast<std::uint8_t>(i + 1);
     rig.actuators.push_back(a);
   }
   rig.responses = {{"R1", "m/s^2", 1}, {"R2", "m/s^2", 2}};
-  daemon::validate(rig);
+  rig::validate(rig);
   return rig;
 }
 
@@ -500,7 +504,7 @@ signal::TimeHistory tapered_sine(Eigen::Index samples) {
 }
 
 // The command of the ramp out in `rec` (the last ramp_out ticks) is a ramp to hold, not a step.
-void expect_ramped_out(const daemon::Recording& rec, const daemon::RigConfig& rig) {
+void expect_ramped_out(const daemon::Recording& rec, const rig::RigConfig& rig) {
   const Eigen::Index cmd = rec.full.find_channel("CMD_A1");
   const Eigen::Index last = rec.full.samples() - 1;
   const int ramp_out = rig.ramp_ticks(rig.ramp_out_s);
@@ -518,7 +522,7 @@ struct VcanPlay {
   std::vector<daemon::FaultEvent> faults;
   daemon::PlaybackState state = daemon::PlaybackState::idle;
 };
-VcanPlay play_on_vcan(const daemon::RigConfig& rig, const signal::TimeHistory& drive) {
+VcanPlay play_on_vcan(const rig::RigConfig& rig, const signal::TimeHistory& drive) {
   SocketCanBus host = open_host();
   can::PlaybackSession session(host, daemon::session_config(rig));
   rt::Handoff<daemon::TickRecord> records(8192);
@@ -553,7 +557,7 @@ double half_peak_left(const signal::TimeHistory& drive) {
 // sample and value (the recorded response holds it, and nothing before it was beyond), ramped out.
 TEST(VcanDaemon, ResponseBeyondItsAbortLevelFaultsAndRampsOut) {
   auto sim = start_sim();
-  daemon::RigConfig rig = vcan_trailer_rig();
+  rig::RigConfig rig = vcan_trailer_rig();
   const signal::TimeHistory drive = tapered_sine(1000);
   const double level = half_peak_left(drive);
   rig.responses[0].abort_level = level;
@@ -582,7 +586,7 @@ TEST(VcanDaemon, ResponseBeyondItsAbortLevelFaultsAndRampsOut) {
 // A warning level over vcan0: the drive plays to its end, each excursion warned once.
 TEST(VcanDaemon, ResponseBeyondItsWarningLevelWarnsAndPlaysOn) {
   auto sim = start_sim();
-  daemon::RigConfig rig = vcan_trailer_rig();
+  rig::RigConfig rig = vcan_trailer_rig();
   const signal::TimeHistory drive = tapered_sine(1000);
   const double level = half_peak_left(drive);
   rig.responses[0].warning_level = level;
@@ -608,7 +612,7 @@ TEST(VcanDaemon, ResponseBeyondItsWarningLevelWarnsAndPlaysOn) {
 
 TEST(VcanDaemon, BusOffWhilePlayingFaultsAndRampsOut) {
   auto sim = start_sim();
-  const daemon::RigConfig rig = vcan_trailer_rig();
+  const rig::RigConfig rig = vcan_trailer_rig();
   SocketCanBus host = open_host();
   can::PlaybackSession session(host, daemon::session_config(rig));
   rt::Handoff<daemon::TickRecord> records(8192);

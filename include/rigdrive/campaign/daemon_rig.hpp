@@ -4,7 +4,7 @@
 // nothing moves), plays it in real time over CAN and returns the recorded play window.
 
 #include "rigdrive/control/rig.hpp"
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 
 #include <functional>
 #include <optional>
@@ -23,17 +23,15 @@ class DaemonRig final : public control::Rig {
   std::string describe() const override;
   // Called with (sample, samples) while a drive plays.
   std::function<void(long long, long long)> on_progress;
-  long long lost_ticks_last_play() const { return lost_last_; }
   // The limits the daemon checks every drive against (its `limits` request), or nullopt from a
   // rigdrived too old to say them.
-  std::optional<daemon::RigConfig> limits() const;
+  std::optional<rig::RigConfig> limits() const;
 
  private:
   std::string socket_;
   Eigen::Index drive_channels_ = 0, response_channels_ = 0;
   double sample_rate_ = 0.0;
   std::string status_;
-  long long lost_last_ = 0;
 };
 
 }  // namespace rigdrive::campaign

@@ -9,16 +9,16 @@
 
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/recorder.hpp"
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 
 #include <string>
 
 namespace rigdrive::daemon {
 
 // " last_fault=CAUSE ..." (leading space), from the engine's latched fault.
-std::string last_fault_fields(const EngineStatus& status, const RigConfig& rig);
+std::string last_fault_fields(const EngineStatus& status, const rig::RigConfig& rig);
 
 // "warning channel=... sample=... value=... level=..." (one line of a play's result).
-std::string warning_line(const ResponseWarning& w, const RigConfig& rig);
+std::string warning_line(const ResponseWarning& w, const rig::RigConfig& rig);
 
 }  // namespace rigdrive::daemon

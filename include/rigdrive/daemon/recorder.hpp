@@ -60,7 +60,7 @@ struct RecordingFile {
 class Recorder {
  public:
   // With a file, creates PATH.partial at once and throws io::FileError if it cannot.
-  Recorder(const RigConfig& rig, long long drive_samples, RecordingFile file = {});
+  Recorder(const rig::RigConfig& rig, long long drive_samples, RecordingFile file = {});
   ~Recorder();
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
@@ -78,7 +78,7 @@ class Recorder {
   void record_file_error(const std::exception& e);
   void update_file_records();
 
-  RigConfig rig_;
+  rig::RigConfig rig_;
   long long drive_samples_;
   int n_ = 0;
   int m_ = 0;
@@ -103,11 +103,6 @@ class Recorder {
   std::string file_error_;
   long long flush_every_ = 1;
 };
-
-// Writes a recording kept in memory as RPC III: `path` gets the play window (TIME_TYPE RESPONSE),
-// and, when `full_path` is not empty, the full record with the ramps. Header records RIGDRIVE_*
-// say how the playback went (lost ticks, completed, fault). Atomic (temp file, fsync, rename).
-void write_recording(const Recording& rec, const std::string& path, const std::string& full_path);
 
 // The header records RIGDRIVE_* that describe a playback, as both kinds of file carry them.
 io::Rpc3Header recording_records(const Recording& rec);

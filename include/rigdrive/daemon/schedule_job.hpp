@@ -21,7 +21,7 @@
 
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/request_board.hpp"
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -56,7 +56,7 @@ struct ScheduleSnapshot {
 
 class ScheduleJob {
  public:
-  ScheduleJob(const RigConfig& rig, RequestBoard& board, const EngineStatus& status, std::chrono::milliseconds answer_timeout,
+  ScheduleJob(const rig::RigConfig& rig, RequestBoard& board, const EngineStatus& status, std::chrono::milliseconds answer_timeout,
               std::function<void(const std::string&)> log);
   ~ScheduleJob();
 
@@ -89,7 +89,7 @@ class ScheduleJob {
   void finish_record(Session& s, long long play);
   void save_progress(Session& s, long long next_play, long long sample, const char* state);
 
-  RigConfig rig_;
+  rig::RigConfig rig_;
   RequestBoard& board_;
   const EngineStatus& status_;
   std::chrono::milliseconds answer_timeout_;

@@ -18,7 +18,7 @@ namespace rigdrive::daemon {
 rigdrive_lcm::sample_t to_message(const TickRecord& r);
 rigdrive_lcm::fault_t to_message(const FaultEvent& e, std::int64_t utime_us);
 // The response warnings a tick marks (TickRecord::response_warning), one message per channel.
-std::vector<rigdrive_lcm::warning_t> warnings_of(const TickRecord& r, const RigConfig& rig);
+std::vector<rigdrive_lcm::warning_t> warnings_of(const TickRecord& r, const rig::RigConfig& rig);
 
 struct StatusInputs {
   const EngineStatus* engine = nullptr;

@@ -8,7 +8,7 @@
 // taper from the previous drive's last sample to the next drive's first (0 s: a step, which the
 // schedule check then holds against the limits like any other pair of samples).
 
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/schedule/schedule_file.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
@@ -57,15 +57,15 @@ Plan make_plan(const Schedule& s);
 void measure_blocks(Plan& plan);
 
 // Seconds of drive, joins included, and of the ramps when `rig` is given (ramp in, ramp out).
-double plan_seconds(const Plan& plan, const daemon::RigConfig* rig = nullptr);
+double plan_seconds(const Plan& plan, const rig::RigConfig* rig = nullptr);
 // The printed plan: one line per entry (drive, level, repeats, each play's and the run's
 // seconds), then the plays and the total duration.
-std::string describe(const Plan& plan, const Schedule& s, const daemon::RigConfig* rig = nullptr);
+std::string describe(const Plan& plan, const Schedule& s, const rig::RigConfig* rig = nullptr);
 
 // A block's drive as in the file, and scaled about each actuator's hold position by the block's
 // level. Throw ScheduleError naming entry and file.
 signal::TimeHistory read_block_drive(const Block& b);  // as in the file
-signal::TimeHistory scale_drive(signal::TimeHistory drive, const Block& b, const daemon::RigConfig& rig);  // in place
+signal::TimeHistory scale_drive(signal::TimeHistory drive, const Block& b, const rig::RigConfig& rig);  // in place
 
 // The raised-cosine taper of `samples` rows from `from` to `to` (both excluded): row k (1-based)
 // is from + (to - from) (1 - cos(pi k / (samples + 1))) / 2.

@@ -8,7 +8,7 @@
 // Each row is tagged with the play it belongs to and its sample in that play's drive; the rows
 // of a join belong to the play they lead into, with samples -join .. -1.
 
-#include "rigdrive/daemon/rig_config.hpp"
+#include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/schedule/block_rows.hpp"
 #include "rigdrive/schedule/plan.hpp"
 
@@ -20,14 +20,14 @@
 namespace rigdrive::schedule {
 
 // Writes every block's row file into `dir` (without checking: check_plan does both).
-void write_plan_rows(const Plan& plan, const daemon::RigConfig& rig, const std::string& dir);
+void write_plan_rows(const Plan& plan, const rig::RigConfig& rig, const std::string& dir);
 
 class PlanStream {
  public:
   // Plays from `first_play` on (a resume starts at the interrupted play; no join into it: the
   // daemon's ramp in brings the rig there from hold), from the row files in `rows_dir`. Throws
   // ScheduleError when one is missing or cannot be read.
-  PlanStream(const Plan& plan, const daemon::RigConfig& rig, std::size_t first_play, std::string rows_dir);
+  PlanStream(const Plan& plan, const rig::RigConfig& rig, std::size_t first_play, std::string rows_dir);
 
   // Writes the next row (rig.actuators.size() values) to `row`; false when the plan is played out.
   bool next(double* row);
@@ -42,7 +42,7 @@ class PlanStream {
   void enter(std::size_t play);
 
   const Plan& plan_;
-  const daemon::RigConfig& rig_;
+  const rig::RigConfig& rig_;
   std::string rows_dir_;
   std::unique_ptr<BlockRows> drive_;  // the current play's block
   int drive_block_ = -1;
