@@ -6,6 +6,7 @@
 #include "rigdrive/schedule/plan_stream.hpp"
 #include "rigdrive/schedule/play_summary.hpp"
 #include "rigdrive/schedule/progress_file.hpp"
+#include "rigdrive/schedule/response_file.hpp"
 #include "rigdrive/schedule/schedule_check.hpp"
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include <deque>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <span>
 #include <sstream>
 
@@ -99,7 +101,9 @@ struct ScheduleJob::Session {
   long long current_sample = -1;
   long long rows_played = 0;
   std::unique_ptr<schedule::PlayStats> stats;
-  std::map<int, std::vector<float>> references;
+  std::set<int> references;  // the blocks whose first play's response is on disk
+  std::unique_ptr<schedule::ResponseFileReader> reference_reader;  // this play's reference
+  std::unique_ptr<schedule::ResponseFileWriter> reference_writer;  // or this play becoming one
   long long ticks_since_save = 0;
   long long plays_done = 0;  // of the whole plan, from the summary
   double drift_max = 0.0;
@@ -210,15 +214,11 @@ std::string ScheduleJob::resume() {
     return "refused the schedule " + p.schedule + " is complete (" + std::to_string(p.plays) + " plays)";
   }
   // The references of the entries' first plays, kept on disk when they were made.
-  const auto m = static_cast<long long>(s->channels.size());
+  const auto m = static_cast<int>(s->channels.size());
   for (std::size_t b = 0; b < s->plan.blocks.size(); ++b) {
-    const std::string f = reference_path(s->dir, static_cast<int>(b));
-    if (!std::filesystem::exists(f)) continue;
-    const std::string bytes = io::read_file_bytes(f);
-    if (static_cast<long long>(bytes.size()) != s->plan.blocks[b].samples * m * 4) continue;
-    std::vector<float> ref(bytes.size() / 4);
-    std::memcpy(ref.data(), bytes.data(), bytes.size());
-    s->references[static_cast<int>(b)] = std::move(ref);
+    if (schedule::reference_samples(reference_path(s->dir, static_cast<int>(b)), m) == s->plan.blocks[b].samples) {
+      s->references.insert(static_cast<int>(b));
+    }
   }
   s->first_play = static_cast<std::size_t>(next);
   return start(std::move(s));
@@ -391,15 +391,14 @@ void ScheduleJob::play_done(Session& s, long long play) {
   }
   ++s.plays_done;
   if (s.record) finish_record(s, play);
-  if (!s.references.count(p.block)) {
-    s.references[p.block] = s.stats->response();
-    const std::vector<float>& ref = s.references[p.block];
+  if (s.reference_writer) {
     try {
-      io::write_file_atomically(reference_path(s.dir, p.block),
-                                std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(ref.data()), ref.size() * 4));
+      s.reference_writer->commit();
+      s.references.insert(p.block);
     } catch (const std::exception& e) {
       log_(std::string("rigdrived: schedule: cannot keep the reference response: ") + e.what());
     }
+    s.reference_writer.reset();
   }
   const double drift = s.stats->max_drift();
   s.drift_max = std::max(s.drift_max, drift);
@@ -417,6 +416,36 @@ void ScheduleJob::play_done(Session& s, long long play) {
     ++s.warnings;
     log_("rigdrived: schedule: warning: " + why.str() + ", beyond drift_warning");
   }
+}
+
+void ScheduleJob::open_reference(Session& s, int block) {
+  s.reference_reader.reset();
+  s.reference_writer.reset();  // one of an unfinished play (a stop in between) is not a reference
+  const int m = static_cast<int>(s.channels.size());
+  const std::string path = reference_path(s.dir, block);
+  schedule::PlayStats::Reference reference;
+  schedule::PlayStats::Keep keep;
+  try {
+    if (s.references.count(block)) {
+      s.reference_reader = std::make_unique<schedule::ResponseFileReader>(path, m);
+      reference = [this, r = s.reference_reader.get(), failed = false](long long sample) mutable -> const float* {
+        if (failed) return nullptr;
+        try {
+          return r->row(sample);
+        } catch (const std::exception& e) {
+          failed = true;
+          log_(std::string("rigdrived: schedule: the drift reference stopped: ") + e.what());
+          return nullptr;
+        }
+      };
+    } else {
+      s.reference_writer = std::make_unique<schedule::ResponseFileWriter>(path, m);
+      keep = [w = s.reference_writer.get()](const float* row) { w->add(row); };
+    }
+  } catch (const std::exception& e) {
+    log_(std::string("rigdrived: schedule: no drift reference for this play: ") + e.what());
+  }
+  s.stats = std::make_unique<schedule::PlayStats>(m, std::move(reference), std::move(keep));
 }
 
 void ScheduleJob::start_record(Session& s, long long play) {
@@ -476,10 +505,7 @@ void ScheduleJob::add(const TickRecord& r) {
   const schedule::Play& p = s.plan.plays[static_cast<std::size_t>(play)];
   if (play != s.current_play) {
     s.current_play = play;
-    const auto ref = s.references.find(p.block);
-    s.stats = std::make_unique<schedule::PlayStats>(static_cast<int>(s.channels.size()),
-                                                    ref == s.references.end() ? nullptr : &ref->second);
-    s.stats->keep_response(ref == s.references.end());
+    open_reference(s, p.block);
     s.record.reset();  // an unfinished one (a stop in between) stays as its .partial file
     if (s.plan.record_every > 0 && play % s.plan.record_every == 0) start_record(s, play);
   }

@@ -18,9 +18,10 @@
 
 namespace rigdrive::schedule {
 
-PlayStats::PlayStats(int channels, const std::vector<float>* reference)
+PlayStats::PlayStats(int channels, Reference reference, Keep keep)
     : channels_(channels),
-      reference_(reference != nullptr && !reference->empty() ? reference : nullptr),
+      reference_(std::move(reference)),
+      keep_(std::move(keep)),
       sum_sq_(static_cast<std::size_t>(channels), 0.0),
       peak_(static_cast<std::size_t>(channels), 0.0),
       err_sq_(static_cast<std::size_t>(channels), 0.0),
@@ -33,18 +34,18 @@ PlayStats::PlayStats(int channels, const std::vector<float>* reference)
 void PlayStats::add(long long sample, const float* response, bool complete) {
   ++samples_;
   if (!complete) ++lost_;
-  const bool has_ref = reference_ != nullptr && (sample + 1) * channels_ <= static_cast<long long>(reference_->size());
+  const float* ref_row = reference_ ? reference_(sample) : nullptr;
+  if (keep_) keep_(response);
   for (int c = 0; c < channels_; ++c) {
     const double x = response[c];
     const auto i = static_cast<std::size_t>(c);
     sum_sq_[i] += x * x;
     peak_[i] = std::max(peak_[i], std::fabs(x));
-    if (has_ref) {
-      const double ref = (*reference_)[static_cast<std::size_t>(sample * channels_ + c)];
+    if (ref_row != nullptr) {
+      const double ref = ref_row[c];
       err_sq_[i] += (x - ref) * (x - ref);
       ref_sq_[i] += ref * ref;
     }
-    if (keep_) response_.push_back(response[c]);
     // signal::turning_points, gate 0, one sample at a time.
     std::vector<double>& tp = turning_[i];
     int& dir = direction_[i];

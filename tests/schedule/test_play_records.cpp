@@ -3,14 +3,17 @@
 
 #include "schedule_test_support.hpp"
 
+#include "rigdrive/io/file_error.hpp"
 #include "rigdrive/schedule/play_summary.hpp"
 #include "rigdrive/schedule/progress_file.hpp"
+#include "rigdrive/schedule/response_file.hpp"
 #include "rigdrive/schedule/schedule_file.hpp"
 #include "rigdrive/signal/damage.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 using namespace rigdrive;
@@ -23,7 +26,7 @@ TEST(PlayStats, RmsPeakAndDriftAgainstTheReference) {
     ref.push_back(k % 2 == 0 ? 1.0f : -1.0f);
     ref.push_back(2.0f);
   }
-  schedule::PlayStats s(2, &ref);
+  schedule::PlayStats s(2, [&](long long k) { return k < 4 ? ref.data() + 2 * k : nullptr; });
   for (int k = 0; k < 4; ++k) {
     const float x[2] = {1.1f * ref[static_cast<std::size_t>(2 * k)], 2.0f};
     s.add(k, x, k != 2);
@@ -36,11 +39,11 @@ TEST(PlayStats, RmsPeakAndDriftAgainstTheReference) {
   EXPECT_NEAR(s.drift(0), 0.1, 1e-6);
   EXPECT_EQ(s.drift(1), 0.0);
   EXPECT_NEAR(s.max_drift(), 0.1, 1e-6);
-  schedule::PlayStats first(2, nullptr);
-  first.keep_response(true);
+  std::vector<float> kept;
+  schedule::PlayStats first(2, {}, [&](const float* row) { kept.insert(kept.end(), row, row + 2); });
   for (int k = 0; k < 4; ++k) first.add(k, ref.data() + 2 * k, true);
   EXPECT_EQ(first.drift(0), 0.0);
-  EXPECT_EQ(first.response(), ref);
+  EXPECT_EQ(kept, ref);
 }
 
 TEST(PlayStats, PseudoDamageAsTheDamageMeasureComputesItOnTheWholeResponse) {
@@ -48,7 +51,7 @@ TEST(PlayStats, PseudoDamageAsTheDamageMeasureComputesItOnTheWholeResponse) {
   // sample must give what signal::pseudo_damage finds on the whole record.
   const auto d = test::burst(3.0, 1.0, 3.0);
   Eigen::MatrixXd x(d.samples(), 1);
-  schedule::PlayStats s(1, nullptr);
+  schedule::PlayStats s(1);
   for (Eigen::Index k = 0; k < d.samples(); ++k) {
     float v = static_cast<float>(d(k, 0) + 0.2 * std::sin(1.7 * static_cast<double>(k * k % 97)));
     if (k % 13 == 0 && k > 0) v = static_cast<float>(x(k - 1, 0));  // plateaus
@@ -66,7 +69,7 @@ TEST(PlaySummary, AppendsLinesAndCountsOnlyWholeOnes) {
   test::ScheduleDir dir;
   const std::string path = dir.file("summary.csv");
   EXPECT_TRUE(schedule::plays_in(path).empty());
-  schedule::PlayStats s(1, nullptr);
+  schedule::PlayStats s(1);
   const float x[1] = {0.5f};
   s.add(0, x, true);
   for (long long p : {0LL, 1LL, 2LL}) {
@@ -104,4 +107,45 @@ TEST(ProgressFile, ReadsBackWhatWasWrittenAndNamesABadFile) {
     EXPECT_NE(std::string(e.what()).find("plays is not a count: ten"), std::string::npos) << e.what();
   }
   EXPECT_THROW(schedule::read_progress(dir.file("none")), schedule::ScheduleError);
+}
+
+// The drift reference on disk: written row by row, whole only once committed, read back a chunk
+// at a time in any order; a file of part of a sample, or none, is no reference.
+TEST(ResponseFile, WrittenRowByRowReadBackAcrossChunks) {
+  const std::string dir = ::testing::TempDir() + "response-file";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/reference-0.f32";
+  const int channels = 3;
+  const long long samples = 10000;  // more than one write buffer and several read chunks
+  auto value = [](long long k, int c) { return static_cast<float>(0.001 * static_cast<double>(k) - c); };
+  {
+    schedule::ResponseFileWriter unfinished(path, channels);
+    const float row[3] = {1, 2, 3};
+    unfinished.add(row);
+  }
+  EXPECT_FALSE(std::filesystem::exists(path)) << "a play that did not end is no reference";
+  EXPECT_FALSE(std::filesystem::exists(path + ".part"));
+  EXPECT_EQ(schedule::reference_samples(path, channels), -1);
+  {
+    schedule::ResponseFileWriter w(path, channels);
+    for (long long k = 0; k < samples; ++k) {
+      const float row[3] = {value(k, 0), value(k, 1), value(k, 2)};
+      w.add(row);
+    }
+    EXPECT_FALSE(std::filesystem::exists(path));
+    w.commit();
+  }
+  EXPECT_EQ(schedule::reference_samples(path, channels), samples);
+  EXPECT_EQ(schedule::reference_samples(path, 7), -1) << "30000 floats are not whole samples of 7";
+  schedule::ResponseFileReader r(path, channels, 1000);
+  EXPECT_EQ(r.samples(), samples);
+  for (long long k : {0LL, 1LL, 999LL, 1000LL, 5555LL, 17LL, 9999LL}) {
+    const float* row = r.row(k);
+    ASSERT_NE(row, nullptr) << k;
+    for (int c = 0; c < channels; ++c) EXPECT_EQ(row[c], value(k, c)) << k << " " << c;
+  }
+  EXPECT_EQ(r.row(samples), nullptr);
+  EXPECT_EQ(r.row(-1), nullptr);
+  EXPECT_THROW(schedule::ResponseFileReader(dir + "/none.f32", channels), io::FileError);
+  std::filesystem::remove_all(dir);
 }

@@ -86,6 +86,8 @@ class ScheduleJob {
   void feeder_main(Session& s);
   void play_done(Session& s, long long play);
   void start_record(Session& s, long long play);
+  // The drift reference of a play of `block`: read from disk, or written as this play goes.
+  void open_reference(Session& s, int block);
   void finish_record(Session& s, long long play);
   void save_progress(Session& s, long long next_play, long long sample, const char* state);
 

@@ -11,6 +11,7 @@
 // record of which plays were made, and a resume goes on after its last line.
 
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -19,9 +20,13 @@ namespace rigdrive::schedule {
 // Accumulates one play's response, sample by sample.
 class PlayStats {
  public:
-  // `reference`: the first play's response of this entry (sample-major, `channels` per sample),
-  // or empty when this play is that first one (its drift is then 0).
-  PlayStats(int channels, const std::vector<float>* reference);
+  // The reference's row (channels values) at a sample, nullptr where it has none: the first play
+  // of the same entry (response_file.hpp), read as this play goes.
+  using Reference = std::function<const float*(long long sample)>;
+  // Receives each row as it is added: the response kept as the next plays' reference.
+  using Keep = std::function<void(const float* row)>;
+  // Without a reference the drift is 0 (this play is the entry's first).
+  explicit PlayStats(int channels, Reference reference = {}, Keep keep = {});
   void add(long long sample, const float* response, bool complete);
   int channels() const { return channels_; }
   long long samples() const { return samples_; }
@@ -33,20 +38,16 @@ class PlayStats {
   double max_drift() const;
   // Pseudo-damage of channel c for signal::default_damage_exponents() (3, 5, 8).
   std::vector<double> damage(int c) const;
-  // The response as played, for keeping as a reference (filled only when asked to).
-  void keep_response(bool keep) { keep_ = keep; }
-  const std::vector<float>& response() const { return response_; }
 
  private:
   int channels_;
-  const std::vector<float>* reference_;
+  Reference reference_;
+  Keep keep_;
   std::vector<double> sum_sq_, peak_, err_sq_, ref_sq_;
-  std::vector<float> response_;
   // Turning points as signal::turning_points finds them (gate 0), one sample at a time.
   std::vector<std::vector<double>> turning_;
   std::vector<int> direction_;
   std::vector<double> extreme_, first_;
-  bool keep_ = false;
   long long samples_ = 0;
   long long lost_ = 0;
 };
