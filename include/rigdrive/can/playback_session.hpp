@@ -17,6 +17,7 @@
 // (the daemon's RT loop) decides to ramp out.
 
 #include "rigdrive/can/bus.hpp"
+#include "rigdrive/can/pacing.hpp"
 #include "rigdrive/can/protocol.hpp"
 #include "rigdrive/rt/clock.hpp"
 #include "rigdrive/signal/time_history.hpp"
@@ -28,8 +29,6 @@
 #include <vector>
 
 namespace rigdrive::can {
-
-enum class Pacing : std::uint8_t { realtime, lockstep };
 
 struct SessionConfig {
   int actuators = 2;            // nodes 1..actuators

@@ -5,6 +5,8 @@
 // RT loop and the checks need no parser. Its own part (rig), below the daemon, the limits and the
 // campaign, which all describe the same rig with it.
 
+#include "rigdrive/can/pacing.hpp"
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -40,10 +42,7 @@ struct ResponseChannelConfig {
   int abort_count = 1;
 };
 
-enum class Pacing : std::uint8_t {
-  realtime,  // the period is the clock; an answer not there at the next tick is lost
-  lockstep,  // wait for every answer of tick t (up to lockstep_timeout) before SYNC(t+1)
-};
+using Pacing = can::Pacing;
 
 struct RigConfig {
   std::string can_interface = "vcan0";
