@@ -1,6 +1,7 @@
 #include "strategy_table.hpp"
 
 #include "rigdrive/campaign/campaign_spec.hpp"
+#include "rigdrive/control/forward_composite.hpp"
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/limits/forward_correction.hpp"
 
@@ -37,6 +38,21 @@ const std::vector<StrategyKind>& strategy_table() {
       {"observe-adapt-diff", false, PsiUse::required, false,
        [](const StrategyInputs& in) -> S {
          return std::make_unique<control::ObserveAdapt>(in.composite, in.d0, in.log, control::AdaptUpdate::model_difference);
+       }},
+      // Damped Gauss-Newton steps through the forward model H, corrected by the last 6 plays'
+      // secants (control/forward_composite.hpp): the variant that did best on the rough-road
+      // trailer in bench_composite_iteration, with its defaults there (README).
+      {"gauss-newton-secant", false, PsiUse::none, true,
+       [](const StrategyInputs& in) -> S {
+         const sysid::InverseFir& hinv = in.linear;
+         control::GaussNewtonOptions g;
+         g.residual_model = false;
+         g.secants = 6;
+         control::NonlinearOptions unused;  // no residual model; its window must still be causal
+         unused.window = {.first_lag = -24, .last_lag = 0, .stride = 3};
+         return std::make_unique<control::GaussNewtonForward>(
+             in.forward->fir(), [&hinv](const signal::TimeHistory& e) { return hinv.apply(e); },
+             control::TrainingSet(unused), g, in.log, "gauss-newton-secant");
        }},
   };
   return table;

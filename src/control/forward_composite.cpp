@@ -230,9 +230,9 @@ signal::TimeHistory GaussNewtonForward::propose(const signal::TimeHistory& desir
   }
   if (log_) {
     char line[200];
-    std::snprintf(line, sizeof line, "%s: %d CG iterations, residual %.2g of the right-hand side, %zu secants, %s, %.2f s", label_.c_str(), k,
+    std::snprintf(line, sizeof line, "%d CG iterations, residual %.2g of the right-hand side, %zu secants, %s, %.2f s", k,
                   b.squaredNorm() > 0 ? std::sqrt(rr / b.squaredNorm()) : 0.0, du.size(),
-                  residual_ ? "with the residual SVR" : "H alone",
+                  residual_ ? "with the residual SVR" : "no residual SVR",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     log_(line);
   }

@@ -106,7 +106,9 @@ struct TargetStep {
 
 // Strategy keys: "frf-linear", "linear", "predict-correct", "predict-correct-forward" (its
 // correction's linear part through the forward model, limits/forward_correction.hpp),
-// "observe-adapt", "observe-adapt-diff".
+// "observe-adapt", "observe-adapt-diff", "gauss-newton-secant" (damped Gauss-Newton steps through
+// the forward model and the plays' secants, control/forward_composite.hpp). The table of them:
+// src/campaign/strategy_table.cpp.
 struct IterationStep {
   std::vector<std::string> strategies = {"linear", "observe-adapt"};
   int max_iterations = 10;
