@@ -39,6 +39,36 @@ inline daemon::DaemonOptions daemon_options(const std::string& tag) {
   return o;
 }
 
+// The trailer rig as config/rigdrive.toml has it, with short ramps and the given pacing
+// ("realtime" or "lockstep"): the configuration file a rigdrived process of a test reads.
+inline std::string trailer_rig_toml(const std::string& pacing) {
+  return R"(
+[playback]
+sample_rate_hz = 204.8
+ramp_in_s = 0.25
+ramp_out_s = 0.25
+pacing = ")" + pacing + R"("
+[[actuator]]
+name = "LEFT_Z"
+node = 1
+stroke_min_m = -0.08
+stroke_max_m = 0.08
+[[actuator]]
+name = "RIGHT_Z"
+node = 2
+stroke_min_m = -0.08
+stroke_max_m = 0.08
+[[response]]
+name = "SPINDLE_L_AZ"
+unit = "m/s^2"
+channel = 1
+[[response]]
+name = "SPINDLE_R_AZ"
+unit = "m/s^2"
+channel = 2
+)";
+}
+
 inline std::vector<std::uint8_t> drive_bytes(const signal::TimeHistory& d) {
   io::Rpc3WriteOptions w;
   w.floating_point = true;

@@ -22,32 +22,7 @@ using namespace rigdrive;
 
 namespace {
 
-// The trailer rig in realtime pacing, as config/rigdrive.toml has it, with short ramps.
-const char* const rig_toml = R"(
-[playback]
-sample_rate_hz = 204.8
-ramp_in_s = 0.25
-ramp_out_s = 0.25
-pacing = "realtime"
-[[actuator]]
-name = "LEFT_Z"
-node = 1
-stroke_min_m = -0.08
-stroke_max_m = 0.08
-[[actuator]]
-name = "RIGHT_Z"
-node = 2
-stroke_min_m = -0.08
-stroke_max_m = 0.08
-[[response]]
-name = "SPINDLE_L_AZ"
-unit = "m/s^2"
-channel = 1
-[[response]]
-name = "SPINDLE_R_AZ"
-unit = "m/s^2"
-channel = 2
-)";
+const std::string rig_toml = test::trailer_rig_toml("realtime");
 
 struct Played {
   daemon::ControlClient::PlayResult result;

@@ -278,31 +278,7 @@ TEST(DaemonSchedule, AFaultInterruptsItAndAfterResetItResumesAtThatPlay) {
 
 namespace {
 
-const char* const rig_toml = R"(
-[playback]
-sample_rate_hz = 204.8
-ramp_in_s = 0.25
-ramp_out_s = 0.25
-pacing = "lockstep"
-[[actuator]]
-name = "LEFT_Z"
-node = 1
-stroke_min_m = -0.08
-stroke_max_m = 0.08
-[[actuator]]
-name = "RIGHT_Z"
-node = 2
-stroke_min_m = -0.08
-stroke_max_m = 0.08
-[[response]]
-name = "SPINDLE_L_AZ"
-unit = "m/s^2"
-channel = 1
-[[response]]
-name = "SPINDLE_R_AZ"
-unit = "m/s^2"
-channel = 2
-)";
+const std::string rig_toml = test::trailer_rig_toml("lockstep");
 
 pid_t start_daemon(const daemon::DaemonOptions& o, const std::string& config, const std::string& log) {
   const std::string bin = std::string(RIGDRIVE_BINARY_DIR) + "/bin/rigdrived";
