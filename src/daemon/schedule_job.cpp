@@ -3,6 +3,7 @@
 #include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3_stream.hpp"
+#include "rigdrive/rt/clock.hpp"
 #include "rigdrive/schedule/plan_stream.hpp"
 #include "rigdrive/schedule/play_summary.hpp"
 #include "rigdrive/schedule/progress_file.hpp"
@@ -32,12 +33,14 @@ struct Segment {
   long long first_sample = 0;
 };
 
-std::string utc_now(const char* format) {
+// When a play ended, for its summary line: ISO 8601, as a spreadsheet reads it (file names take
+// rt::utc_stamp's compact form).
+std::string iso_utc_now() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
   gmtime_r(&t, &tm);
   char text[32];
-  std::strftime(text, sizeof text, format, &tm);
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return text;
 }
 
@@ -176,7 +179,7 @@ std::string ScheduleJob::run(const std::string& schedule_path) {
   std::filesystem::create_directories(s->dir, ec);
   for (std::size_t b = 0; b < s->plan.blocks.size(); ++b) std::filesystem::remove(reference_path(s->dir, static_cast<int>(b)), ec);
   s->progress_path = progress_path();
-  s->summary_path = (std::filesystem::path(s->dir) / ("summary-" + utc_now("%Y%m%dT%H%M%SZ") + ".csv")).string();
+  s->summary_path = (std::filesystem::path(s->dir) / ("summary-" + rt::utc_stamp(std::time(nullptr)) + ".csv")).string();
   s->first_play = 0;
   return start(std::move(s));
 }
@@ -379,7 +382,7 @@ void ScheduleJob::save_progress(Session& s, long long next_play, long long sampl
 void ScheduleJob::play_done(Session& s, long long play) {
   const schedule::Play& p = s.plan.plays[static_cast<std::size_t>(play)];
   const schedule::Block& b = s.plan.blocks[static_cast<std::size_t>(p.block)];
-  schedule::PlayRecord r{play, p.cycle, b.label, b.drive_text, b.level, p.repeat, p.pass, utc_now("%Y-%m-%dT%H:%M:%SZ")};
+  schedule::PlayRecord r{play, p.cycle, b.label, b.drive_text, b.level, p.repeat, p.pass, iso_utc_now()};
   try {
     schedule::append_play(s.summary_path, s.channels, r, *s.stats);
   } catch (const std::exception& e) {
