@@ -6,7 +6,7 @@
 #include "output_path.hpp"
 #include "drive_summary.hpp"
 
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/io/csv.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/limits/clip.hpp"
@@ -85,7 +85,7 @@ std::vector<limits::ActuatorLimits> actuator_limits(const DriveArgs& a, const li
   const bool any = !std::isnan(a.stroke) || !std::isnan(a.velocity) || !std::isnan(a.acceleration);
   if (!a.rig.empty()) {
     if (any) throw std::invalid_argument("give the limits by --rig FILE or by --stroke/--velocity/--acceleration, not both");
-    return limits::limits_for_drive(model.drive_channels(), rigdrive::daemon::load_rig_config(a.rig));
+    return limits::limits_for_drive(model.drive_channels(), rigdrive::rig::load_rig_config(a.rig));
   }
   if (!any) return {};
   if (std::isnan(a.stroke) || std::isnan(a.velocity) || std::isnan(a.acceleration)) {

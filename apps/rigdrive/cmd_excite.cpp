@@ -4,7 +4,7 @@
 #include "drive_summary.hpp"
 #include "output_path.hpp"
 
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/limits/excitation_fit.hpp"
@@ -34,7 +34,7 @@ struct ExciteArgs {
 // --rig: the rig's actuators name the channels and set the rate, and the levels are the largest
 // within --share of every actuator's limits, unless given; given levels must fit the limits.
 void size_to_rig(ExciteArgs& a) {
-  const rigdrive::rig::RigConfig rig = rigdrive::daemon::load_rig_config(a.rig);
+  const rigdrive::rig::RigConfig rig = rigdrive::rig::load_rig_config(a.rig);
   ExcitationSpec& spec = a.spec;
   if (a.app->count("--channels") && spec.channels != static_cast<Eigen::Index>(rig.actuators.size())) {
     throw std::invalid_argument("--channels " + std::to_string(spec.channels) + ": the rig " + a.rig + " has " +

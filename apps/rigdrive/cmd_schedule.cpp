@@ -6,7 +6,7 @@
 
 #include "command.hpp"
 
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/schedule/plan.hpp"
@@ -40,7 +40,7 @@ int show(const ScheduleOptions& o) {
   rigdrive::schedule::Plan plan = rigdrive::schedule::make_plan(s);
   rigdrive::schedule::measure_blocks(plan);
   std::optional<rigdrive::rig::RigConfig> rig;
-  if (!o.config.empty()) rig = rigdrive::daemon::load_rig_config(o.config);
+  if (!o.config.empty()) rig = rigdrive::rig::load_rig_config(o.config);
   std::cout << rigdrive::schedule::describe(plan, s, rig ? &*rig : nullptr);
   if (!rig) return 0;
   if (const auto refusal = rigdrive::schedule::check_plan(plan, *rig)) {

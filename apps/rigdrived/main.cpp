@@ -2,7 +2,7 @@
 // the responses, publishes telemetry over LCM, and keeps the rig safe (see include/rigdrive/daemon).
 // Runs under systemd (config/rigdrive.service, Type=notify) or by hand.
 
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/sim/embedded_rig.hpp"
 
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     rigdrive::daemon::DaemonOptions o;
-    o.rig = rigdrive::daemon::load_rig_config(config_path);
+    o.rig = rigdrive::rig::load_rig_config(config_path);
     if (!socket_override.empty()) o.rig.socket_path = socket_override;
     if (!recording_override.empty()) o.rig.recording_dir = recording_override;
     if (sim) o.open_bus = rigdrive::sim::embedded_trailer;

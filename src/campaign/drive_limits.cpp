@@ -3,7 +3,7 @@
 #include "rigdrive/campaign/noise_sizing.hpp"
 #include "rigdrive/campaign/play_journal.hpp"
 #include "rigdrive/control/iteration.hpp"
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/limits/clip.hpp"
 #include "rigdrive/limits/constrain.hpp"
@@ -23,7 +23,7 @@ std::string one_line(std::string text) {
 
 DriveLimits::DriveLimits(const LimitsStep& step, control::Rig& rig, const CampaignHooks& hooks)
     : policy_(step.policy), check_(hooks.check_drive) {
-  if (!step.rig_config.empty()) rig_ = daemon::load_rig_config(step.rig_config.string());
+  if (!step.rig_config.empty()) rig_ = rig::load_rig_config(step.rig_config.string());
   if (!rig_) rig_ = daemon_limits(rig);
 }
 

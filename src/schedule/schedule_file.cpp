@@ -1,9 +1,6 @@
 #include "rigdrive/schedule/schedule_file.hpp"
 
-#include "rigdrive/io/atomic_file.hpp"
-#include "rigdrive/io/file_error.hpp"
-
-#include "../config/toml_reader.hpp"
+#include "../config/section.hpp"
 
 #include <filesystem>
 
@@ -11,88 +8,83 @@ namespace rigdrive::schedule {
 
 namespace {
 
+using config::Section;
+using config::Zero;
+
 // Loops inside loops deeper than this are a mistake in the file, not a test plan.
 constexpr int kMaxDepth = 8;
 constexpr long long kMaxRepeats = 1000000000;
 constexpr double kMaxLevel = 100.0;
 constexpr double kMaxJoinS = 600.0;
 
-std::vector<Entry> parse_entries(const config::TomlReader& r, const toml::node* list, const std::string& prefix,
-                                 const std::string& base_dir, int depth) {
-  if (!list->is_array_of_tables()) r.fail(list, prefix + "entry", "must be an array of tables ([[" + prefix + "entry]])");
-  if (depth > kMaxDepth) r.fail(list, prefix + "entry", "loops nest at most " + std::to_string(kMaxDepth) + " deep");
-  std::vector<Entry> out;
-  int index = 0;
-  for (const toml::node& n : *list->as_array()) {
-    const toml::table& t = *n.as_table();
-    Entry e;
-    e.label = prefix + "entry[" + std::to_string(index++) + "]";
-    const std::string p = e.label + ".";
-    r.only(t, p, {"drive", "repeats", "level", "join_s", "entry"});
-    r.text(t, p, "drive", e.drive_text);
-    r.integer(t, p, "repeats", 1, kMaxRepeats, e.repeats);
-    r.positive_at_most(t, p, "level", kMaxLevel, e.level);
-    r.positive_at_most(t, p, "join_s", kMaxJoinS, e.join_s, true);
-    const toml::node* sub = t.get("entry");
-    if (sub != nullptr && t.contains("drive")) r.fail(sub, p + "entry", "an entry is a drive or a loop of entries, not both");
-    if (sub == nullptr && !t.contains("drive")) r.fail(&t, p + "drive", "every entry needs a drive (or [[" + p + "entry]] for a loop)");
-    if (sub == nullptr) {
-      if (e.drive_text.empty()) r.fail(t.get("drive"), p + "drive", "must not be empty");
-      const std::filesystem::path d(e.drive_text);
-      e.drive = (d.is_absolute() ? d : std::filesystem::path(base_dir) / d).lexically_normal().string();
-    } else {
-      if (t.contains("join_s")) r.fail(t.get("join_s"), p + "join_s", "belongs to a drive entry (the loop's first drive joins)");
-      e.entries = parse_entries(r, sub, p, base_dir, depth + 1);
-      if (e.entries.empty()) r.fail(sub, p + "entry", "a loop needs at least one entry");
-    }
-    out.push_back(std::move(e));
+std::vector<Entry> read_entries(Section& parent, const std::string& base_dir, int depth);
+
+// An entry is a drive played `repeats` times, or a loop of entries ([[entry.entry]]) passed
+// through `repeats` times.
+Entry read_entry(Section& s, const std::string& base_dir, int depth) {
+  Entry e;
+  e.label = s.path();
+  s.text("drive", e.drive_text);
+  s.integer("repeats", 1, kMaxRepeats, e.repeats);
+  s.positive_at_most("level", kMaxLevel, e.level);
+  s.positive_at_most("join_s", kMaxJoinS, e.join_s, Zero::allowed);
+  const bool loop = s.has("entry");
+  if (loop && s.has("drive")) s.fail("entry", "an entry is a drive or a loop of entries, not both");
+  if (loop && s.has("join_s")) s.fail("join_s", "belongs to a drive entry (the loop's first drive joins)");
+  e.entries = read_entries(s, base_dir, depth + 1);
+  s.refuse_unknown();
+  if (!loop && !s.has("drive")) s.fail("drive", "every entry needs a drive (or [[" + s.name_of("entry") + "]] for a loop)");
+  if (loop) {
+    if (e.entries.empty()) s.fail("entry", "a loop needs at least one entry");
+    return e;
   }
+  if (e.drive_text.empty()) s.fail("drive", "must not be empty");
+  const std::filesystem::path d(e.drive_text);
+  e.drive = (d.is_absolute() ? d : std::filesystem::path(base_dir) / d).lexically_normal().string();
+  return e;
+}
+
+// The [[entry]] list of the file (depth 1) or of a loop.
+std::vector<Entry> read_entries(Section& parent, const std::string& base_dir, int depth) {
+  if (depth > kMaxDepth && parent.has("entry")) {
+    parent.fail("entry", "loops nest at most " + std::to_string(kMaxDepth) + " deep");
+  }
+  std::vector<Entry> out;
+  parent.tables("entry", [&](Section& s, std::size_t) { out.push_back(read_entry(s, base_dir, depth)); });
   return out;
 }
 
-Schedule parse(const std::string& text, const std::string& origin, const std::string& base_dir) {
-  const toml::table root = config::parse_toml(text, origin);
-  const config::TomlReader r(origin);
-  r.only(root, "", {"schedule", "entry"});
+Schedule read(const config::TomlFile& file, const std::string& base_dir) {
   Schedule s;
-  s.path = origin;
-  if (const toml::table* t = r.table(root, "", "schedule")) {
-    r.only(*t, "schedule.", {"repeats", "drift_warning", "drift_stop", "record_every", "record_budget_mb"});
-    r.integer(*t, "schedule.", "record_every", 0, kMaxRepeats, s.record_every);
-    r.positive(*t, "schedule.", "record_budget_mb", s.record_budget_mb);
-    r.integer(*t, "schedule.", "repeats", 1, kMaxRepeats, s.repeats);
-    r.positive(*t, "schedule.", "drift_warning", s.drift_warning, true);
-    r.positive(*t, "schedule.", "drift_stop", s.drift_stop, true);
-    if (s.drift_warning > 0.0 && s.drift_stop > 0.0 && s.drift_stop < s.drift_warning) {
-      r.fail(t->get("drift_stop"), "schedule.drift_stop", "must not be below schedule.drift_warning");
-    }
-  }
-  const toml::node* entries = root.get("entry");
-  if (entries == nullptr) r.fail(nullptr, "entry", "at least one [[entry]] is needed");
-  s.entries = parse_entries(r, entries, "", base_dir, 1);
-  if (s.entries.empty()) r.fail(entries, "entry", "at least one [[entry]] is needed");
+  s.path = file.origin;
+  Section::read(file, [&](Section& root) {
+    root.table("schedule", [&](Section& t) {
+      t.integer("record_every", 0, kMaxRepeats, s.record_every);
+      t.positive("record_budget_mb", s.record_budget_mb);
+      t.integer("repeats", 1, kMaxRepeats, s.repeats);
+      t.positive("drift_warning", s.drift_warning, Zero::allowed);
+      t.positive("drift_stop", s.drift_stop, Zero::allowed);
+      t.refuse_unknown();
+      if (s.drift_warning > 0.0 && s.drift_stop > 0.0 && s.drift_stop < s.drift_warning) {
+        t.fail("drift_stop", "must not be below schedule.drift_warning");
+      }
+    });
+    s.entries = read_entries(root, base_dir, 1);
+    root.refuse_unknown();
+    if (s.entries.empty()) root.fail("entry", "at least one [[entry]] is needed");
+  });
   return s;
 }
 
 }  // namespace
 
 Schedule parse_schedule(const std::string& toml_text, const std::string& origin, const std::string& base_dir) {
-  try {
-    return parse(toml_text, origin, base_dir);
-  } catch (const config::ConfigFileError& e) {
-    throw ScheduleError(e.what());
-  }
+  return read(config::parse_toml_text(toml_text, origin), base_dir);
 }
 
 Schedule load_schedule(const std::string& path) {
-  std::string text;
-  try {
-    text = io::read_file_bytes(path);
-  } catch (const io::FileError& e) {
-    throw ScheduleError(e.what());
-  }
   const std::filesystem::path folder = std::filesystem::absolute(path).parent_path();
-  return parse_schedule(text, path, folder.string());
+  return read(config::load_toml_file(path), folder.string());
 }
 
 }  // namespace rigdrive::schedule

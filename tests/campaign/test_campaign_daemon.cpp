@@ -8,7 +8,7 @@
 #include "rigdrive/campaign/daemon_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/iteration.hpp"
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/io/rpc3.hpp"
@@ -31,7 +31,7 @@ namespace {
 
 daemon::DaemonOptions daemon_options(const fs::path& dir) {
   daemon::DaemonOptions o;
-  o.rig = daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
+  o.rig = rig::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
   o.rig.pacing = rig::Pacing::lockstep;
   o.rig.socket_path = (dir / "control.sock").string();
   o.rig.recording_dir = (dir / "recordings").string();
@@ -44,7 +44,7 @@ daemon::DaemonOptions daemon_options(const fs::path& dir) {
 
 // Every strategy ran, and the drive it ends with passes the shipped configuration's check.
 void expect_every_best_drive_within(const campaign::CampaignOutcome& outcome, const std::string& log) {
-  const auto shipped = daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
+  const auto shipped = rig::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
   for (const auto& s : outcome.strategies) {
     ASSERT_FALSE(s.result.steps.empty()) << s.key << ": " << s.result.stop_reason << "\n" << log;
     EXPECT_TRUE(s.result.refusal.empty()) << s.key << ": " << s.result.refusal << "\n" << log;

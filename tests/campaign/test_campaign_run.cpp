@@ -6,7 +6,7 @@
 #include "rigdrive/campaign/play_journal.hpp"
 #include "rigdrive/control/composite_file.hpp"
 #include "rigdrive/control/iteration.hpp"
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/rig/drive_check.hpp"
@@ -297,7 +297,7 @@ TEST(CampaignLimits, RefuseStopsBeforeAnOverLimitDrivePlaysAndClipKeepsEveryPlay
   campaign::prepare_campaign_directory(spec, true);
   const auto out = campaign::run_campaign(spec, *rig, log);
   EXPECT_NE(log.str().find("clipped"), std::string::npos) << "the road target should need more than 12 mm";
-  const auto rig_config = daemon::load_rig_config(tight.string());
+  const auto rig_config = rig::load_rig_config(tight.string());
   int checked = 0;
   for (const auto& e : campaign::read_journal(spec.directory)) {
     if (e.label == "target-road") continue;  // the road itself is the hidden truth, not a campaign drive

@@ -2,7 +2,7 @@
 // arithmetic on them (ramp ticks, recording sizes, the play size cap) cannot overflow: a ramp is
 // at least 4 periods and at most 600 s, a drive 1 s .. 24 h, timeouts at most 60 s.
 
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/play_job.hpp"
 
@@ -17,7 +17,7 @@ namespace {
 std::string error_of(const std::string& playback) {
   try {
     parse_rig_config("[playback]\n" + playback + "\n[[actuator]]\nname = \"A\"\n", "bounds.toml");
-  } catch (const ConfigError& e) {
+  } catch (const rigdrive::config::ConfigFileError& e) {
     return e.what();
   }
   return "";

@@ -1,6 +1,6 @@
 // The `limits` reply carries every limit the drive check uses, exactly, and a name with blanks
 // or commas survives it; the shipped configuration's reply fits the protocol's line.
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/limits_reply.hpp"
 

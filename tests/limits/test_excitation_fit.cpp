@@ -2,7 +2,7 @@
 // paper's +-25 mm of velocity-flat noise asks too much; sized to 80 %, its most-used limit is used
 // 80 %, measured here on the drive itself with plain differences (not limit_use), and the level a
 // refusal names is one that fits.
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 #include "rigdrive/limits/excitation_fit.hpp"
 
 #include <gtest/gtest.h>
@@ -15,7 +15,7 @@ using namespace rigdrive;
 
 namespace {
 
-rig::RigConfig shipped_rig() { return daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml"); }
+rig::RigConfig shipped_rig() { return rig::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml"); }
 
 signal::ExcitationSpec campaign_default(const rig::RigConfig& rig) {
   signal::ExcitationSpec s;  // the campaign's default noise: flat velocity above 5 Hz, 0.5-50 Hz, 5 -> 25 mm

@@ -17,7 +17,7 @@ namespace {
 std::string error_of(const std::string& toml) {
   try {
     schedule::parse_schedule(toml, "S.toml", "/rig/schedules");
-  } catch (const schedule::ScheduleError& e) {
+  } catch (const config::ConfigFileError& e) {
     return e.what();
   }
   return "";
@@ -120,7 +120,7 @@ TEST(ScheduleFile, MissingFileAndUnreadableDriveAreNamed) {
   try {
     schedule::load_schedule(dir.file("none.toml"));
     FAIL();
-  } catch (const schedule::ScheduleError& e) {
+  } catch (const config::ConfigFileError& e) {
     EXPECT_NE(std::string(e.what()).find("none.toml"), std::string::npos);
   }
   const std::string path = dir.write("S.toml", "[[entry]]\ndrive = \"missing.drv\"\n");

@@ -38,6 +38,7 @@
 //   [lcm]             url: each iteration's m_i table is published there (empty: not published)
 
 #include "rigdrive/campaign/road_target.hpp"
+#include "rigdrive/config/config_file_error.hpp"
 #include "rigdrive/control/iteration_gain.hpp"
 #include "rigdrive/control/regressor.hpp"
 #include "rigdrive/fmu/player_setup.hpp"
@@ -162,7 +163,7 @@ struct CampaignSpec {
 
 const std::vector<std::string>& strategy_keys();
 
-// Throws std::runtime_error naming the file, the line and the key of the first problem.
+// Throws config::ConfigFileError naming the file, the line and the key of the first problem.
 CampaignSpec load_campaign_spec(const std::filesystem::path& path);
 // `origin` names the text in messages; relative paths in it are resolved against `base_dir`.
 CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string& origin,

@@ -8,7 +8,10 @@
 //   [[entry]]             or a loop: repeats and its own [[entry.entry]] list (no drive)
 //
 // Reading is strict like the other configuration files: an unknown key, a wrong type or a value
-// out of range is an error naming the file, the line and the full key.
+// out of range is a config::ConfigFileError naming the file, the line and the full key. What goes
+// wrong later, with the plan and its drives, is a ScheduleError.
+
+#include "rigdrive/config/config_file_error.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -16,6 +19,8 @@
 
 namespace rigdrive::schedule {
 
+// A plan that cannot be made or played: too many plays, a drive that cannot be read, a progress
+// file that does not match.
 class ScheduleError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -42,7 +47,7 @@ struct Schedule {
   std::vector<Entry> entries;
 };
 
-// Throws ScheduleError ("SCHEDULE.toml:7: key 'entry[1].level': must be > 0").
+// Throws config::ConfigFileError ("SCHEDULE.toml:7: key 'entry[1].level': must be > 0").
 Schedule load_schedule(const std::string& path);
 // `base_dir`: the folder relative drive paths are taken from.
 Schedule parse_schedule(const std::string& toml_text, const std::string& origin, const std::string& base_dir);

@@ -4,6 +4,7 @@
 // Every key is optional (the defaults are plausible) but an unknown key is an error, so a typo
 // cannot silently leave a default in place.
 
+#include "rigdrive/config/config_file_error.hpp"
 #include "rigdrive/sim/corners.hpp"
 #include "rigdrive/sim/plant.hpp"
 #include "rigdrive/sim/rig_nodes.hpp"
@@ -21,7 +22,7 @@ struct SimConfig {
   NodeConfig nodes;
 };
 
-// Throws std::runtime_error naming the file, and the line or key, of the first problem.
+// Throws config::ConfigFileError naming the file, and the line and key, of the first problem.
 SimConfig load_sim_config(const std::string& path);
 // The same from TOML text; `origin` names it in messages.
 SimConfig parse_sim_config(const std::string& toml_text, const std::string& origin);

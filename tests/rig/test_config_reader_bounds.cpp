@@ -1,18 +1,18 @@
 // Numbers that parse but cannot be what the rig means: a time of 1e300 s becomes an overflowing
 // nanosecond clock, a rate of 1e300 Hz a zero period. Refused by the reader, naming file, line
 // and key.
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 
 #include <gtest/gtest.h>
 
-using namespace rigdrive::daemon;
+using namespace rigdrive::rig;
 
 namespace {
 
 std::string error_of(const std::string& playback) {
   try {
     parse_rig_config("[playback]\n" + playback + "\n[[actuator]]\nname = \"A\"\n", "rig.toml");
-  } catch (const ConfigError& e) {
+  } catch (const rigdrive::config::ConfigFileError& e) {
     return e.what();
   }
   return "";

@@ -1,11 +1,10 @@
 // Response warning and abort levels in the configuration file: read per [[response]], defaults
 // off; a negative level, an abort level not above the warning level, a count out of range or a
 // count without its level, and an unknown key are refused with file:line:key.
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 
 #include <gtest/gtest.h>
 
-using namespace rigdrive::daemon;
 using namespace rigdrive::rig;
 
 namespace {
@@ -13,7 +12,7 @@ namespace {
 std::string error_of(const std::string& text) {
   try {
     parse_rig_config(text, "levels.toml");
-  } catch (const ConfigError& e) {
+  } catch (const rigdrive::config::ConfigFileError& e) {
     return e.what();
   }
   return "";

@@ -1,16 +1,15 @@
 // The configuration file: the shipped example parses; errors name the line and the key.
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 
 #include <gtest/gtest.h>
 
-using namespace rigdrive::daemon;
 using namespace rigdrive::rig;
 
 namespace {
 std::string error_of(const std::string& text) {
   try {
     parse_rig_config(text, "test.toml");
-  } catch (const ConfigError& e) {
+  } catch (const rigdrive::config::ConfigFileError& e) {
     return e.what();
   }
   return "";
