@@ -1,7 +1,7 @@
 #pragma once
 // The rig as the daemon drives it: CAN interface, sample rate, actuators with their limits and
 // hold positions, response channels, ramp times, loss policy, and where telemetry and the control
-// socket live. Read from config/rigdrive.toml by daemon/config_file.hpp; plain values here so the
+// socket live. Read from config/rigdrive.toml by rig/rig_config_file.hpp; plain values here so the
 // RT loop and the checks need no parser. Its own part (rig), below the daemon, the limits and the
 // campaign, which all describe the same rig with it.
 
