@@ -51,8 +51,7 @@ fs::path resolve(const fs::path& base, const std::string& p) {
 // window = "first:last:stride", e.g. "-6:6:2".
 void read_window(Section& s, control::RegressorWindow& w) {
   std::string text;
-  s.text("window", text);
-  if (!s.has("window")) return;
+  if (!s.text("window", text)) return;
   int first = 0, last = 0, stride = 0;
   char c1 = 0, c2 = 0;
   std::istringstream in(text);
@@ -78,9 +77,7 @@ void read_gamma(Section& s, std::optional<double>& gamma, bool& auto_gamma) {
     auto_gamma = true;
     return;
   }
-  double g = gamma.value_or(0.0);
-  s.positive("gamma", g, Zero::allowed);
-  if (s.has("gamma")) gamma = g;
+  if (double g = 0.0; s.positive("gamma", g, Zero::allowed)) gamma = g;
 }
 
 void read_road(Section& s, RoadSpec& road) {
@@ -130,18 +127,17 @@ void read_rig(Section& s, const fs::path& base_dir, RigSpec& rig) {
   s.choice("kind", {{"offline", RigKind::offline}, {"daemon", RigKind::daemon}, {"fmu", RigKind::fmu}}, rig.kind);
   read_fmu_rig(s, base_dir, rig);
   std::string sim;
-  s.text("sim_config", sim);
+  const bool sim_given = s.text("sim_config", sim);
   rig.sim_config = resolve(base_dir, sim);
-  s.choice("plant", {"trailer", "corners"}, rig.plant);
+  const bool plant_given = s.choice("plant", {"trailer", "corners"}, rig.plant);
   s.text("socket", rig.socket);
-  if (rig.kind == RigKind::daemon && (s.has("sim_config") || s.has("plant"))) {
-    s.fail_at(s.has("plant") ? "plant" : "sim_config", "kind",
+  if (rig.kind == RigKind::daemon && (sim_given || plant_given)) {
+    s.fail_at(plant_given ? "plant" : "sim_config", "kind",
               "a daemon rig plays on the rig rigdrived drives; sim_config and plant are for kind = \"offline\"");
   }
 }
 
 void read_excitation(Section& s, const fs::path& base_dir, ExcitationStep& ex) {
-  ex.levels_given = s.has("start_level") || s.has("end_level");
   s.positive_at_most("limit_share", 1.0, ex.limit_share);
   std::string file;
   s.text("file", file);
@@ -154,8 +150,9 @@ void read_excitation(Section& s, const fs::path& base_dir, ExcitationStep& ex) {
   s.choice("shape", by_name({ExcitationShape::FlatDisplacement, ExcitationShape::FlatVelocity, ExcitationShape::FlatAcceleration}),
            spec.shape);
   s.positive("corner_hz", spec.corner_hz);
-  s.positive("start_level", spec.start_level);
-  s.positive("end_level", spec.end_level);
+  const bool start_given = s.positive("start_level", spec.start_level);
+  const bool end_given = s.positive("end_level", spec.end_level);
+  ex.levels_given = start_given || end_given;
   s.positive("taper_s", spec.taper_s, Zero::allowed);
   s.integer("seed", 0LL, (1LL << 62), spec.seed);
   s.refuse_unknown();
@@ -260,9 +257,7 @@ void read_iteration(Section& s, IterationStep& it) {
     if (!(w > 0.0 && w <= 2.0)) s.fail("weights", "each weight must be in (0, 2]");
   }
   s.positive("damage_exponent", it.damage_exponent);
-  std::vector<double> band;
-  s.numbers("damage_band", band);
-  if (s.has("damage_band")) {
+  if (std::vector<double> band; s.numbers("damage_band", band)) {
     if (band.size() != 2 || !(band[0] > 0.0 && band[1] >= band[0])) {
       s.fail("damage_band", "must be [low, high] with 0 < low <= high, e.g. [0.8, 1.25]");
     }
@@ -274,23 +269,21 @@ void read_iteration(Section& s, IterationStep& it) {
 }
 
 void read_forward(Section& s, ForwardStep& f) {
-  int taps = 0;
-  s.integer("taps", 0, 100000, taps);
-  if (s.has("taps")) f.taps = taps;
+  if (int taps = 0; s.integer("taps", 0, 100000, taps)) f.taps = taps;
   read_gamma(s, f.gamma, f.auto_gamma);
   s.positive("lambda", f.lambda, Zero::allowed);
   s.integer("difference_order", 0, 2, f.difference_order);
 }
 
 void read_limits(Section& s, const fs::path& base_dir, RigKind rig, LimitsStep& limits) {
-  s.choice("policy", limit_policies(), limits.policy);
+  const bool policy_given = s.choice("policy", limit_policies(), limits.policy);
   std::string rig_config;
   s.text("rig_config", rig_config);
   limits.rig_config = resolve(base_dir, rig_config);
   s.refuse_unknown();
   // rigdrived says its own limits (its `limits` request); any other rig needs them named. The
   // default policy applies where limits are known; one asked for by name needs them.
-  if (s.has("policy") && limits.policy != LimitPolicy::refuse && rig_config.empty() && rig != RigKind::daemon) {
+  if (policy_given && limits.policy != LimitPolicy::refuse && rig_config.empty() && rig != RigKind::daemon) {
     s.fail("policy", "clip and optimize need the actuators' limits: rig_config = \"rigdrive.toml\"");
   }
 }

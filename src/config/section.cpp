@@ -50,37 +50,41 @@ void Section::refuse_unknown() const {
   }
 }
 
-void Section::number(const std::string& key, double& out) {
+bool Section::number(const std::string& key, double& out) {
   const toml::node* n = take(key);
-  if (n == nullptr) return;
+  if (n == nullptr) return false;
   if (!(n->is_floating_point() || n->is_integer())) fail(key, "must be a number");
   out = *n->value<double>();
+  return true;
 }
 
-void Section::finite(const std::string& key, double& out) {
+bool Section::finite(const std::string& key, double& out) {
   double v = out;
-  number(key, v);
-  if (has(key) && !std::isfinite(v)) fail(key, "must be finite");
+  if (!number(key, v)) return false;
+  if (!std::isfinite(v)) fail(key, "must be finite");
   out = v;
+  return true;
 }
 
-void Section::positive(const std::string& key, double& out, Zero zero) {
+bool Section::positive(const std::string& key, double& out, Zero zero) {
   double v = out;
-  number(key, v);
+  if (!number(key, v)) return false;
   const bool allow_zero = zero == Zero::allowed;
-  if (has(key) && !(allow_zero ? v >= 0.0 : v > 0.0)) fail(key, allow_zero ? "must be >= 0" : "must be > 0");
+  if (!(allow_zero ? v >= 0.0 : v > 0.0)) fail(key, allow_zero ? "must be >= 0" : "must be > 0");
   out = v;
+  return true;
 }
 
-void Section::positive_at_most(const std::string& key, double max, double& out, Zero zero) {
+bool Section::positive_at_most(const std::string& key, double max, double& out, Zero zero) {
   double v = out;
-  positive(key, v, zero);
-  if (has(key) && v > max) {
+  if (!positive(key, v, zero)) return false;
+  if (v > max) {
     char limit[32];
     std::snprintf(limit, sizeof limit, "%g", max);
     fail(key, std::string("must be at most ") + limit);
   }
   out = v;
+  return true;
 }
 
 bool Section::read_integer(const std::string& key, long long lo, long long hi, long long& out) {
@@ -93,23 +97,25 @@ bool Section::read_integer(const std::string& key, long long lo, long long hi, l
   return true;
 }
 
-void Section::text(const std::string& key, std::string& out) {
+bool Section::text(const std::string& key, std::string& out) {
   const toml::node* n = take(key);
-  if (n == nullptr) return;
+  if (n == nullptr) return false;
   if (!n->is_string()) fail(key, "must be a string");
   out = *n->value<std::string>();
+  return true;
 }
 
-void Section::boolean(const std::string& key, bool& out) {
+bool Section::boolean(const std::string& key, bool& out) {
   const toml::node* n = take(key);
-  if (n == nullptr) return;
+  if (n == nullptr) return false;
   if (!n->is_boolean()) fail(key, "must be true or false");
   out = *n->value<bool>();
+  return true;
 }
 
-void Section::texts(const std::string& key, std::vector<std::string>& out) {
+bool Section::texts(const std::string& key, std::vector<std::string>& out) {
   const toml::node* n = take(key);
-  if (n == nullptr) return;
+  if (n == nullptr) return false;
   if (!n->is_array()) fail(key, "must be an array of strings");
   std::vector<std::string> v;
   for (const toml::node& e : *n->as_array()) {
@@ -117,11 +123,12 @@ void Section::texts(const std::string& key, std::vector<std::string>& out) {
     v.push_back(*e.value<std::string>());
   }
   out = std::move(v);
+  return true;
 }
 
-void Section::numbers(const std::string& key, std::vector<double>& out) {
+bool Section::numbers(const std::string& key, std::vector<double>& out) {
   const toml::node* n = take(key);
-  if (n == nullptr) return;
+  if (n == nullptr) return false;
   if (!n->is_array()) fail(key, "must be an array of numbers");
   std::vector<double> v;
   for (const toml::node& e : *n->as_array()) {
@@ -129,6 +136,7 @@ void Section::numbers(const std::string& key, std::vector<double>& out) {
     v.push_back(*e.value<double>());
   }
   out = std::move(v);
+  return true;
 }
 
 bool Section::read_choice(const std::string& key, const std::vector<std::string>& choices, std::string& out) {
@@ -146,8 +154,8 @@ bool Section::read_choice(const std::string& key, const std::vector<std::string>
   fail(key, "must be one of " + list + " (not \"" + v + "\")");
 }
 
-void Section::choice(const std::string& key, const std::vector<std::string>& choices, std::string& out) {
-  read_choice(key, choices, out);
+bool Section::choice(const std::string& key, const std::vector<std::string>& choices, std::string& out) {
+  return read_choice(key, choices, out);
 }
 
 std::optional<Section> Section::child(const std::string& key) {

@@ -48,36 +48,40 @@ class Section {
   // The full name of one of its keys: "playback.ramp_out_s".
   std::string name_of(const std::string& key) const;
 
-  // Typed reads. Each makes `key` known here and leaves `out` untouched when it is absent.
-  void number(const std::string& key, double& out);
-  void finite(const std::string& key, double& out);  // a number, but not inf or nan
-  void positive(const std::string& key, double& out, Zero zero = Zero::refused);
+  // Typed reads. Each makes `key` known here, leaves `out` untouched when it is absent and says
+  // whether it was there.
+  bool number(const std::string& key, double& out);
+  bool finite(const std::string& key, double& out);  // a number, but not inf or nan
+  bool positive(const std::string& key, double& out, Zero zero = Zero::refused);
   // A positive number of at most `max` (a time that must fit the clocks it becomes, a rate a rig
   // can run at): 1e300 is refused here, naming the key.
-  void positive_at_most(const std::string& key, double max, double& out, Zero zero = Zero::refused);
+  bool positive_at_most(const std::string& key, double max, double& out, Zero zero = Zero::refused);
   template <class Int>
-  void integer(const std::string& key, long long lo, long long hi, Int& out) {
+  bool integer(const std::string& key, long long lo, long long hi, Int& out) {
     static_assert(std::is_integral_v<Int>);
     long long v = static_cast<long long>(out);
-    if (read_integer(key, lo, hi, v)) out = static_cast<Int>(v);
+    if (!read_integer(key, lo, hi, v)) return false;
+    out = static_cast<Int>(v);
+    return true;
   }
-  void text(const std::string& key, std::string& out);
-  void boolean(const std::string& key, bool& out);
-  void texts(const std::string& key, std::vector<std::string>& out);
-  void numbers(const std::string& key, std::vector<double>& out);
+  bool text(const std::string& key, std::string& out);
+  bool boolean(const std::string& key, bool& out);
+  bool texts(const std::string& key, std::vector<std::string>& out);
+  bool numbers(const std::string& key, std::vector<double>& out);
   // One of `choices`, kept as the text.
-  void choice(const std::string& key, const std::vector<std::string>& choices, std::string& out);
+  bool choice(const std::string& key, const std::vector<std::string>& choices, std::string& out);
   // One of `choices`, as the value its name stands for: {{"realtime", Pacing::realtime}, ...}.
   template <class Enum>
     requires std::is_enum_v<Enum>
-  void choice(const std::string& key, const Choices<std::type_identity_t<Enum>>& choices, Enum& out) {
+  bool choice(const std::string& key, const Choices<std::type_identity_t<Enum>>& choices, Enum& out) {
     std::vector<std::string> names;
     for (const auto& [name, value] : choices) names.push_back(name);
     std::string given;
-    if (!read_choice(key, names, given)) return;
+    if (!read_choice(key, names, given)) return false;
     for (const auto& [name, value] : choices) {
       if (given == name) out = value;
     }
+    return true;
   }
 
   // The sub-table [path.key], read by `read(Section&)` when it is there; whether it was.

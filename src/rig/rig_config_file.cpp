@@ -29,7 +29,7 @@ void read_playback(Section& s, RigConfig& c) {
 
 ActuatorConfig read_actuator(Section& s, std::size_t index) {
   ActuatorConfig a;
-  s.text("name", a.name);
+  const bool named = s.text("name", a.name);
   a.node = static_cast<std::uint8_t>(index + 1);
   s.integer("node", 1, 32, a.node);
   s.positive("scale_m", a.scale_m);
@@ -40,7 +40,7 @@ ActuatorConfig read_actuator(Section& s, std::size_t index) {
   s.number("hold_position_m", a.hold_position_m);
   s.positive("max_following_error_m", a.max_following_error_m, Zero::allowed);
   s.refuse_unknown();
-  if (!s.has("name")) s.fail("name", "every actuator needs a name");
+  if (!named) s.fail("name", "every actuator needs a name");
   if (!(a.stroke_min_m < a.stroke_max_m)) s.fail("stroke_max_m", "must be above stroke_min_m");
   if (a.hold_position_m < a.stroke_min_m || a.hold_position_m > a.stroke_max_m) {
     s.fail("hold_position_m", "must lie inside the stroke");
@@ -53,26 +53,26 @@ ActuatorConfig read_actuator(Section& s, std::size_t index) {
 void read_response_levels(Section& s, ResponseChannelConfig& ch) {
   s.positive("warning_level", ch.warning_level, Zero::allowed);
   s.positive("abort_level", ch.abort_level, Zero::allowed);
-  s.integer("warning_count", 1, config_bounds::max_level_count, ch.warning_count);
-  s.integer("abort_count", 1, config_bounds::max_level_count, ch.abort_count);
+  const bool warning_counted = s.integer("warning_count", 1, config_bounds::max_level_count, ch.warning_count);
+  const bool abort_counted = s.integer("abort_count", 1, config_bounds::max_level_count, ch.abort_count);
   s.refuse_unknown();
   if (ch.warning_level > 0.0 && ch.abort_level > 0.0 && !(ch.abort_level > ch.warning_level)) {
     char warning[32];
     const auto end = std::to_chars(warning, warning + sizeof warning, ch.warning_level).ptr;
     s.fail("abort_level", "must be above warning_level (" + std::string(warning, end) + ")");
   }
-  if (s.has("warning_count") && ch.warning_level == 0.0) s.fail("warning_count", "has no warning_level to count for");
-  if (s.has("abort_count") && ch.abort_level == 0.0) s.fail("abort_count", "has no abort_level to count for");
+  if (warning_counted && ch.warning_level == 0.0) s.fail("warning_count", "has no warning_level to count for");
+  if (abort_counted && ch.abort_level == 0.0) s.fail("abort_count", "has no abort_level to count for");
 }
 
 ResponseChannelConfig read_response(Section& s, std::size_t index) {
   ResponseChannelConfig ch;
-  s.text("name", ch.name);
+  const bool named = s.text("name", ch.name);
   s.text("unit", ch.unit);
   ch.channel = static_cast<std::uint8_t>(index + 1);
   s.integer("channel", 1, 64, ch.channel);
   read_response_levels(s, ch);
-  if (!s.has("name")) s.fail("name", "every response channel needs a name");
+  if (!named) s.fail("name", "every response channel needs a name");
   return ch;
 }
 

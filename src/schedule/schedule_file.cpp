@@ -24,16 +24,16 @@ std::vector<Entry> read_entries(Section& parent, const std::string& base_dir, in
 Entry read_entry(Section& s, const std::string& base_dir, int depth) {
   Entry e;
   e.label = s.path();
-  s.text("drive", e.drive_text);
+  const bool drive = s.text("drive", e.drive_text);
   s.integer("repeats", 1, kMaxRepeats, e.repeats);
   s.positive_at_most("level", kMaxLevel, e.level);
-  s.positive_at_most("join_s", kMaxJoinS, e.join_s, Zero::allowed);
+  const bool joins = s.positive_at_most("join_s", kMaxJoinS, e.join_s, Zero::allowed);
   const bool loop = s.has("entry");
-  if (loop && s.has("drive")) s.fail("entry", "an entry is a drive or a loop of entries, not both");
-  if (loop && s.has("join_s")) s.fail("join_s", "belongs to a drive entry (the loop's first drive joins)");
+  if (loop && drive) s.fail("entry", "an entry is a drive or a loop of entries, not both");
+  if (loop && joins) s.fail("join_s", "belongs to a drive entry (the loop's first drive joins)");
   e.entries = read_entries(s, base_dir, depth + 1);
   s.refuse_unknown();
-  if (!loop && !s.has("drive")) s.fail("drive", "every entry needs a drive (or [[" + s.name_of("entry") + "]] for a loop)");
+  if (!loop && !drive) s.fail("drive", "every entry needs a drive (or [[" + s.name_of("entry") + "]] for a loop)");
   if (loop) {
     if (e.entries.empty()) s.fail("entry", "a loop needs at least one entry");
     return e;
