@@ -62,3 +62,12 @@ TEST(ConfigFile, SyntaxErrorNamesTheLine) {
   const std::string e = error_of(std::string(minimal) + "[can\n");
   EXPECT_NE(e.find("test.toml:3"), std::string::npos) << e;
 }
+
+TEST(ConfigFile, AMisspeltKeyIsNamedAsUnknownNotAsTheKeyItLeavesMissing) {
+  std::string e = error_of("[[actuator]]\nnmae = \"A\"\n");
+  EXPECT_EQ(e.rfind("test.toml:2: key 'actuator[0].nmae': unknown key (known: hold_position_m, ", 0), 0u) << e;
+  e = error_of("[[actuators]]\nname = \"A\"\n");
+  EXPECT_EQ(e.rfind("test.toml:1: key 'actuators': unknown key (known: actuator, can, ", 0), 0u) << e;
+  e = error_of(std::string(minimal) + "[[response]]\nnaem = \"R\"\n");
+  EXPECT_NE(e.find("key 'response[0].naem': unknown key"), std::string::npos) << e;
+}

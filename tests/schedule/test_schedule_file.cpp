@@ -98,6 +98,9 @@ TEST(ScheduleFile, BadInputNamesFileLineAndKey) {
   EXPECT_NE(error_of("[[entry]]\ndrive = \"a.drv\"\njoin_s = -1\n").find("key 'entry[0].join_s': must be >= 0"),
             std::string::npos);
   EXPECT_NE(error_of("[[entry]\n").find("S.toml:1:"), std::string::npos);
+  // A misspelt key is named as unknown, not as the drive it leaves missing.
+  EXPECT_EQ(error_of("[[entry]]\ndrvie = \"a.drv\"\n").rfind("S.toml:2: key 'entry[0].drvie': unknown key (known: drive, entry, ", 0), 0u)
+      << error_of("[[entry]]\ndrvie = \"a.drv\"\n");
   EXPECT_NE(error_of("[schedule]\nrecord_every = -1\n[[entry]]\ndrive = \"a.drv\"\n").find("S.toml:2: key 'schedule.record_every'"),
             std::string::npos);
   EXPECT_NE(error_of("[schedule]\nrecord_budget_mb = 0\n[[entry]]\ndrive = \"a.drv\"\n").find("key 'schedule.record_budget_mb': must be > 0"),
