@@ -22,6 +22,9 @@
 //                                gain schedule (0: full steps)
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
 //     truth_band=0               1: the known drive band-passed to the correction band (0.5-50 Hz)
+//     levels=0.6,0.8,1 level_plays=3,2   continuation in level (see continuation()), any strategy
+//     start=1                    every strategy's first drive moved to known + start x (own - known):
+//                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
 //     window=-6,6,2 focus=0      psi's regressor lags (first,last,stride) and the share of its
 //                                points taken where Hinv's residual is largest
@@ -134,6 +137,20 @@ void print_error_location(const std::string& label, const signal::TimeHistory& d
   std::printf("; by band <4 / 4-12 / >12 Hz: %.0f / %.0f / %.0f %%\n", 100 * parts[0] / sum, 100 * parts[1] / sum, 100 * parts[2] / sum);
 }
 
+// Do the best drive's liftoffs fall where the target's do? Samples with a tire off in the target,
+// in the drive's response, and in one but not the other.
+void print_liftoff_match(sim::Plant& plant, const signal::TimeHistory& drive, const std::vector<bool>& target_off) {
+  const std::vector<bool> off = liftoff_samples(plant, drive);
+  long in_target = 0, in_drive = 0, differ = 0;
+  for (std::size_t t = 0; t < off.size(); ++t) {
+    in_target += target_off[t] ? 1 : 0;
+    in_drive += off[t] ? 1 : 0;
+    differ += off[t] != target_off[t] ? 1 : 0;
+  }
+  std::printf("    %-20s liftoff samples: target %ld, best drive %ld, in one only %ld (%.0f %% of the target's)\n", "", in_target, in_drive,
+              differ, in_target > 0 ? 100.0 * static_cast<double>(differ) / static_cast<double>(in_target) : 0.0);
+}
+
 // RMS of the drive below the control band's low edge, per channel: a drive that walks away shows here.
 double drift(const signal::TimeHistory& drive, double below_hz) {
   const Eigen::MatrixXd low = signal::band_pass(drive.data(), drive.sample_rate(), {0.0, below_hz, 0.2});
@@ -198,11 +215,96 @@ class OracleNewton : public control::Strategy {
   double rel_step_;
 };
 
+// Any strategy, started from the known drive moved a share `alpha` of the way towards the
+// strategy's own first drive (0: the known drive, 1: the strategy's): where each start converges
+// tells a basin (a local minimum between the two) from a slow descent.
+class StartBetween : public control::Strategy {
+ public:
+  StartBetween(std::shared_ptr<control::Strategy> inner, signal::TimeHistory known, double alpha)
+      : inner_(std::move(inner)), known_(std::move(known)), alpha_(alpha) {}
+  std::string name() const override { return inner_->name(); }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    signal::TimeHistory d = inner_->first_drive(desired);
+    d.data() = known_.data() + alpha_ * (d.data() - known_.data());
+    return d;
+  }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    return inner_->propose(desired, best_drive, best_response);
+  }
+
+ private:
+  std::shared_ptr<control::Strategy> inner_;
+  signal::TimeHistory known_;
+  double alpha_;
+};
+
 struct Row {
   std::string name;
   control::IterationResult result;
   double first_drift = 0, last_drift = 0;
+  double first_distance = 0, best_distance = 0;  // |u - known drive| / |linear first drive - known drive|
 };
+
+// Continuation in level: iterate on the target scaled to levels[0] (e.g. 0.6, where no tire
+// leaves its pad), then carry the best drive, scaled, and the strategy with what it learnt to the
+// next level, up to 1. plays[k] plays at level k (the first drive of each level is one of them);
+// the last level gets what is left of the budget, 1 + options.max_iterations plays in all. Every
+// play's m_i is against the full target, the best of them is the result.
+using LevelProgress = std::function<void(const control::IterationStep&, double level, double stage_max_m)>;
+control::IterationResult continuation(control::Rig& rig, const std::shared_ptr<control::Strategy>& first,
+                                      const std::shared_ptr<control::Strategy>& inner, const signal::TimeHistory& target,
+                                      const control::IterationOptions& options, const std::vector<std::string>& levels,
+                                      const std::vector<std::string>& plays, const LevelProgress& progress) {
+  if (plays.size() + 1 != levels.size()) {
+    std::fprintf(stderr, "bench_composite_iteration: levels=%zu values need level_plays= one fewer (plays at every level but the last)\n",
+                 levels.size());
+    std::exit(2);
+  }
+  control::IterationResult out;
+  out.strategy = inner->name();
+  int budget = 1 + options.max_iterations;
+  std::optional<signal::TimeHistory> carried;
+  double previous_level = 0;
+  for (std::size_t k = 0; k < levels.size() && budget > 0; ++k) {
+    const double level = std::atof(levels[k].c_str());
+    if (!(level > 0 && level <= 1)) {
+      std::fprintf(stderr, "bench_composite_iteration: level %s is not in (0, 1]\n", levels[k].c_str());
+      std::exit(2);
+    }
+    const int n = k + 1 < levels.size() ? std::min(budget, std::atoi(plays[k].c_str())) : budget;
+    if (n < 1) {
+      std::fprintf(stderr, "bench_composite_iteration: level_plays needs at least 1 play per level\n");
+      std::exit(2);
+    }
+    budget -= n;
+    signal::TimeHistory scaled = target;
+    scaled.data() *= level;
+    std::shared_ptr<control::Strategy> s = first;
+    if (carried) {
+      carried->data() *= level / previous_level;
+      s = std::make_shared<StartBetween>(inner, *carried, 0.0);
+    }
+    control::IterationOptions o = options;
+    o.max_iterations = n - 1;
+    o.tau = k + 1 < levels.size() ? 1e-9 : options.tau;  // below the top level: use every play
+    const control::IterationResult stage = control::iterate(rig, *s, scaled, o);
+    for (const auto& st : stage.steps) {
+      control::IterationStep full = st;
+      full.iteration = static_cast<int>(out.steps.size());
+      full.error_ratio = signal::rms_error_ratio(target, st.response);
+      out.steps.push_back(full);
+      if (full.max_error_ratio() < out.steps[out.best].max_error_ratio()) out.best = out.steps.size() - 1;
+      if (progress) progress(out.steps.back(), level, st.max_error_ratio());
+    }
+    carried = stage.best_step().drive;
+    previous_level = level;
+    budget += n - static_cast<int>(stage.steps.size());  // a level that stopped early (step too small) leaves its plays to the next
+  }
+  out.converged = (out.best_step().error_ratio.array() <= options.tau).all();
+  return out;
+}
 
 void run_case(const Case& c, const Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -290,6 +392,11 @@ void run_case(const Case& c, const Args& args) {
   for (const auto& e : split(args.text("bands", "4,12"))) gain.band_edges_hz.push_back(std::atof(e.c_str()));
   gain.segment_s = args.num("segment_s", 0.5);
 
+  // The distance of a drive to the known one, in units of the linear first drive's distance.
+  signal::TimeHistory linear_first = ident.model.apply(a);
+  linear_first.data() = signal::band_pass(linear_first.data(), fs, it.correction_band);
+  const double linear_distance = (linear_first.data() - truth.data()).norm();
+
   std::vector<Row> rows;
   for (const std::string& key : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
     std::unique_ptr<control::Strategy> s;
@@ -340,15 +447,31 @@ void run_case(const Case& c, const Args& args) {
       std::fprintf(stderr, "bench_composite_iteration: unknown strategy '%s'\n", key.c_str());
       std::exit(2);
     }
-    Row row{s->name(), {}, 0, 0};
-    row.result = control::iterate(rig, *s, a, o, [&](const control::IterationStep& st) {
-      std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
-                  st.accepted ? " " : "*", st.seconds_computing, secs());
-      std::fflush(stdout);
-    });
+    const double alpha = args.num("start", 1.0);
+    std::shared_ptr<control::Strategy> inner = std::move(s);
+    std::shared_ptr<control::Strategy> first = alpha != 1.0 ? std::make_shared<StartBetween>(inner, truth, alpha) : inner;
+    Row row{inner->name(), {}, 0, 0, 0, 0};
+    const std::vector<std::string> levels = split(args.text("levels", ""));
+    if (levels.empty()) {
+      row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
+        std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
+                    st.accepted ? " " : "*", st.seconds_computing, secs());
+        std::fflush(stdout);
+      });
+    } else {
+      row.name += "@levels";
+      row.result = continuation(rig, first, inner, a, o, levels, split(args.text("level_plays", "")), [&](const control::IterationStep& st, double level, double stage_m) {
+        std::printf("  %-24s iter %2d  level %.2f  max m_i %.4f%s (against the level's target %.4f)  compute %5.1f s  [%.0f s]\n", row.name.c_str(),
+                    st.iteration, level, st.max_error_ratio(), st.accepted ? " " : "*", stage_m, st.seconds_computing, secs());
+        std::fflush(stdout);
+      });
+    }
     row.first_drift = drift(row.result.steps.front().drive, 0.3);
     row.last_drift = drift(row.result.steps.back().drive, 0.3);
+    row.first_distance = (row.result.steps.front().drive.data() - truth.data()).norm() / linear_distance;
+    row.best_distance = (row.result.best_step().drive.data() - truth.data()).norm() / linear_distance;
     print_error_location(row.name, a, row.result.best_step().response, off, fs);
+    print_liftoff_match(rig.plant(), row.result.best_step().drive, off);
     rows.push_back(std::move(row));
   }
 
@@ -367,7 +490,8 @@ void run_case(const Case& c, const Args& args) {
     }
     std::printf("\n");
   }
-  std::printf("\n%-24s %12s %14s %16s %20s\n", "strategy", "to tau", "best max m_i", "compute/iter [s]", "drift <0.3 Hz [mm]");
+  std::printf("\n%-24s %12s %14s %16s %20s %18s\n", "strategy", "to tau", "best max m_i", "compute/iter [s]", "drift <0.3 Hz [mm]",
+              "|u - u*| first->best");
   for (const auto& row : rows) {
     int to_tau = -1;
     double compute = 0;
@@ -381,9 +505,10 @@ void run_case(const Case& c, const Args& args) {
     } else {
       std::snprintf(tau_text, sizeof tau_text, "not in %d", it.max_iterations);
     }
-    std::printf("%-24s %12s %9.4f (%2d) %16.1f %9.2f -> %6.2f\n", row.name.c_str(), tau_text, row.result.best_step().max_error_ratio(),
-                row.result.best_step().iteration, compute / static_cast<double>(row.result.steps.size()), 1e3 * row.first_drift,
-                1e3 * row.last_drift);
+    std::printf("%-24s %12s %9.4f (%2d) %16.1f %9.2f -> %6.2f %8.3f -> %6.3f\n", row.name.c_str(), tau_text,
+                row.result.best_step().max_error_ratio(), row.result.best_step().iteration,
+                compute / static_cast<double>(row.result.steps.size()), 1e3 * row.first_drift, 1e3 * row.last_drift, row.first_distance,
+                row.best_distance);
   }
 }
 
