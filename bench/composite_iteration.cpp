@@ -23,6 +23,9 @@
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
 //     truth_band=0               1: the known drive band-passed to the correction band (0.5-50 Hz)
 //     levels=0.6,0.8,1 level_plays=3,2   continuation in level (see continuation()), any strategy
+//     flight_drop=0 flight_hold=0 flight_ramp_s=0.02   flight clearance (FlightClearance, with the
+//                                known drive's flight map: a diagnostic): pads lowered [m] in the
+//                                target's flights; hold=1 keeps the corrections out of them
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
 //                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -102,6 +105,38 @@ std::vector<bool> liftoff_samples(sim::Plant& plant, const signal::TimeHistory& 
   return off;
 }
 
+// Per actuator, a smooth 0..1 map of where its tire is off its pad under `drive`: 1 in a flight,
+// falling to 0 over `ramp` samples on each side (raised cosine).
+Eigen::MatrixXd flight_map(sim::Plant& plant, const signal::TimeHistory& drive, Eigen::Index ramp) {
+  plant.reset();
+  const auto n = static_cast<std::size_t>(plant.actuators());
+  std::vector<double> sp(n), pos(n), resp(static_cast<std::size_t>(plant.responses()));
+  std::vector<long> before(n);
+  for (std::size_t i = 0; i < n; ++i) before[i] = plant.liftoff_substeps(static_cast<int>(i));
+  Eigen::MatrixXd off = Eigen::MatrixXd::Zero(drive.samples(), drive.channels());
+  for (Eigen::Index t = 0; t < drive.samples(); ++t) {
+    for (std::size_t i = 0; i < n; ++i) sp[i] = drive(t, static_cast<Eigen::Index>(i));
+    plant.step(sp, pos, resp);
+    for (std::size_t i = 0; i < n; ++i) {
+      const long now = plant.liftoff_substeps(static_cast<int>(i));
+      if (now > before[i] && t + 1 < drive.samples()) off(t + 1, static_cast<Eigen::Index>(i)) = 1.0;
+      before[i] = now;
+    }
+  }
+  Eigen::MatrixXd map = off;
+  for (Eigen::Index ch = 0; ch < off.cols(); ++ch) {
+    for (Eigen::Index t = 0; t < off.rows(); ++t) {
+      if (off(t, ch) == 0.0) continue;
+      for (Eigen::Index k = 1; k <= ramp; ++k) {
+        const double w = 0.5 * (1.0 + std::cos(M_PI * static_cast<double>(k) / static_cast<double>(ramp + 1)));
+        if (t - k >= 0) map(t - k, ch) = std::max(map(t - k, ch), w);
+        if (t + k < off.rows()) map(t + k, ch) = std::max(map(t + k, ch), w);
+      }
+    }
+  }
+  return map;
+}
+
 // Share of the error energy in the samples within `margin` of a liftoff, against the share of time.
 void print_error_location(const std::string& label, const signal::TimeHistory& desired, const signal::TimeHistory& response,
                           const std::vector<bool>& off, double fs) {
@@ -149,6 +184,30 @@ void print_liftoff_match(sim::Plant& plant, const signal::TimeHistory& drive, co
   }
   std::printf("    %-20s liftoff samples: target %ld, best drive %ld, in one only %ld (%.0f %% of the target's)\n", "", in_target, in_drive,
               differ, in_target > 0 ? 100.0 * static_cast<double>(differ) / static_cast<double>(in_target) : 0.0);
+}
+
+// Where a drive differs from the known one: its mean offset (u - u*) over the samples where the
+// target has a tire off its pad, and over the rest, per drive channel [mm]. A drive whose pads sit
+// high in the target's flights keeps the tires on them.
+void print_flight_offset(const std::string& label, const signal::TimeHistory& drive, const signal::TimeHistory& known,
+                         const std::vector<bool>& target_off) {
+  std::printf("    %-20s mean u - u* [mm] in the target's flights / elsewhere:", label.c_str());
+  for (Eigen::Index ch = 0; ch < drive.channels(); ++ch) {
+    double in = 0, out = 0;
+    long n_in = 0, n_out = 0;
+    for (Eigen::Index t = 0; t < drive.samples(); ++t) {
+      const double d = drive(t, ch) - known(t, ch);
+      if (target_off[static_cast<std::size_t>(t)]) {
+        in += d;
+        ++n_in;
+      } else {
+        out += d;
+        ++n_out;
+      }
+    }
+    std::printf("  %+.2f / %+.2f", n_in ? 1e3 * in / static_cast<double>(n_in) : 0.0, n_out ? 1e3 * out / static_cast<double>(n_out) : 0.0);
+  }
+  std::printf("\n");
 }
 
 // RMS of the drive below the control band's low edge, per channel: a drive that walks away shows here.
@@ -238,6 +297,36 @@ class StartBetween : public control::Strategy {
   std::shared_ptr<control::Strategy> inner_;
   signal::TimeHistory known_;
   double alpha_;
+};
+
+// Flight clearance, with the known drive's flight map (a diagnostic upper bound: a rig does not
+// know where the target's tires fly): the first drive's pads pulled down by `depth` where the
+// target's tire is off its pad, so that the pad does not hold the tire up where it should fly;
+// with `hold`, every later correction is kept out of those flights too (there the tangent is
+// zero, and a linear model's correction pushes the pad back into the tire).
+class FlightClearance : public control::Strategy {
+ public:
+  FlightClearance(std::shared_ptr<control::Strategy> inner, Eigen::MatrixXd map, double depth, bool hold)
+      : inner_(std::move(inner)), map_(std::move(map)), depth_(depth), hold_(hold) {}
+  std::string name() const override { return inner_->name(); }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    signal::TimeHistory d = inner_->first_drive(desired);
+    d.data() -= depth_ * map_;
+    return d;
+  }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    signal::TimeHistory next = inner_->propose(desired, best_drive, best_response);
+    if (hold_) next.data() = best_drive.data() + (next.data() - best_drive.data()).cwiseProduct((1.0 - map_.array()).matrix());
+    return next;
+  }
+
+ private:
+  std::shared_ptr<control::Strategy> inner_;
+  Eigen::MatrixXd map_;
+  double depth_;
+  bool hold_;
 };
 
 struct Row {
@@ -336,6 +425,15 @@ void run_case(const Case& c, const Args& args) {
   for (bool b : off) off_count += b ? 1 : 0;
   std::printf("target: the plant's answer to %.0f s of road (roughness %g, %d bumps of %g m); tires off in %.1f %% of the samples\n",
               a.duration(), road.roughness_level, road.bumps, road.bump_height, 100.0 * static_cast<double>(off_count) / static_cast<double>(off.size()));
+  for (Eigen::Index ch = 0; ch < a.channels(); ++ch) {
+    std::vector<double> in, out;
+    for (Eigen::Index t = 0; t < a.samples(); ++t) (off[static_cast<std::size_t>(t)] ? in : out).push_back(a(t, ch));
+    std::sort(in.begin(), in.end());
+    std::sort(out.begin(), out.end());
+    auto q = [](const std::vector<double>& v, double p) { return v.empty() ? 0.0 : v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))]; };
+    std::printf("  %-14s target in flights: 10/50/90 %% %.1f / %.1f / %.1f; elsewhere 1/10/50 %% %.1f / %.1f / %.1f\n", a.info(ch).name.c_str(),
+                q(in, 0.1), q(in, 0.5), q(in, 0.9), q(out, 0.01), q(out, 0.1), q(out, 0.5));
+  }
   std::printf("noise: %.0f s, flat velocity, +-%g m rising to +-%g m\n", n.duration(), noise.start_level, noise.end_level);
   for (Eigen::Index ch = 0; ch < a.channels(); ++ch) {
     std::printf("  %-14s target rms %8.3f  noise response rms %8.3f\n", a.info(ch).name.c_str(), signal::rms(a)[ch], signal::rms(r)[ch]);
@@ -450,6 +548,11 @@ void run_case(const Case& c, const Args& args) {
     const double alpha = args.num("start", 1.0);
     std::shared_ptr<control::Strategy> inner = std::move(s);
     std::shared_ptr<control::Strategy> first = alpha != 1.0 ? std::make_shared<StartBetween>(inner, truth, alpha) : inner;
+    if (args.num("flight_drop", 0) > 0 || args.num("flight_hold", 0) > 0) {
+      const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));
+      first = std::make_shared<FlightClearance>(first, flight_map(rig.plant(), truth, ramp), args.num("flight_drop", 0),
+                                                args.num("flight_hold", 0) > 0);
+    }
     Row row{inner->name(), {}, 0, 0, 0, 0};
     const std::vector<std::string> levels = split(args.text("levels", ""));
     if (levels.empty()) {
@@ -472,6 +575,8 @@ void run_case(const Case& c, const Args& args) {
     row.best_distance = (row.result.best_step().drive.data() - truth.data()).norm() / linear_distance;
     print_error_location(row.name, a, row.result.best_step().response, off, fs);
     print_liftoff_match(rig.plant(), row.result.best_step().drive, off);
+    print_flight_offset("first drive", row.result.steps.front().drive, truth, off);
+    print_flight_offset("best drive", row.result.best_step().drive, truth, off);
     rows.push_back(std::move(row));
   }
 

@@ -113,6 +113,7 @@ CornersVehicle::CornersVehicle(const CornersParams& params)
   state_.assign(6 + 3 * n_, 0.0);
   target_.assign(n_, 0.0);
   strut_force_.assign(n_, 0.0);
+  tire_liftoff_substeps_.assign(static_cast<std::size_t>(n_), 0);
   scratch_ds_.assign(state_.size(), 0.0);
   buffers_->rk4.resize(state_.size());
 }
@@ -123,6 +124,7 @@ void CornersVehicle::reset() {
   std::fill(state_.begin(), state_.end(), 0.0);
   std::fill(target_.begin(), target_.end(), 0.0);
   liftoff_substeps_ = 0;
+  tire_liftoff_substeps_.assign(static_cast<std::size_t>(n_), 0);
 }
 
 void CornersVehicle::derivative(const double* s, double* ds, bool count_liftoff, double* responses) {
@@ -140,6 +142,7 @@ void CornersVehicle::derivative(const double* s, double* ds, bool count_liftoff,
     bool contact = true;
     const double ft = tire_force(p_.tire, static_deflection_[i], x - zw, v - vw, lin, contact);
     all_in_contact = all_in_contact && contact;
+    if (count_liftoff && !contact) ++tire_liftoff_substeps_[static_cast<std::size_t>(i)];
     // Body point above the corner: heave + y roll + x pitch (pitch positive nose up).
     const double zb = s[body] + c.y * s[body + 1] + c.x * s[body + 2];
     const double vb = s[body_v] + c.y * s[body_v + 1] + c.x * s[body_v + 2];

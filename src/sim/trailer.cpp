@@ -82,6 +82,7 @@ void TrailerAxle::reset() {
   state_.assign(state_size, 0.0);
   target_[0] = target_[1] = 0;
   liftoff_substeps_ = 0;
+  tire_liftoff_substeps_[0] = tire_liftoff_substeps_[1] = 0;
 }
 
 void TrailerAxle::derivative(const double* s, double* ds, bool count_liftoff, double* spindle_acc) {
@@ -99,6 +100,7 @@ void TrailerAxle::derivative(const double* s, double* ds, bool count_liftoff, do
     bool contact = true;
     tire_f[j] = tire_force(p_.tire, static_deflection_, x - wheel, v - wheel_v, lin, contact);
     all_in_contact = all_in_contact && contact;
+    if (count_liftoff && !contact) ++tire_liftoff_substeps_[j];
   }
   if (count_liftoff && !all_in_contact) ++liftoff_substeps_;
   double strut_f[2];

@@ -49,6 +49,9 @@ class Plant {
   virtual bool at_stroke_limit(int a) const = 0;
   // Substeps so far in which at least one tire had left its pad (0 for a linear plant).
   virtual long liftoff_substeps() const = 0;
+  // Substeps so far in which the tire on actuator `a`'s pad had left it (0 for a plant without
+  // tires): where in a record each tire flies, for diagnostics.
+  virtual long liftoff_substeps(int /*a*/) const { return 0; }
 };
 
 // Offline run of a whole drive (samples x actuators, in m): returns the responses

@@ -53,6 +53,7 @@ class TrailerAxle final : public Plant {
   void sample(std::span<double> positions_m, std::span<double> responses) override;
   bool at_stroke_limit(int a) const override;
   long liftoff_substeps() const override { return liftoff_substeps_; }
+  long liftoff_substeps(int a) const override { return a >= 0 && a < 2 ? tire_liftoff_substeps_[a] : 0; }
 
   const TrailerParams& params() const { return p_; }
   // Static tire deflection per wheel [m]: the pad may drop this far below the wheel before the
@@ -72,6 +73,7 @@ class TrailerAxle final : public Plant {
   std::vector<double> state_;  // x_L x_R z_b phi_b z_a phi_a, then the 4 rates
   double target_[2] = {0, 0};
   long liftoff_substeps_ = 0;
+  long tire_liftoff_substeps_[2] = {0, 0};
   struct Buffers;
   std::unique_ptr<Buffers> buffers_;
 
