@@ -26,6 +26,9 @@
 //     flight_drop=0 flight_hold=0 flight_ramp_s=0.02   flight clearance (FlightClearance, with the
 //                                known drive's flight map: a diagnostic): pads lowered [m] in the
 //                                target's flights; hold=1 keeps the corrections out of them
+//     event_iterations=0 event_floor=0.2   contact-aware weights (EventWeights, the known drive's
+//                                flight map): the error near the target's flights weighted by
+//                                the floor in the first proposals
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
 //                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -329,6 +332,32 @@ class FlightClearance : public control::Strategy {
   bool hold_;
 };
 
+// Contact-aware weights, with the known drive's flight map (a diagnostic): for the first
+// `iterations` proposals the strategy is asked to correct only w o e, w = 1 - (1 - floor) x (a
+// tire is off in the target near this sample), so that the steps fix the smooth stretches first
+// and leave the events' error, which the tangent cannot reduce, for later.
+class EventWeights : public control::Strategy {
+ public:
+  EventWeights(std::shared_ptr<control::Strategy> inner, Eigen::VectorXd near_event, double floor, int iterations)
+      : inner_(std::move(inner)), weight_(1.0 - (1.0 - floor) * near_event.array()), iterations_(iterations) {}
+  std::string name() const override { return inner_->name(); }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inner_->first_drive(desired); }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    if (proposals_++ >= iterations_) return inner_->propose(desired, best_drive, best_response);
+    signal::TimeHistory weighted = best_response;
+    weighted.data() += weight_.asDiagonal() * (desired.data() - best_response.data());
+    return inner_->propose(weighted, best_drive, best_response);
+  }
+
+ private:
+  std::shared_ptr<control::Strategy> inner_;
+  Eigen::VectorXd weight_;
+  int iterations_;
+  int proposals_ = 0;
+};
+
 struct Row {
   std::string name;
   control::IterationResult result;
@@ -548,6 +577,11 @@ void run_case(const Case& c, const Args& args) {
     const double alpha = args.num("start", 1.0);
     std::shared_ptr<control::Strategy> inner = std::move(s);
     std::shared_ptr<control::Strategy> first = alpha != 1.0 ? std::make_shared<StartBetween>(inner, truth, alpha) : inner;
+    if (args.num("event_iterations", 0) > 0) {
+      const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));
+      const Eigen::VectorXd near = flight_map(rig.plant(), truth, ramp).rowwise().maxCoeff();
+      first = std::make_shared<EventWeights>(first, near, args.num("event_floor", 0.2), static_cast<int>(args.num("event_iterations", 0)));
+    }
     if (args.num("flight_drop", 0) > 0 || args.num("flight_hold", 0) > 0) {
       const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));
       first = std::make_shared<FlightClearance>(first, flight_map(rig.plant(), truth, ramp), args.num("flight_drop", 0),
