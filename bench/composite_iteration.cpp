@@ -225,8 +225,8 @@ double drift(const signal::TimeHistory& drive, double below_hz) {
 // where the model-based Jacobians stall, no better slope will help.
 class OracleNewton : public control::Strategy {
  public:
-  OracleNewton(std::unique_ptr<sim::Plant> plant, control::InverseFn inverse, int krylov, double rel_step)
-      : rig_(std::move(plant)), inverse_(std::move(inverse)), krylov_(krylov), rel_step_(rel_step) {}
+  OracleNewton(std::unique_ptr<sim::Plant> plant, control::InverseFn inverse, int krylov, double rel_step, double scale = 1.0)
+      : rig_(std::move(plant)), inverse_(std::move(inverse)), krylov_(krylov), rel_step_(rel_step), scale_(scale) {}
   std::string name() const override { return "oracle-newton"; }
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inverse_(desired); }
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
@@ -266,7 +266,7 @@ class OracleNewton : public control::Strategy {
     signal::TimeHistory dz = best_response;
     dz.data() = z;
     signal::TimeHistory next = best_drive;
-    next.data() += inverse_(dz).data();
+    next.data() += scale_ * inverse_(dz).data();
     return next;
   }
 
@@ -275,6 +275,7 @@ class OracleNewton : public control::Strategy {
   control::InverseFn inverse_;
   int krylov_;
   double rel_step_;
+  double scale_;  // < 1: a share of the Newton step, to follow the descent path rather than jump
 };
 
 // Any strategy, started from the known drive moved a share `alpha` of the way towards the
@@ -356,6 +357,59 @@ class EventWeights : public control::Strategy {
   Eigen::VectorXd weight_;
   int iterations_;
   int proposals_ = 0;
+};
+
+// Gauss-Newton through H gated by the tires' contact along the best drive: J du = H (c o du),
+// c(t) = 0 where that actuator's tire is off its pad, 1 elsewhere, so that the model gives the
+// pad no gain where it has none. A rig would read c from its actuators' load cells; here it is
+// read from a private copy of the plant (a diagnostic). Levenberg-Marquardt on the measured error
+// as gn-linear (damping lambda s, conjugate gradients on the normal equations).
+class GatedGaussNewton : public control::Strategy {
+ public:
+  GatedGaussNewton(const sysid::InverseFir& forward, control::InverseFn first, std::unique_ptr<sim::Plant> plant, double lambda, int cg)
+      : forward_(forward), first_(std::move(first)), plant_(std::move(plant)), lambda_(lambda), cg_(cg) {}
+  std::string name() const override { return "gauss-newton-gated"; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    weights_ = signal::rms(desired).cwiseInverse();
+    return first_(desired);
+  }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    const Eigen::MatrixXd contact = (1.0 - flight_map(*plant_, best_drive, 0).array()).matrix();
+    const control::ForwardJacobian J(forward_, best_drive.data(), nullptr);
+    double s = 0.0;
+    for (int i = 0; i < forward_.taps(); ++i) s += (weights_.asDiagonal() * forward_.tap(i)).squaredNorm();
+    const double mu = lambda_ * s / static_cast<double>(best_drive.channels());
+    const Eigen::VectorXd w2 = weights_.array().square();
+    auto normal = [&](const Eigen::MatrixXd& x) -> Eigen::MatrixXd {
+      const Eigen::MatrixXd y = J.apply(x.cwiseProduct(contact)) * w2.asDiagonal();
+      return Eigen::MatrixXd(J.apply_transpose(y).cwiseProduct(contact) + mu * x);
+    };
+    const Eigen::MatrixXd e = desired.data() - best_response.data();
+    const Eigen::MatrixXd b = J.apply_transpose(Eigen::MatrixXd(e * w2.asDiagonal())).cwiseProduct(contact);
+    Eigen::MatrixXd x = Eigen::MatrixXd::Zero(b.rows(), b.cols()), r = b, p = b;
+    double rr = r.squaredNorm();
+    for (int k = 0; k < cg_ && rr > 1e-8 * b.squaredNorm(); ++k) {
+      const Eigen::MatrixXd q = normal(p);
+      const double alpha = rr / p.cwiseProduct(q).sum();
+      x += alpha * p;
+      r -= alpha * q;
+      const double next = r.squaredNorm();
+      p = r + (next / rr) * p;
+      rr = next;
+    }
+    signal::TimeHistory out = best_drive;
+    out.data() += x;
+    return out;
+  }
+
+ private:
+  const sysid::InverseFir& forward_;
+  control::InverseFn first_;
+  std::unique_ptr<sim::Plant> plant_;
+  double lambda_;
+  int cg_;
+  Eigen::VectorXd weights_;
 };
 
 struct Row {
@@ -566,7 +620,12 @@ void run_case(const Case& c, const Args& args) {
       if (args.num("gn_gain", 0) <= 0) o.gain.reset();
     } else if (key == "oracle") {
       s = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
-                                         static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4));
+                                         static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4),
+                                         args.num("oracle_scale", 1.0));
+      o.gain.reset();
+    } else if (key == "gn-gated") {
+      s = std::make_unique<GatedGaussNewton>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, c.plant(),
+                                             args.num("gn_lambda", 1e-3), static_cast<int>(args.num("gn_cg", 60)));
       o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
