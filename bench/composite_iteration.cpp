@@ -10,9 +10,11 @@
 //                                  corners: 4 actuators, 8 responses on a rough road;
 //                                  demo: the demo's mild road (the no-regression case)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
-//                                  (also oa, gn, gn-secant, gn-linear, and oracle: Newton-Krylov
-//                                  with the plant's own Jacobian, a diagnostic; oracle_krylov=20
-//                                  oracle_step=1e-4)
+//                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
+//                                  tires' contact along the best drive, read from a plant copy;
+//                                  and oracle: Newton-Krylov with the plant's own Jacobian; both
+//                                  diagnostics; oracle_krylov=20 oracle_step=1e-4 oracle_scale=1,
+//                                  the share of each Newton step taken)
 //     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_segment_s=0 gn_gain=0
 //                                Gauss-Newton through the forward composite model: LM damping
 //                                (on du or, order 1, its differences),
