@@ -31,6 +31,8 @@
 //     event_iterations=0 event_floor=0.2   contact-aware weights (EventWeights, the known drive's
 //                                flight map): the error near the target's flights weighted by
 //                                the floor in the first proposals
+//     first_from=                pc: every strategy starts from predict-correct's first drive
+//                                (the composite inverse's), then iterates its own way
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
 //                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -179,7 +181,7 @@ void print_error_location(const std::string& label, const signal::TimeHistory& d
 
 // Do the best drive's liftoffs fall where the target's do? Samples with a tire off in the target,
 // in the drive's response, and in one but not the other.
-void print_liftoff_match(sim::Plant& plant, const signal::TimeHistory& drive, const std::vector<bool>& target_off) {
+void print_liftoff_match(const char* which, sim::Plant& plant, const signal::TimeHistory& drive, const std::vector<bool>& target_off) {
   const std::vector<bool> off = liftoff_samples(plant, drive);
   long in_target = 0, in_drive = 0, differ = 0;
   for (std::size_t t = 0; t < off.size(); ++t) {
@@ -187,7 +189,7 @@ void print_liftoff_match(sim::Plant& plant, const signal::TimeHistory& drive, co
     in_drive += off[t] ? 1 : 0;
     differ += off[t] != target_off[t] ? 1 : 0;
   }
-  std::printf("    %-20s liftoff samples: target %ld, best drive %ld, in one only %ld (%.0f %% of the target's)\n", "", in_target, in_drive,
+  std::printf("    %-20s liftoff samples: target %ld, %s %ld, in one only %ld (%.0f %% of the target's)\n", "", in_target, which, in_drive,
               differ, in_target > 0 ? 100.0 * static_cast<double>(differ) / static_cast<double>(in_target) : 0.0);
 }
 
@@ -414,6 +416,26 @@ class GatedGaussNewton : public control::Strategy {
   Eigen::VectorXd weights_;
 };
 
+// Any strategy's iterations, started from another strategy's first drive (bench first_from=).
+class FirstFrom : public control::Strategy {
+ public:
+  FirstFrom(std::shared_ptr<control::Strategy> inner, std::shared_ptr<control::Strategy> donor)
+      : inner_(std::move(inner)), donor_(std::move(donor)) {}
+  std::string name() const override { return inner_->name(); }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    inner_->first_drive(desired);  // the strategy's own set-up (e.g. its weights)
+    return donor_->first_drive(desired);
+  }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    return inner_->propose(desired, best_drive, best_response);
+  }
+
+ private:
+  std::shared_ptr<control::Strategy> inner_, donor_;
+};
+
 struct Row {
   std::string name;
   control::IterationResult result;
@@ -637,7 +659,9 @@ void run_case(const Case& c, const Args& args) {
     }
     const double alpha = args.num("start", 1.0);
     std::shared_ptr<control::Strategy> inner = std::move(s);
-    std::shared_ptr<control::Strategy> first = alpha != 1.0 ? std::make_shared<StartBetween>(inner, truth, alpha) : inner;
+    std::shared_ptr<control::Strategy> first = inner;
+    if (args.text("first_from", "") == "pc") first = std::make_shared<FirstFrom>(inner, std::make_shared<control::PredictCorrect>(composite));
+    if (alpha != 1.0) first = std::make_shared<StartBetween>(first, truth, alpha);
     if (args.num("event_iterations", 0) > 0) {
       const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));
       const Eigen::VectorXd near = flight_map(rig.plant(), truth, ramp).rowwise().maxCoeff();
@@ -669,7 +693,8 @@ void run_case(const Case& c, const Args& args) {
     row.first_distance = (row.result.steps.front().drive.data() - truth.data()).norm() / linear_distance;
     row.best_distance = (row.result.best_step().drive.data() - truth.data()).norm() / linear_distance;
     print_error_location(row.name, a, row.result.best_step().response, off, fs);
-    print_liftoff_match(rig.plant(), row.result.best_step().drive, off);
+    print_liftoff_match("first drive", rig.plant(), row.result.steps.front().drive, off);
+    print_liftoff_match("best drive", rig.plant(), row.result.best_step().drive, off);
     print_flight_offset("first drive", row.result.steps.front().drive, truth, off);
     print_flight_offset("best drive", row.result.best_step().drive, truth, off);
     rows.push_back(std::move(row));

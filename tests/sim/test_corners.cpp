@@ -97,3 +97,21 @@ TEST(Corners, SixCornersWork) {
   EXPECT_EQ(y.channels(), 12);
   EXPECT_TRUE(y.data().allFinite());
 }
+
+TEST(Corners, CountsEachTiresLiftoffOnItsOwn) {
+  CornersVehicle car{CornersParams{}};
+  signal::TimeHistory front_left = test::noise_drive(4, rate, 1024, 0.025, 25, 1);
+  front_left.data().rightCols(3).setZero();
+  simulate(car, front_left);
+  long most = 0, sum = 0;
+  for (int a = 1; a < 4; ++a) {
+    EXPECT_LT(car.liftoff_substeps(a), car.liftoff_substeps(0)) << "tire " << a;
+    most = std::max(most, car.liftoff_substeps(a));
+    sum += car.liftoff_substeps(a);
+  }
+  EXPECT_GT(car.liftoff_substeps(0), 0);
+  EXPECT_LE(std::max(most, car.liftoff_substeps(0)), car.liftoff_substeps());
+  EXPECT_LE(car.liftoff_substeps(), sum + car.liftoff_substeps(0));
+  car.reset();
+  EXPECT_EQ(car.liftoff_substeps(0), 0);
+}
