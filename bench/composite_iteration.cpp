@@ -31,6 +31,9 @@
 //     event_iterations=0 event_floor=0.2   contact-aware weights (EventWeights, the known drive's
 //                                flight map): the error near the target's flights weighted by
 //                                the floor in the first proposals
+//     start_low_hz=0 start_high_hz=0   the start's difference from the known drive kept only
+//                                below (above) this frequency, both: between them; which band
+//                                of the first drive holds the basin
 //     first_from=                pc: every strategy starts from predict-correct's first drive
 //                                (the composite inverse's), then iterates its own way
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
@@ -287,12 +290,17 @@ class OracleNewton : public control::Strategy {
 // tells a basin (a local minimum between the two) from a slow descent.
 class StartBetween : public control::Strategy {
  public:
-  StartBetween(std::shared_ptr<control::Strategy> inner, signal::TimeHistory known, double alpha)
-      : inner_(std::move(inner)), known_(std::move(known)), alpha_(alpha) {}
+  // `band`: when set, only that band of the difference is kept (the rest of the first drive is
+  // the known one): which band of the first drive puts it in the wrong basin.
+  StartBetween(std::shared_ptr<control::Strategy> inner, signal::TimeHistory known, double alpha,
+               std::optional<signal::BandPass> band = std::nullopt)
+      : inner_(std::move(inner)), known_(std::move(known)), alpha_(alpha), band_(band) {}
   std::string name() const override { return inner_->name(); }
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
     signal::TimeHistory d = inner_->first_drive(desired);
-    d.data() = known_.data() + alpha_ * (d.data() - known_.data());
+    Eigen::MatrixXd diff = d.data() - known_.data();
+    if (band_) diff = signal::band_pass(diff, d.sample_rate(), *band_);
+    d.data() = known_.data() + alpha_ * diff;
     return d;
   }
   void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
@@ -305,6 +313,7 @@ class StartBetween : public control::Strategy {
   std::shared_ptr<control::Strategy> inner_;
   signal::TimeHistory known_;
   double alpha_;
+  std::optional<signal::BandPass> band_;
 };
 
 // Flight clearance, with the known drive's flight map (a diagnostic upper bound: a rig does not
@@ -661,7 +670,13 @@ void run_case(const Case& c, const Args& args) {
     std::shared_ptr<control::Strategy> inner = std::move(s);
     std::shared_ptr<control::Strategy> first = inner;
     if (args.text("first_from", "") == "pc") first = std::make_shared<FirstFrom>(inner, std::make_shared<control::PredictCorrect>(composite));
-    if (alpha != 1.0) first = std::make_shared<StartBetween>(first, truth, alpha);
+    if (args.num("start_low_hz", 0) > 0 || args.num("start_high_hz", 0) > 0) {
+      // Both: the band between them.
+      first = std::make_shared<StartBetween>(first, truth, alpha,
+                                             signal::BandPass{args.num("start_high_hz", 0), args.num("start_low_hz", 0), 0.5});
+    } else if (alpha != 1.0) {
+      first = std::make_shared<StartBetween>(first, truth, alpha);
+    }
     if (args.num("event_iterations", 0) > 0) {
       const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));
       const Eigen::VectorXd near = flight_map(rig.plant(), truth, ramp).rowwise().maxCoeff();
