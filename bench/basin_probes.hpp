@@ -1,0 +1,309 @@
+#pragma once
+// The probes of issue 16's basin question (bench_composite_iteration): strategies that are not
+// methods a rig can run, but say why the methods that are stall. The oracle steps along the
+// plant's own tangent; the wrappers start any strategy elsewhere (between the known drive and its
+// own first drive, or from another's) or change what it is asked near the tires' flights; the
+// gated Gauss-Newton reads each tire's contact from a plant copy; continuation() iterates level
+// by level.
+
+#include "contact_map.hpp"
+
+#include "rigdrive/campaign/offline_rig.hpp"
+#include "rigdrive/control/forward_composite.hpp"
+#include "rigdrive/control/iteration.hpp"
+#include "rigdrive/signal/filter.hpp"
+#include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/sim/plant.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace rigdrive::bench {
+
+// A diagnostic, not a method a rig can run: Newton-Krylov with the plant's own Jacobian along
+// the best drive, J v from a finite difference through a private copy of the plant (one offline
+// play per Krylov vector), right-preconditioned by Hinv, GMRES on J Hinv y = e. If this stalls
+// where the model-based Jacobians stall, no better slope will help.
+class OracleNewton : public control::Strategy {
+ public:
+  OracleNewton(std::unique_ptr<sim::Plant> plant, control::InverseFn inverse, int krylov, double rel_step, double scale = 1.0)
+      : rig_(std::move(plant)), inverse_(std::move(inverse)), krylov_(krylov), rel_step_(rel_step), scale_(scale) {}
+  std::string name() const override { return "oracle-newton"; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inverse_(desired); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    const Eigen::MatrixXd e = desired.data() - best_response.data();
+    auto jvp = [&](const Eigen::MatrixXd& v) {  // J (Hinv v), v response-shaped
+      signal::TimeHistory dv = best_response;
+      dv.data() = v;
+      const Eigen::MatrixXd du = inverse_(dv).data();
+      const double h = rel_step_ * best_drive.data().norm() / std::max(du.norm(), 1e-300);
+      signal::TimeHistory u = best_drive;
+      u.data() += h * du;
+      return Eigen::MatrixXd((rig_.play(u).data() - best_response.data()) / h);
+    };
+    // GMRES without restart, modified Gram-Schmidt, on vectorized matrices.
+    const double beta = e.norm();
+    std::vector<Eigen::MatrixXd> V{e / beta};
+    Eigen::MatrixXd Hh = Eigen::MatrixXd::Zero(krylov_ + 1, krylov_);
+    int k = 0;
+    for (; k < krylov_; ++k) {
+      Eigen::MatrixXd w = jvp(V[static_cast<std::size_t>(k)]);
+      for (int i = 0; i <= k; ++i) {
+        Hh(i, k) = w.cwiseProduct(V[static_cast<std::size_t>(i)]).sum();
+        w -= Hh(i, k) * V[static_cast<std::size_t>(i)];
+      }
+      Hh(k + 1, k) = w.norm();
+      if (Hh(k + 1, k) < 1e-12 * beta) { ++k; break; }
+      V.push_back(w / Hh(k + 1, k));
+    }
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k + 1);
+    rhs[0] = beta;
+    const Eigen::VectorXd y = Hh.topLeftCorner(k + 1, k).colPivHouseholderQr().solve(rhs);
+    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(e.rows(), e.cols());
+    for (int i = 0; i < k; ++i) z += y[i] * V[static_cast<std::size_t>(i)];
+    std::printf("      oracle-newton: %d Krylov vectors, linearized residual %.3g of |e|\n", k,
+                (Hh.topLeftCorner(k + 1, k) * y - rhs).norm() / beta);
+    signal::TimeHistory dz = best_response;
+    dz.data() = z;
+    signal::TimeHistory next = best_drive;
+    next.data() += scale_ * inverse_(dz).data();
+    return next;
+  }
+
+ private:
+  campaign::OfflineRig rig_;
+  control::InverseFn inverse_;
+  int krylov_;
+  double rel_step_;
+  double scale_;  // < 1: a share of the Newton step, to follow the descent path rather than jump
+};
+
+// Any strategy, started from the known drive moved a share `alpha` of the way towards the
+// strategy's own first drive (0: the known drive, 1: the strategy's): where each start converges
+// tells a basin (a local minimum between the two) from a slow descent.
+class StartBetween : public control::Strategy {
+ public:
+  // `band`: when set, only that band of the difference is kept (the rest of the first drive is
+  // the known one): which band of the first drive puts it in the wrong basin.
+  StartBetween(std::shared_ptr<control::Strategy> inner, signal::TimeHistory known, double alpha,
+               std::optional<signal::BandPass> band = std::nullopt)
+      : inner_(std::move(inner)), known_(std::move(known)), alpha_(alpha), band_(band) {}
+  std::string name() const override { return inner_->name(); }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    signal::TimeHistory d = inner_->first_drive(desired);
+    Eigen::MatrixXd diff = d.data() - known_.data();
+    if (band_) diff = signal::band_pass(diff, d.sample_rate(), *band_);
+    d.data() = known_.data() + alpha_ * diff;
+    return d;
+  }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    return inner_->propose(desired, best_drive, best_response);
+  }
+
+ private:
+  std::shared_ptr<control::Strategy> inner_;
+  signal::TimeHistory known_;
+  double alpha_;
+  std::optional<signal::BandPass> band_;
+};
+
+// Flight clearance, with the known drive's flight map (a diagnostic upper bound: a rig does not
+// know where the target's tires fly): the first drive's pads pulled down by `depth` where the
+// target's tire is off its pad, so that the pad does not hold the tire up where it should fly;
+// with `hold`, every later correction is kept out of those flights too (there the tangent is
+// zero, and a linear model's correction pushes the pad back into the tire).
+class FlightClearance : public control::Strategy {
+ public:
+  FlightClearance(std::shared_ptr<control::Strategy> inner, Eigen::MatrixXd map, double depth, bool hold)
+      : inner_(std::move(inner)), map_(std::move(map)), depth_(depth), hold_(hold) {}
+  std::string name() const override { return inner_->name(); }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    signal::TimeHistory d = inner_->first_drive(desired);
+    d.data() -= depth_ * map_;
+    return d;
+  }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    signal::TimeHistory next = inner_->propose(desired, best_drive, best_response);
+    if (hold_) next.data() = best_drive.data() + (next.data() - best_drive.data()).cwiseProduct((1.0 - map_.array()).matrix());
+    return next;
+  }
+
+ private:
+  std::shared_ptr<control::Strategy> inner_;
+  Eigen::MatrixXd map_;
+  double depth_;
+  bool hold_;
+};
+
+// Contact-aware weights, with the known drive's flight map (a diagnostic): for the first
+// `iterations` proposals the strategy is asked to correct only w o e, w = 1 - (1 - floor) x (a
+// tire is off in the target near this sample), so that the steps fix the smooth stretches first
+// and leave the events' error, which the tangent cannot reduce, for later.
+class EventWeights : public control::Strategy {
+ public:
+  EventWeights(std::shared_ptr<control::Strategy> inner, Eigen::VectorXd near_event, double floor, int iterations)
+      : inner_(std::move(inner)), weight_(1.0 - (1.0 - floor) * near_event.array()), iterations_(iterations) {}
+  std::string name() const override { return inner_->name(); }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inner_->first_drive(desired); }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    if (proposals_++ >= iterations_) return inner_->propose(desired, best_drive, best_response);
+    signal::TimeHistory weighted = best_response;
+    weighted.data() += weight_.asDiagonal() * (desired.data() - best_response.data());
+    return inner_->propose(weighted, best_drive, best_response);
+  }
+
+ private:
+  std::shared_ptr<control::Strategy> inner_;
+  Eigen::VectorXd weight_;
+  int iterations_;
+  int proposals_ = 0;
+};
+
+// Gauss-Newton through H gated by the tires' contact along the best drive: J du = H (c o du),
+// c(t) = 0 where that actuator's tire is off its pad, 1 elsewhere, so that the model gives the
+// pad no gain where it has none. A rig would read c from its actuators' load cells; here it is
+// read from a private copy of the plant (a diagnostic). Levenberg-Marquardt on the measured error
+// as gn-linear (damping lambda s, conjugate gradients on the normal equations).
+class GatedGaussNewton : public control::Strategy {
+ public:
+  GatedGaussNewton(const sysid::InverseFir& forward, control::InverseFn first, std::unique_ptr<sim::Plant> plant, double lambda, int cg)
+      : forward_(forward), first_(std::move(first)), plant_(std::move(plant)), lambda_(lambda), cg_(cg) {}
+  std::string name() const override { return "gauss-newton-gated"; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    weights_ = signal::rms(desired).cwiseInverse();
+    return first_(desired);
+  }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    const Eigen::MatrixXd contact = (1.0 - flight_map(*plant_, best_drive, 0).array()).matrix();
+    const control::ForwardJacobian J(forward_, best_drive.data(), nullptr);
+    double s = 0.0;
+    for (int i = 0; i < forward_.taps(); ++i) s += (weights_.asDiagonal() * forward_.tap(i)).squaredNorm();
+    const double mu = lambda_ * s / static_cast<double>(best_drive.channels());
+    const Eigen::VectorXd w2 = weights_.array().square();
+    auto normal = [&](const Eigen::MatrixXd& x) -> Eigen::MatrixXd {
+      const Eigen::MatrixXd y = J.apply(x.cwiseProduct(contact)) * w2.asDiagonal();
+      return Eigen::MatrixXd(J.apply_transpose(y).cwiseProduct(contact) + mu * x);
+    };
+    const Eigen::MatrixXd e = desired.data() - best_response.data();
+    const Eigen::MatrixXd b = J.apply_transpose(Eigen::MatrixXd(e * w2.asDiagonal())).cwiseProduct(contact);
+    Eigen::MatrixXd x = Eigen::MatrixXd::Zero(b.rows(), b.cols()), r = b, p = b;
+    double rr = r.squaredNorm();
+    for (int k = 0; k < cg_ && rr > 1e-8 * b.squaredNorm(); ++k) {
+      const Eigen::MatrixXd q = normal(p);
+      const double alpha = rr / p.cwiseProduct(q).sum();
+      x += alpha * p;
+      r -= alpha * q;
+      const double next = r.squaredNorm();
+      p = r + (next / rr) * p;
+      rr = next;
+    }
+    signal::TimeHistory out = best_drive;
+    out.data() += x;
+    return out;
+  }
+
+ private:
+  const sysid::InverseFir& forward_;
+  control::InverseFn first_;
+  std::unique_ptr<sim::Plant> plant_;
+  double lambda_;
+  int cg_;
+  Eigen::VectorXd weights_;
+};
+
+// Any strategy's iterations, started from another strategy's first drive (bench first_from=).
+class FirstFrom : public control::Strategy {
+ public:
+  FirstFrom(std::shared_ptr<control::Strategy> inner, std::shared_ptr<control::Strategy> donor)
+      : inner_(std::move(inner)), donor_(std::move(donor)) {}
+  std::string name() const override { return inner_->name(); }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    inner_->first_drive(desired);  // the strategy's own set-up (e.g. its weights)
+    return donor_->first_drive(desired);
+  }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    return inner_->propose(desired, best_drive, best_response);
+  }
+
+ private:
+  std::shared_ptr<control::Strategy> inner_, donor_;
+};
+
+// Continuation in level: iterate on the target scaled to levels[0] (e.g. 0.6, where the tires fly
+// less), then carry the best drive, scaled, and the strategy with what it learnt to the
+// next level, up to 1. plays[k] plays at level k (the first drive of each level is one of them);
+// the last level gets what is left of the budget, 1 + options.max_iterations plays in all. Every
+// play's m_i is against the full target, the best of them is the result.
+using LevelProgress = std::function<void(const control::IterationStep&, double level, double stage_max_m)>;
+inline control::IterationResult continuation(control::Rig& rig, const std::shared_ptr<control::Strategy>& first,
+                                      const std::shared_ptr<control::Strategy>& inner, const signal::TimeHistory& target,
+                                      const control::IterationOptions& options, const std::vector<std::string>& levels,
+                                      const std::vector<std::string>& plays, const LevelProgress& progress) {
+  if (plays.size() + 1 != levels.size()) {
+    std::fprintf(stderr, "bench_composite_iteration: levels=%zu values need level_plays= one fewer (plays at every level but the last)\n",
+                 levels.size());
+    std::exit(2);
+  }
+  control::IterationResult out;
+  out.strategy = inner->name();
+  int budget = 1 + options.max_iterations;
+  std::optional<signal::TimeHistory> carried;
+  double previous_level = 0;
+  for (std::size_t k = 0; k < levels.size() && budget > 0; ++k) {
+    const double level = std::atof(levels[k].c_str());
+    if (!(level > 0 && level <= 1)) {
+      std::fprintf(stderr, "bench_composite_iteration: level %s is not in (0, 1]\n", levels[k].c_str());
+      std::exit(2);
+    }
+    const int n = k + 1 < levels.size() ? std::min(budget, std::atoi(plays[k].c_str())) : budget;
+    if (n < 1) {
+      std::fprintf(stderr, "bench_composite_iteration: level_plays needs at least 1 play per level\n");
+      std::exit(2);
+    }
+    budget -= n;
+    signal::TimeHistory scaled = target;
+    scaled.data() *= level;
+    std::shared_ptr<control::Strategy> s = first;
+    if (carried) {
+      carried->data() *= level / previous_level;
+      s = std::make_shared<StartBetween>(inner, *carried, 0.0);
+    }
+    control::IterationOptions o = options;
+    o.max_iterations = n - 1;
+    o.tau = k + 1 < levels.size() ? 1e-9 : options.tau;  // below the top level: use every play
+    const control::IterationResult stage = control::iterate(rig, *s, scaled, o);
+    for (const auto& st : stage.steps) {
+      control::IterationStep full = st;
+      full.iteration = static_cast<int>(out.steps.size());
+      full.error_ratio = signal::rms_error_ratio(target, st.response);
+      out.steps.push_back(full);
+      if (full.max_error_ratio() < out.steps[out.best].max_error_ratio()) out.best = out.steps.size() - 1;
+      if (progress) progress(out.steps.back(), level, st.max_error_ratio());
+    }
+    carried = stage.best_step().drive;
+    previous_level = level;
+    budget += n - static_cast<int>(stage.steps.size());  // a level that stopped early (step too small) leaves its plays to the next
+  }
+  out.converged = (out.best_step().error_ratio.array() <= options.tau).all();
+  return out;
+}
+
+}  // namespace rigdrive::bench
