@@ -10,9 +10,11 @@
 //                                  corners: 4 actuators, 8 responses on a rough road;
 //                                  demo: the demo's mild road (the no-regression case)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
-//                                  (also oa, gn, gn-secant, gn-linear, and oracle: Newton-Krylov
-//                                  with the plant's own Jacobian, a diagnostic; oracle_krylov=20
-//                                  oracle_step=1e-4)
+//                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
+//                                  tires' contact along the best drive, read from a plant copy;
+//                                  and oracle: Newton-Krylov with the plant's own Jacobian; both
+//                                  diagnostics; oracle_krylov=20 oracle_step=1e-4 oracle_scale=1,
+//                                  the share of each Newton step taken)
 //     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_segment_s=0 gn_gain=0
 //                                Gauss-Newton through the forward composite model: LM damping
 //                                (on du or, order 1, its differences),
@@ -22,10 +24,26 @@
 //                                gain schedule (0: full steps)
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
 //     truth_band=0               1: the known drive band-passed to the correction band (0.5-50 Hz)
+//     levels=0.6,0.8,1 level_plays=3,2   continuation in level (see continuation()), any strategy
+//     flight_drop=0 flight_hold=0 flight_ramp_s=0.02   flight clearance (FlightClearance, with the
+//                                known drive's flight map: a diagnostic): pads lowered [m] in the
+//                                target's flights; hold=1 keeps the corrections out of them
+//     event_iterations=0 event_floor=0.2   contact-aware weights (EventWeights, the known drive's
+//                                flight map): the error near the target's flights weighted by
+//                                the floor in the first proposals
+//     start_low_hz=0 start_high_hz=0   the start's difference from the known drive kept only
+//                                below (above) this frequency, both: between them; which band
+//                                of the first drive holds the basin
+//     first_from=                pc: every strategy starts from predict-correct's first drive
+//                                (the composite inverse's), then iterates its own way
+//     start=1                    every strategy's first drive moved to known + start x (own - known):
+//                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
 //     window=-6,6,2 focus=0      psi's regressor lags (first,last,stride) and the share of its
 //                                points taken where Hinv's residual is largest
+#include "basin_probes.hpp"
 #include "bench_args.hpp"
+#include "contact_map.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
@@ -59,6 +77,7 @@ using namespace rigdrive;
 namespace {
 
 using bench::Args;
+using namespace bench;
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -81,23 +100,6 @@ struct Case {
   sysid::RegularizerKind regularizer;
 };
 
-// Per sample: did any tire leave its pad during the period that ends at this sample's response?
-std::vector<bool> liftoff_samples(sim::Plant& plant, const signal::TimeHistory& drive) {
-  plant.reset();
-  std::vector<double> sp(static_cast<std::size_t>(plant.actuators())), pos(sp.size()),
-      resp(static_cast<std::size_t>(plant.responses()));
-  std::vector<bool> off(static_cast<std::size_t>(drive.samples()), false);
-  long before = plant.liftoff_substeps();
-  for (Eigen::Index t = 0; t < drive.samples(); ++t) {
-    for (std::size_t a = 0; a < sp.size(); ++a) sp[a] = drive(t, static_cast<Eigen::Index>(a));
-    plant.step(sp, pos, resp);
-    const long now = plant.liftoff_substeps();
-    // step(t) reports the state at t, then integrates t -> t+1: the liftoff it counts shows at t+1.
-    if (now > before && t + 1 < drive.samples()) off[static_cast<std::size_t>(t + 1)] = true;
-    before = now;
-  }
-  return off;
-}
 
 // Share of the error energy in the samples within `margin` of a liftoff, against the share of time.
 void print_error_location(const std::string& label, const signal::TimeHistory& desired, const signal::TimeHistory& response,
@@ -134,75 +136,58 @@ void print_error_location(const std::string& label, const signal::TimeHistory& d
   std::printf("; by band <4 / 4-12 / >12 Hz: %.0f / %.0f / %.0f %%\n", 100 * parts[0] / sum, 100 * parts[1] / sum, 100 * parts[2] / sum);
 }
 
+// Do the best drive's liftoffs fall where the target's do? Samples with a tire off in the target,
+// in the drive's response, and in one but not the other.
+void print_liftoff_match(const char* which, sim::Plant& plant, const signal::TimeHistory& drive, const std::vector<bool>& target_off) {
+  const std::vector<bool> off = liftoff_samples(plant, drive);
+  long in_target = 0, in_drive = 0, differ = 0;
+  for (std::size_t t = 0; t < off.size(); ++t) {
+    in_target += target_off[t] ? 1 : 0;
+    in_drive += off[t] ? 1 : 0;
+    differ += off[t] != target_off[t] ? 1 : 0;
+  }
+  std::printf("    %-20s liftoff samples: target %ld, %s %ld, in one only %ld (%.0f %% of the target's)\n", "", in_target, which, in_drive,
+              differ, in_target > 0 ? 100.0 * static_cast<double>(differ) / static_cast<double>(in_target) : 0.0);
+}
+
+// Where a drive differs from the known one: its mean offset (u - u*) over the samples where the
+// target has a tire off its pad, and over the rest, per drive channel [mm]. A drive whose pads sit
+// high in the target's flights keeps the tires on them.
+void print_flight_offset(const std::string& label, const signal::TimeHistory& drive, const signal::TimeHistory& known,
+                         const std::vector<bool>& target_off) {
+  std::printf("    %-20s mean u - u* [mm] in the target's flights / elsewhere:", label.c_str());
+  for (Eigen::Index ch = 0; ch < drive.channels(); ++ch) {
+    double in = 0, out = 0;
+    long n_in = 0, n_out = 0;
+    for (Eigen::Index t = 0; t < drive.samples(); ++t) {
+      const double d = drive(t, ch) - known(t, ch);
+      if (target_off[static_cast<std::size_t>(t)]) {
+        in += d;
+        ++n_in;
+      } else {
+        out += d;
+        ++n_out;
+      }
+    }
+    std::printf("  %+.2f / %+.2f", n_in ? 1e3 * in / static_cast<double>(n_in) : 0.0, n_out ? 1e3 * out / static_cast<double>(n_out) : 0.0);
+  }
+  std::printf("\n");
+}
+
 // RMS of the drive below the control band's low edge, per channel: a drive that walks away shows here.
 double drift(const signal::TimeHistory& drive, double below_hz) {
   const Eigen::MatrixXd low = signal::band_pass(drive.data(), drive.sample_rate(), {0.0, below_hz, 0.2});
   return std::sqrt(low.squaredNorm() / static_cast<double>(low.size()));
 }
 
-// A diagnostic, not a method a rig can run: Newton-Krylov with the plant's own Jacobian along
-// the best drive, J v from a finite difference through a private copy of the plant (one offline
-// play per Krylov vector), right-preconditioned by Hinv, GMRES on J Hinv y = e. If this stalls
-// where the model-based Jacobians stall, no better slope will help.
-class OracleNewton : public control::Strategy {
- public:
-  OracleNewton(std::unique_ptr<sim::Plant> plant, control::InverseFn inverse, int krylov, double rel_step)
-      : rig_(std::move(plant)), inverse_(std::move(inverse)), krylov_(krylov), rel_step_(rel_step) {}
-  std::string name() const override { return "oracle-newton"; }
-  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inverse_(desired); }
-  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
-                              const signal::TimeHistory& best_response) override {
-    const Eigen::MatrixXd e = desired.data() - best_response.data();
-    auto jvp = [&](const Eigen::MatrixXd& v) {  // J (Hinv v), v response-shaped
-      signal::TimeHistory dv = best_response;
-      dv.data() = v;
-      const Eigen::MatrixXd du = inverse_(dv).data();
-      const double h = rel_step_ * best_drive.data().norm() / std::max(du.norm(), 1e-300);
-      signal::TimeHistory u = best_drive;
-      u.data() += h * du;
-      return Eigen::MatrixXd((rig_.play(u).data() - best_response.data()) / h);
-    };
-    // GMRES without restart, modified Gram-Schmidt, on vectorized matrices.
-    const double beta = e.norm();
-    std::vector<Eigen::MatrixXd> V{e / beta};
-    Eigen::MatrixXd Hh = Eigen::MatrixXd::Zero(krylov_ + 1, krylov_);
-    int k = 0;
-    for (; k < krylov_; ++k) {
-      Eigen::MatrixXd w = jvp(V[static_cast<std::size_t>(k)]);
-      for (int i = 0; i <= k; ++i) {
-        Hh(i, k) = w.cwiseProduct(V[static_cast<std::size_t>(i)]).sum();
-        w -= Hh(i, k) * V[static_cast<std::size_t>(i)];
-      }
-      Hh(k + 1, k) = w.norm();
-      if (Hh(k + 1, k) < 1e-12 * beta) { ++k; break; }
-      V.push_back(w / Hh(k + 1, k));
-    }
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k + 1);
-    rhs[0] = beta;
-    const Eigen::VectorXd y = Hh.topLeftCorner(k + 1, k).colPivHouseholderQr().solve(rhs);
-    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(e.rows(), e.cols());
-    for (int i = 0; i < k; ++i) z += y[i] * V[static_cast<std::size_t>(i)];
-    std::printf("      oracle-newton: %d Krylov vectors, linearized residual %.3g of |e|\n", k,
-                (Hh.topLeftCorner(k + 1, k) * y - rhs).norm() / beta);
-    signal::TimeHistory dz = best_response;
-    dz.data() = z;
-    signal::TimeHistory next = best_drive;
-    next.data() += inverse_(dz).data();
-    return next;
-  }
-
- private:
-  campaign::OfflineRig rig_;
-  control::InverseFn inverse_;
-  int krylov_;
-  double rel_step_;
-};
 
 struct Row {
   std::string name;
   control::IterationResult result;
   double first_drift = 0, last_drift = 0;
+  double first_distance = 0, best_distance = 0;  // |u - known drive| / |linear first drive - known drive|
 };
+
 
 void run_case(const Case& c, const Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -234,6 +219,15 @@ void run_case(const Case& c, const Args& args) {
   for (bool b : off) off_count += b ? 1 : 0;
   std::printf("target: the plant's answer to %.0f s of road (roughness %g, %d bumps of %g m); tires off in %.1f %% of the samples\n",
               a.duration(), road.roughness_level, road.bumps, road.bump_height, 100.0 * static_cast<double>(off_count) / static_cast<double>(off.size()));
+  for (Eigen::Index ch = 0; ch < a.channels(); ++ch) {
+    std::vector<double> in, out;
+    for (Eigen::Index t = 0; t < a.samples(); ++t) (off[static_cast<std::size_t>(t)] ? in : out).push_back(a(t, ch));
+    std::sort(in.begin(), in.end());
+    std::sort(out.begin(), out.end());
+    auto q = [](const std::vector<double>& v, double p) { return v.empty() ? 0.0 : v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))]; };
+    std::printf("  %-14s target in flights: 10/50/90 %% %.1f / %.1f / %.1f; elsewhere 1/10/50 %% %.1f / %.1f / %.1f\n", a.info(ch).name.c_str(),
+                q(in, 0.1), q(in, 0.5), q(in, 0.9), q(out, 0.01), q(out, 0.1), q(out, 0.5));
+  }
   std::printf("noise: %.0f s, flat velocity, +-%g m rising to +-%g m\n", n.duration(), noise.start_level, noise.end_level);
   for (Eigen::Index ch = 0; ch < a.channels(); ++ch) {
     std::printf("  %-14s target rms %8.3f  noise response rms %8.3f\n", a.info(ch).name.c_str(), signal::rms(a)[ch], signal::rms(r)[ch]);
@@ -290,6 +284,11 @@ void run_case(const Case& c, const Args& args) {
   for (const auto& e : split(args.text("bands", "4,12"))) gain.band_edges_hz.push_back(std::atof(e.c_str()));
   gain.segment_s = args.num("segment_s", 0.5);
 
+  // The distance of a drive to the known one, in units of the linear first drive's distance.
+  signal::TimeHistory linear_first = ident.model.apply(a);
+  linear_first.data() = signal::band_pass(linear_first.data(), fs, it.correction_band);
+  const double linear_distance = (linear_first.data() - truth.data()).norm();
+
   std::vector<Row> rows;
   for (const std::string& key : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
     std::unique_ptr<control::Strategy> s;
@@ -332,7 +331,12 @@ void run_case(const Case& c, const Args& args) {
       if (args.num("gn_gain", 0) <= 0) o.gain.reset();
     } else if (key == "oracle") {
       s = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
-                                         static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4));
+                                         static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4),
+                                         args.num("oracle_scale", 1.0));
+      o.gain.reset();
+    } else if (key == "gn-gated") {
+      s = std::make_unique<GatedGaussNewton>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, c.plant(),
+                                             args.num("gn_lambda", 1e-3), static_cast<int>(args.num("gn_cg", 60)));
       o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
@@ -340,15 +344,52 @@ void run_case(const Case& c, const Args& args) {
       std::fprintf(stderr, "bench_composite_iteration: unknown strategy '%s'\n", key.c_str());
       std::exit(2);
     }
-    Row row{s->name(), {}, 0, 0};
-    row.result = control::iterate(rig, *s, a, o, [&](const control::IterationStep& st) {
-      std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
-                  st.accepted ? " " : "*", st.seconds_computing, secs());
-      std::fflush(stdout);
-    });
+    const double alpha = args.num("start", 1.0);
+    std::shared_ptr<control::Strategy> inner = std::move(s);
+    std::shared_ptr<control::Strategy> first = inner;
+    if (args.text("first_from", "") == "pc") first = std::make_shared<FirstFrom>(inner, std::make_shared<control::PredictCorrect>(composite));
+    if (args.num("start_low_hz", 0) > 0 || args.num("start_high_hz", 0) > 0) {
+      // Both: the band between them.
+      first = std::make_shared<StartBetween>(first, truth, alpha,
+                                             signal::BandPass{args.num("start_high_hz", 0), args.num("start_low_hz", 0), 0.5});
+    } else if (alpha != 1.0) {
+      first = std::make_shared<StartBetween>(first, truth, alpha);
+    }
+    if (args.num("event_iterations", 0) > 0) {
+      const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));
+      const Eigen::VectorXd near = flight_map(rig.plant(), truth, ramp).rowwise().maxCoeff();
+      first = std::make_shared<EventWeights>(first, near, args.num("event_floor", 0.2), static_cast<int>(args.num("event_iterations", 0)));
+    }
+    if (args.num("flight_drop", 0) > 0 || args.num("flight_hold", 0) > 0) {
+      const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));
+      first = std::make_shared<FlightClearance>(first, flight_map(rig.plant(), truth, ramp), args.num("flight_drop", 0),
+                                                args.num("flight_hold", 0) > 0);
+    }
+    Row row{inner->name(), {}, 0, 0, 0, 0};
+    const std::vector<std::string> levels = split(args.text("levels", ""));
+    if (levels.empty()) {
+      row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
+        std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
+                    st.accepted ? " " : "*", st.seconds_computing, secs());
+        std::fflush(stdout);
+      });
+    } else {
+      row.name += "@levels";
+      row.result = continuation(rig, first, inner, a, o, levels, split(args.text("level_plays", "")), [&](const control::IterationStep& st, double level, double stage_m) {
+        std::printf("  %-24s iter %2d  level %.2f  max m_i %.4f%s (against the level's target %.4f)  compute %5.1f s  [%.0f s]\n", row.name.c_str(),
+                    st.iteration, level, st.max_error_ratio(), st.accepted ? " " : "*", stage_m, st.seconds_computing, secs());
+        std::fflush(stdout);
+      });
+    }
     row.first_drift = drift(row.result.steps.front().drive, 0.3);
     row.last_drift = drift(row.result.steps.back().drive, 0.3);
+    row.first_distance = (row.result.steps.front().drive.data() - truth.data()).norm() / linear_distance;
+    row.best_distance = (row.result.best_step().drive.data() - truth.data()).norm() / linear_distance;
     print_error_location(row.name, a, row.result.best_step().response, off, fs);
+    print_liftoff_match("first drive", rig.plant(), row.result.steps.front().drive, off);
+    print_liftoff_match("best drive", rig.plant(), row.result.best_step().drive, off);
+    print_flight_offset("first drive", row.result.steps.front().drive, truth, off);
+    print_flight_offset("best drive", row.result.best_step().drive, truth, off);
     rows.push_back(std::move(row));
   }
 
@@ -367,7 +408,8 @@ void run_case(const Case& c, const Args& args) {
     }
     std::printf("\n");
   }
-  std::printf("\n%-24s %12s %14s %16s %20s\n", "strategy", "to tau", "best max m_i", "compute/iter [s]", "drift <0.3 Hz [mm]");
+  std::printf("\n%-24s %12s %14s %16s %20s %18s\n", "strategy", "to tau", "best max m_i", "compute/iter [s]", "drift <0.3 Hz [mm]",
+              "|u - u*| first->best");
   for (const auto& row : rows) {
     int to_tau = -1;
     double compute = 0;
@@ -381,9 +423,10 @@ void run_case(const Case& c, const Args& args) {
     } else {
       std::snprintf(tau_text, sizeof tau_text, "not in %d", it.max_iterations);
     }
-    std::printf("%-24s %12s %9.4f (%2d) %16.1f %9.2f -> %6.2f\n", row.name.c_str(), tau_text, row.result.best_step().max_error_ratio(),
-                row.result.best_step().iteration, compute / static_cast<double>(row.result.steps.size()), 1e3 * row.first_drift,
-                1e3 * row.last_drift);
+    std::printf("%-24s %12s %9.4f (%2d) %16.1f %9.2f -> %6.2f %8.3f -> %6.3f\n", row.name.c_str(), tau_text,
+                row.result.best_step().max_error_ratio(), row.result.best_step().iteration,
+                compute / static_cast<double>(row.result.steps.size()), 1e3 * row.first_drift, 1e3 * row.last_drift, row.first_distance,
+                row.best_distance);
   }
 }
 
