@@ -38,13 +38,13 @@ inline Eigen::MatrixXd flight_map(sim::Plant& plant, const signal::TimeHistory& 
   const auto n = static_cast<std::size_t>(plant.actuators());
   std::vector<double> sp(n), pos(n), resp(static_cast<std::size_t>(plant.responses()));
   std::vector<long> before(n);
-  for (std::size_t i = 0; i < n; ++i) before[i] = plant.liftoff_substeps(static_cast<int>(i));
+  for (std::size_t i = 0; i < n; ++i) before[i] = plant.tire_liftoff_substeps(static_cast<int>(i));
   Eigen::MatrixXd off = Eigen::MatrixXd::Zero(drive.samples(), drive.channels());
   for (Eigen::Index t = 0; t < drive.samples(); ++t) {
     for (std::size_t i = 0; i < n; ++i) sp[i] = drive(t, static_cast<Eigen::Index>(i));
     plant.step(sp, pos, resp);
     for (std::size_t i = 0; i < n; ++i) {
-      const long now = plant.liftoff_substeps(static_cast<int>(i));
+      const long now = plant.tire_liftoff_substeps(static_cast<int>(i));
       if (now > before[i] && t + 1 < drive.samples()) off(t + 1, static_cast<Eigen::Index>(i)) = 1.0;
       before[i] = now;
     }

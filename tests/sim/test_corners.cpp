@@ -105,13 +105,13 @@ TEST(Corners, CountsEachTiresLiftoffOnItsOwn) {
   simulate(car, front_left);
   long most = 0, sum = 0;
   for (int a = 1; a < 4; ++a) {
-    EXPECT_LT(car.liftoff_substeps(a), car.liftoff_substeps(0)) << "tire " << a;
-    most = std::max(most, car.liftoff_substeps(a));
-    sum += car.liftoff_substeps(a);
+    EXPECT_LT(car.tire_liftoff_substeps(a), car.tire_liftoff_substeps(0)) << "tire " << a;
+    most = std::max(most, car.tire_liftoff_substeps(a));
+    sum += car.tire_liftoff_substeps(a);
   }
-  EXPECT_GT(car.liftoff_substeps(0), 0);
-  EXPECT_LE(std::max(most, car.liftoff_substeps(0)), car.liftoff_substeps());
-  EXPECT_LE(car.liftoff_substeps(), sum + car.liftoff_substeps(0));
+  EXPECT_GT(car.tire_liftoff_substeps(0), 0);
+  EXPECT_LE(std::max(most, car.tire_liftoff_substeps(0)), car.liftoff_substeps());
+  EXPECT_LE(car.liftoff_substeps(), sum + car.tire_liftoff_substeps(0));
   car.reset();
-  EXPECT_EQ(car.liftoff_substeps(0), 0);
+  EXPECT_EQ(car.tire_liftoff_substeps(0), 0);
 }

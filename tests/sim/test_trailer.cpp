@@ -165,12 +165,12 @@ TEST(Trailer, CountsEachTiresLiftoffOnItsOwn) {
   signal::TimeHistory left_only = test::noise_drive(2, rate, 2048, 0.025, 25, 3);
   left_only.data().col(1).setZero();
   simulate(plant, left_only);
-  const long left = plant.liftoff_substeps(0), right = plant.liftoff_substeps(1);
+  const long left = plant.tire_liftoff_substeps(0), right = plant.tire_liftoff_substeps(1);
   EXPECT_GT(left, 0);
   EXPECT_GT(left, right);  // the tire under the moving pad flies more
   EXPECT_LE(std::max(left, right), plant.liftoff_substeps());  // any tire off
   EXPECT_LE(plant.liftoff_substeps(), left + right);
-  EXPECT_EQ(plant.liftoff_substeps(2), 0);  // no such tire
+  EXPECT_EQ(plant.tire_liftoff_substeps(2), 0);  // no such tire
   plant.reset();
-  EXPECT_EQ(plant.liftoff_substeps(0), 0);
+  EXPECT_EQ(plant.tire_liftoff_substeps(0), 0);
 }

@@ -59,7 +59,7 @@ class CornersVehicle final : public Plant {
   void sample(std::span<double> positions_m, std::span<double> responses) override;
   bool at_stroke_limit(int a) const override;
   long liftoff_substeps() const override { return liftoff_substeps_; }
-  long liftoff_substeps(int a) const override { return a >= 0 && a < n_ ? tire_liftoff_substeps_[static_cast<std::size_t>(a)] : 0; }
+  long tire_liftoff_substeps(int a) const override { return a >= 0 && a < n_ ? tire_liftoff_substeps_[static_cast<std::size_t>(a)] : 0; }
 
   const CornersParams& params() const { return p_; }
   // Static load on each tire [N] (body share from the static equilibrium plus the wheel).

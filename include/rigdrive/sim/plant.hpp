@@ -51,7 +51,7 @@ class Plant {
   virtual long liftoff_substeps() const = 0;
   // Substeps so far in which the tire on actuator `a`'s pad had left it (0 for a plant without
   // tires): where in a record each tire flies, for diagnostics.
-  virtual long liftoff_substeps(int /*a*/) const { return 0; }
+  virtual long tire_liftoff_substeps(int /*a*/) const { return 0; }
 };
 
 // Offline run of a whole drive (samples x actuators, in m): returns the responses

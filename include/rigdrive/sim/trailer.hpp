@@ -53,7 +53,7 @@ class TrailerAxle final : public Plant {
   void sample(std::span<double> positions_m, std::span<double> responses) override;
   bool at_stroke_limit(int a) const override;
   long liftoff_substeps() const override { return liftoff_substeps_; }
-  long liftoff_substeps(int a) const override { return a >= 0 && a < 2 ? tire_liftoff_substeps_[a] : 0; }
+  long tire_liftoff_substeps(int a) const override { return a >= 0 && a < 2 ? tire_liftoff_substeps_[a] : 0; }
 
   const TrailerParams& params() const { return p_; }
   // Static tire deflection per wheel [m]: the pad may drop this far below the wheel before the
