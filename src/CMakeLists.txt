@@ -6,7 +6,9 @@
 #   rt, sysid, svr, can, fmu                 loop timing, identification, SVR, the CAN protocol, FMUs
 #   sim, rig                                 the simulated rig on the bus; the rig's description
 #   control, telemetry, limits, schedule     iteration, its publication, the rig's limits, durability schedules
-#   daemon, campaign                         the deployment and the drive-file campaign
+#   link                                     the control socket's protocol, both ends share it
+#   daemon, campaign                         the deployment (serves link) and the drive-file campaign
+#                                            (a client of link)
 #
 # A part's own packages are found once in cmake/RigdriveDependencies.cmake and linked here or in
 # src/<part>/part.cmake, by the one part that uses them. rigdrive::rigdrive links every part, for
@@ -30,8 +32,11 @@ rigdrive_part(control DEPENDS io signal svr sysid)
 rigdrive_part(telemetry DEPENDS control)
 rigdrive_part(limits DEPENDS rig io signal sysid)
 rigdrive_part(schedule DEPENDS rig config io signal)
-rigdrive_part(daemon DEPENDS rig can config io rt schedule signal telemetry)
-rigdrive_part(campaign DEPENDS rig config control daemon fmu io limits signal sim sysid)
+rigdrive_part(link DEPENDS rig)
+rigdrive_part(daemon DEPENDS rig can config io link rt schedule signal telemetry)
+# daemon only for daemon/config_file.hpp (drive_limits.cpp reads a rig file); it goes once the
+# rig file's reader lives in rig/.
+rigdrive_part(campaign DEPENDS rig config control daemon fmu io limits link signal sim sysid)
 
 file(GLOB RIGDRIVE_PART_CMAKE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/part.cmake)
 foreach(part_cmake IN LISTS RIGDRIVE_PART_CMAKE)

@@ -6,21 +6,21 @@
 #include "command.hpp"
 #include "status_sentence.hpp"
 
-#include "rigdrive/daemon/control_client.hpp"
-#include "rigdrive/daemon/control_messages.hpp"
+#include "rigdrive/link/control_client.hpp"
+#include "rigdrive/link/control_messages.hpp"
 
 #include <iostream>
 #include <memory>
 
 namespace {
 
-using rigdrive::daemon::ControlClient;
-using rigdrive::daemon::ReplyWord;
-using rigdrive::daemon::Verb;
+using rigdrive::link::ControlClient;
+using rigdrive::link::ReplyWord;
+using rigdrive::link::Verb;
 
 rigdrive::cli::Setup simple(Verb verb) {
   return [verb](CLI::App& sub) -> rigdrive::cli::Runner {
-    auto socket = std::make_shared<std::string>(rigdrive::daemon::default_socket_path);
+    auto socket = std::make_shared<std::string>(rigdrive::link::default_socket_path);
     auto key_value = std::make_shared<bool>(false);
     sub.add_option("--socket", *socket, "rigdrived's control socket")->capture_default_str();
     if (verb == Verb::status) {
@@ -30,8 +30,8 @@ rigdrive::cli::Setup simple(Verb verb) {
     }
     return [socket, key_value, verb]() {
       ControlClient client(*socket);
-      const std::string reply = client.request(rigdrive::daemon::format_request({verb, 0, {}}));
-      const ReplyWord word = rigdrive::daemon::reply_word(reply);
+      const std::string reply = client.request(rigdrive::link::format_request({verb, 0, {}}));
+      const ReplyWord word = rigdrive::link::reply_word(reply);
       if (verb == Verb::status && word == ReplyWord::status) {
         std::cout << (*key_value ? reply : rigdrive::cli::status_sentence(reply)) << "\n";
         return 0;

@@ -6,9 +6,9 @@
 #include "output_path.hpp"
 #include "play_sentence.hpp"
 
-#include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/link/control_client.hpp"
 #include "rigdrive/signal/metrics.hpp"
 
 #include <cstdio>
@@ -21,7 +21,7 @@ struct PlayOptions {
   std::string drive;
   std::string output;
   std::string target;
-  std::string socket = rigdrive::daemon::default_socket_path;
+  std::string socket = rigdrive::link::default_socket_path;
   bool key_value = false;
 };
 
@@ -29,7 +29,7 @@ int run_play(const PlayOptions& o) {
   rigdrive::cli::check_output(o.output, {o.drive, o.target});
   const std::string bytes = rigdrive::io::read_file_bytes(o.drive);
   const auto drive = rigdrive::io::read_rpc3(o.drive).history;  // refuse an unreadable drive here, with the file's name
-  rigdrive::daemon::ControlClient client(o.socket);
+  rigdrive::link::ControlClient client(o.socket);
   const bool tty = isatty(fileno(stderr)) != 0;
   const auto result = client.play(std::vector<std::uint8_t>(bytes.begin(), bytes.end()),
                                   [&](long long i, long long n, const std::string& state) {

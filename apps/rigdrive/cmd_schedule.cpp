@@ -7,8 +7,8 @@
 #include "command.hpp"
 
 #include "rigdrive/daemon/config_file.hpp"
-#include "rigdrive/daemon/control_client.hpp"
-#include "rigdrive/daemon/control_messages.hpp"
+#include "rigdrive/link/control_client.hpp"
+#include "rigdrive/link/control_messages.hpp"
 #include "rigdrive/schedule/plan.hpp"
 #include "rigdrive/schedule/schedule_check.hpp"
 
@@ -25,13 +25,13 @@
 
 namespace {
 
-using rigdrive::daemon::ControlClient;
-using rigdrive::daemon::ReplyWord;
+using rigdrive::link::ControlClient;
+using rigdrive::link::ReplyWord;
 
 struct ScheduleOptions {
   std::string file;
   std::string config;
-  std::string socket = rigdrive::daemon::default_socket_path;
+  std::string socket = rigdrive::link::default_socket_path;
   bool wait = false;
 };
 
@@ -54,7 +54,7 @@ int show(const ScheduleOptions& o) {
 std::map<std::string, std::string> status_of(const std::string& socket) {
   ControlClient client(socket);
   std::map<std::string, std::string> fields;
-  for (const auto& [k, v] : rigdrive::daemon::parse_fields(client.request("status"))) fields[k] = v;
+  for (const auto& [k, v] : rigdrive::link::parse_fields(client.request("status"))) fields[k] = v;
   return fields;
 }
 
@@ -81,7 +81,7 @@ int ask(const ScheduleOptions& o, const std::string& line) {
   ControlClient client(o.socket);
   const std::string reply = client.request(line);
   std::cout << reply << "\n";
-  if (rigdrive::daemon::reply_word(reply) != ReplyWord::ok) return 1;
+  if (rigdrive::link::reply_word(reply) != ReplyWord::ok) return 1;
   return o.wait ? follow(o.socket) : 0;
 }
 

@@ -1,6 +1,6 @@
 #include "fault_words.hpp"
 
-#include "rigdrive/daemon/control_protocol.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -68,7 +68,7 @@ std::string fault_words(const Fields& f, double rate_hz) {
 }
 
 std::string warning_words(const std::string& line) {
-  const Fields f = daemon::parse_fields(line);
+  const Fields f = link::parse_fields(line);
   const std::string unit = field(f, "unit");
   std::string s = field(f, "channel") + " reached " + value_words(field(f, "value"), unit);
   const std::string sample = field(f, "sample");

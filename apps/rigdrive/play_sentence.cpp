@@ -2,7 +2,7 @@
 
 #include "fault_words.hpp"
 
-#include "rigdrive/daemon/control_protocol.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -32,7 +32,7 @@ std::string play_sentence(const std::string& done, double rate_hz, long long dri
   std::istringstream words(done);
   std::string head, outcome;
   words >> head >> outcome;
-  const auto f = daemon::parse_fields(done);
+  const auto f = link::parse_fields(done);
   const long long played = std::atoll(field(f, "samples").c_str());
   const long long lost = std::atoll(field(f, "lost").c_str());
   const long long missing = std::atoll(field(f, "missing").c_str());

@@ -2,7 +2,7 @@
 
 #include "fault_words.hpp"
 
-#include "rigdrive/daemon/control_protocol.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -67,7 +67,7 @@ std::string schedule_words(const Fields& f) {
 
 std::string status_sentence(const std::string& status) {
   if (status.rfind("status ", 0) != 0) return status;
-  const Fields f = daemon::parse_fields(status);
+  const Fields f = link::parse_fields(status);
   const double rate_hz = std::atof(field(f, "rate_hz").c_str());
   std::string s = "rigdrived on " + field(f, "interface") + " (" + field(f, "rate_hz") + " Hz, " +
                   plural(field(f, "actuators"), "actuator", "actuators") + ", " +

@@ -1,9 +1,9 @@
 #include "rigdrive/campaign/daemon_rig.hpp"
 
 #include "rigdrive/control/iteration.hpp"
-#include "rigdrive/daemon/control_client.hpp"
-#include "rigdrive/daemon/limits_reply.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/link/control_client.hpp"
+#include "rigdrive/link/limits_reply.hpp"
 
 #include <sstream>
 
@@ -24,7 +24,7 @@ std::string field(const std::string& line, const std::string& key) {
 }  // namespace
 
 DaemonRig::DaemonRig(std::string socket_path) : socket_(std::move(socket_path)) {
-  daemon::ControlClient client(socket_);
+  link::ControlClient client(socket_);
   status_ = client.request("status");
   const std::string rate = field(status_, "rate_hz");
   const std::string actuators = field(status_, "actuators");
@@ -39,10 +39,10 @@ DaemonRig::DaemonRig(std::string socket_path) : socket_(std::move(socket_path)) 
 }
 
 std::optional<rig::RigConfig> DaemonRig::limits() const {
-  daemon::ControlClient client(socket_);
+  link::ControlClient client(socket_);
   const std::string reply = client.request("limits");
   if (reply.rfind("refused unknown command", 0) == 0) return std::nullopt;
-  return daemon::parse_limits_reply(reply);
+  return link::parse_limits_reply(reply);
 }
 
 std::string DaemonRig::describe() const {
@@ -57,7 +57,7 @@ signal::TimeHistory DaemonRig::play(const signal::TimeHistory& drive) {
   o.time_type = io::Rpc3TimeType::Drive;
   o.date = "";
   const std::vector<std::uint8_t> bytes = io::encode_rpc3(drive, o);
-  daemon::ControlClient client(socket_);
+  link::ControlClient client(socket_);
   const auto result = client.play(bytes, [&](long long i, long long n, const std::string&) {
     if (on_progress) on_progress(i, n);
   });

@@ -1,5 +1,7 @@
 #include "rigdrive/daemon/control_server.hpp"
 
+#include "rigdrive/daemon/peer_access.hpp"
+
 #include <grp.h>
 #include <poll.h>
 #include <pthread.h>
@@ -185,7 +187,7 @@ void ControlServer::reap_finished() {
 }
 
 void ControlServer::serve_one(Client& c) {
-  LineChannel ch(c.fd, false);
+  link::LineChannel ch(c.fd, false);
   ch.set_send_stall_limit(options_.send_stall_limit);
   try {
     const PeerCredentials peer = peer_credentials(c.fd);

@@ -1,12 +1,8 @@
 #include "rigdrive/daemon/daemon.hpp"
 
 #include "rigdrive/can/socketcan_bus.hpp"
-#include "rigdrive/daemon/control_messages.hpp"
-#include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/control_server.hpp"
-#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/daemon/fault_fields.hpp"
-#include "rigdrive/daemon/limits_reply.hpp"
 #include "rigdrive/daemon/play_job.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/request_board.hpp"
@@ -15,6 +11,10 @@
 #include "rigdrive/daemon/schedule_telemetry.hpp"
 #include "rigdrive/daemon/systemd_notify.hpp"
 #include "rigdrive/daemon/telemetry_messages.hpp"
+#include "rigdrive/link/control_messages.hpp"
+#include "rigdrive/link/control_protocol.hpp"
+#include "rigdrive/link/limits_reply.hpp"
+#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/rt/wakeup.hpp"
 #include "rigdrive/telemetry/publisher.hpp"
@@ -157,7 +157,7 @@ struct Daemon::Impl {
         << " latency_p50_us=" << t.latency_p50_us << " latency_p99_us=" << t.latency_p99_us
         << " latency_max_us=" << t.latency_max_us << " fifo=" << (loop->setup().fifo ? 1 : 0)
         << " mlock=" << (loop->setup().memory_locked ? 1 : 0) << " interface=" << host_bus->name()
-        << " rate_hz=" << exact_text(opt.rig.sample_rate_hz) << " actuators=" << opt.rig.actuators.size()
+        << " rate_hz=" << link::exact_text(opt.rig.sample_rate_hz) << " actuators=" << opt.rig.actuators.size()
         << " responses=" << opt.rig.responses.size() << schedule->status_fields();
     return out.str();
   }
@@ -190,27 +190,27 @@ struct Daemon::Impl {
   }
 
   // One admitted client, until it hangs up.
-  void serve(LineChannel& ch) {
+  void serve(link::LineChannel& ch) {
     while (auto line = ch.read_line()) {
-      const auto parsed = parse_request(*line);
+      const auto parsed = link::parse_request(*line);
       if (const auto* refusal = std::get_if<std::string>(&parsed)) {
         ch.send_line(*refusal);
         // A bad play line leaves its bytes unread: nothing after it can be read as lines.
         if (line->rfind("play", 0) == 0) return;
         continue;
       }
-      const ControlRequest& r = std::get<ControlRequest>(parsed);
+      const link::ControlRequest& r = std::get<link::ControlRequest>(parsed);
       switch (r.verb) {
-        case Verb::status: ch.send_line(status_line()); break;
-        case Verb::limits: ch.send_line(limits_reply(opt.rig)); break;
-        case Verb::play:
+        case link::Verb::status: ch.send_line(status_line()); break;
+        case link::Verb::limits: ch.send_line(link::limits_reply(opt.rig)); break;
+        case link::Verb::play:
           if (!job->play(ch, r.drive_bytes)) return;
           break;
-        case Verb::stop: ch.send_line(simple_request(RequestKind::stop)); break;
-        case Verb::estop: ch.send_line(simple_request(RequestKind::estop)); break;
-        case Verb::reset: ch.send_line(simple_request(RequestKind::reset)); break;
-        case Verb::disarm: ch.send_line(simple_request(RequestKind::disarm)); break;
-        case Verb::schedule: ch.send_line(schedule_request(r.argument)); break;
+        case link::Verb::stop: ch.send_line(simple_request(RequestKind::stop)); break;
+        case link::Verb::estop: ch.send_line(simple_request(RequestKind::estop)); break;
+        case link::Verb::reset: ch.send_line(simple_request(RequestKind::reset)); break;
+        case link::Verb::disarm: ch.send_line(simple_request(RequestKind::disarm)); break;
+        case link::Verb::schedule: ch.send_line(schedule_request(r.argument)); break;
       }
     }
   }
@@ -249,7 +249,7 @@ void Daemon::start() {
   so.group_check = d.opt.socket_group_check;
   so.max_clients = d.opt.max_clients;
   so.send_stall_limit = d.opt.send_stall_limit;
-  d.server = std::make_unique<ControlServer>(so, [&d](LineChannel& ch) { d.serve(ch); }, log_line);
+  d.server = std::make_unique<ControlServer>(so, [&d](link::LineChannel& ch) { d.serve(ch); }, log_line);
   d.server->bind();
   can::RigBus bus;
   if (d.opt.open_bus) {

@@ -1,6 +1,6 @@
 #include "rigdrive/daemon/fault_fields.hpp"
 
-#include "rigdrive/daemon/control_messages.hpp"
+#include "rigdrive/link/control_messages.hpp"
 
 #include <charconv>
 #include <sstream>
@@ -57,8 +57,8 @@ std::string last_fault_fields(const EngineStatus& s, const rig::RigConfig& rig) 
   const double value = s.last_fault_value.load();
   const double limit = s.last_fault_limit.load();
   if (value != 0.0 || limit != 0.0) {
-    out << " last_fault_value=" << (cause == FaultCause::response_abort ? response_text(value) : exact_text(value))
-        << " last_fault_limit=" << exact_text(limit);
+    out << " last_fault_value=" << (cause == FaultCause::response_abort ? response_text(value) : link::exact_text(value))
+        << " last_fault_limit=" << link::exact_text(limit);
   }
   return out.str();
 }
@@ -71,10 +71,10 @@ std::string warning_line(const ResponseWarning& w, const rig::RigConfig& rig) {
   if (ch != nullptr && !ch->unit.empty() && ch->unit.find(' ') == std::string::npos) out << " unit=" << ch->unit;
   out << " tick=" << w.tick;
   if (w.drive_index >= 0) {
-    out << " sample=" << w.drive_index << " second=" << exact_text(static_cast<double>(w.drive_index) / rig.sample_rate_hz);
+    out << " sample=" << w.drive_index << " second=" << link::exact_text(static_cast<double>(w.drive_index) / rig.sample_rate_hz);
   }
   out << " value=" << response_text(w.value);
-  if (ch != nullptr) out << " level=" << exact_text(ch->warning_level);
+  if (ch != nullptr) out << " level=" << link::exact_text(ch->warning_level);
   return out.str();
 }
 

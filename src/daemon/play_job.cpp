@@ -1,9 +1,8 @@
 #include "rigdrive/daemon/play_job.hpp"
 
-#include "rigdrive/daemon/control_messages.hpp"
-#include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/daemon/fault_fields.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/link/control_messages.hpp"
 #include "rigdrive/rig/drive_check.hpp"
 #include "rigdrive/rt/clock.hpp"
 
@@ -22,7 +21,7 @@ std::size_t max_drive_bytes(const rig::RigConfig& rig) {
   const double samples = std::ceil(rig.max_drive_s * rig.sample_rate_hz) + 4096.0;
   const double channels = static_cast<double>(rig.actuators.size() + rig.responses.size()) + 2.0;
   const double bytes = 256.0 * 1024.0 + channels * samples * 4.0;
-  return bytes >= static_cast<double>(max_blob_bytes) ? max_blob_bytes : static_cast<std::size_t>(bytes);
+  return bytes >= static_cast<double>(link::max_blob_bytes) ? link::max_blob_bytes : static_cast<std::size_t>(bytes);
 }
 
 PlayJob::PlayJob(const rig::RigConfig& rig, RequestBoard& board, const EngineStatus& status,
@@ -58,12 +57,12 @@ void PlayJob::release() {
 }
 
 // Serves one `play <bytes>`; returns false when the connection must end (bytes not consumed).
-bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
+bool PlayJob::play(link::LineChannel& ch, std::size_t drive_bytes) {
   const std::size_t limit = max_drive_bytes(rig_);
   if (drive_bytes > limit) {
     ch.send_line("refused the drive is " + std::to_string(drive_bytes) + " bytes, more than this rig takes (" +
-                 std::to_string(limit) + " bytes: playback.max_drive_s = " + exact_text(rig_.max_drive_s) + " s at " +
-                 exact_text(rig_.sample_rate_hz) + " Hz)");
+                 std::to_string(limit) + " bytes: playback.max_drive_s = " + link::exact_text(rig_.max_drive_s) + " s at " +
+                 link::exact_text(rig_.sample_rate_hz) + " Hz)");
     return false;
   }
   const std::vector<std::uint8_t> blob = ch.read_blob(drive_bytes);
@@ -86,8 +85,8 @@ bool PlayJob::play(LineChannel& ch, std::size_t drive_bytes) {
     return true;
   }
   if (static_cast<double>(drive.samples()) > rig_.max_drive_s * rig_.sample_rate_hz + 0.5) {
-    ch.send_line("refused the drive is " + exact_text(static_cast<double>(drive.samples()) / rig_.sample_rate_hz) +
-                 " s long, longer than playback.max_drive_s = " + exact_text(rig_.max_drive_s) + " s");
+    ch.send_line("refused the drive is " + link::exact_text(static_cast<double>(drive.samples()) / rig_.sample_rate_hz) +
+                 " s long, longer than playback.max_drive_s = " + link::exact_text(rig_.max_drive_s) + " s");
     return true;
   }
   if (refusing_.load()) {

@@ -1,6 +1,5 @@
 #include "rigdrive/daemon/schedule_job.hpp"
 
-#include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/io/atomic_file.hpp"
 #include "rigdrive/io/rpc3_stream.hpp"
 #include "rigdrive/rt/clock.hpp"

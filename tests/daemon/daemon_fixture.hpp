@@ -5,9 +5,9 @@
 
 #include "engine_rig.hpp"
 
-#include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/link/control_client.hpp"
 #include "rigdrive/sim/embedded_rig.hpp"
 
 #include <unistd.h>
@@ -77,10 +77,10 @@ inline std::vector<std::uint8_t> drive_bytes(const signal::TimeHistory& d) {
 }
 
 // A client of a daemon starting in another process: connects once its socket answers (5 s at most).
-inline std::unique_ptr<daemon::ControlClient> client_when_up(const std::string& socket_path) {
+inline std::unique_ptr<link::ControlClient> client_when_up(const std::string& socket_path) {
   for (int i = 0; i < 500; ++i) {
     try {
-      return std::make_unique<daemon::ControlClient>(socket_path);
+      return std::make_unique<link::ControlClient>(socket_path);
     } catch (const std::exception&) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }

@@ -3,8 +3,8 @@
 // at least 4 periods and at most 600 s, a drive 1 s .. 24 h, timeouts at most 60 s.
 
 #include "rigdrive/daemon/config_file.hpp"
-#include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/play_job.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 
 #include <gtest/gtest.h>
 
@@ -67,7 +67,7 @@ TEST(ConfigBounds, ArithmeticOnTheBoundsFits) {
   validate(rig);
   EXPECT_EQ(rig.ramp_ticks(rig.ramp_out_s), 12000000);
   // The play cap saturates at the protocol's blob limit instead of wrapping.
-  EXPECT_EQ(max_drive_bytes(rig), max_blob_bytes);
+  EXPECT_EQ(max_drive_bytes(rig), rigdrive::link::max_blob_bytes);
   // Past the bounds ramp_ticks refuses instead of wrapping to a negative int.
   EXPECT_THROW(rig.ramp_ticks(1e12), std::invalid_argument);
   EXPECT_THROW(rig.ramp_ticks(std::numeric_limits<double>::infinity()), std::invalid_argument);

@@ -3,8 +3,8 @@
 
 #include "daemon_fixture.hpp"
 
-#include "rigdrive/daemon/control_client.hpp"
-#include "rigdrive/daemon/control_messages.hpp"
+#include "rigdrive/link/control_client.hpp"
+#include "rigdrive/link/control_messages.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,7 +21,7 @@ using namespace rigdrive;
 namespace {
 
 std::string ask(const daemon::Daemon& d, const std::string& line) {
-  return daemon::ControlClient(d.socket_path()).request(line);
+  return link::ControlClient(d.socket_path()).request(line);
 }
 
 }  // namespace
@@ -37,12 +37,12 @@ TEST(DaemonAnswers, AStalledLoopAnswersTimeoutNotOk) {
     const std::string reply = ask(d, verb);
     const auto waited = std::chrono::steady_clock::now() - t0;
     EXPECT_EQ(reply.rfind("timeout no answer from the real-time loop in 300 ms (state IDLE)", 0), 0U) << reply;
-    EXPECT_EQ(daemon::reply_word(reply), daemon::ReplyWord::timeout);
+    EXPECT_EQ(link::reply_word(reply), link::ReplyWord::timeout);
     EXPECT_GE(waited, std::chrono::milliseconds(300)) << verb;
     EXPECT_LT(waited, std::chrono::milliseconds(2000)) << verb;
   }
   // A play cannot arm either; it is refused with the same words, not left hanging.
-  const auto r = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
+  const auto r = link::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
   EXPECT_TRUE(r.refused);
   EXPECT_EQ(r.reply.rfind("timeout no answer from the real-time loop", 0), 0U) << r.reply;
   // The queued requests are carried out, in order, when the loop resumes: the estop latches
@@ -54,7 +54,7 @@ TEST(DaemonAnswers, AStalledLoopAnswersTimeoutNotOk) {
   EXPECT_NE(status.find("state=IDLE"), std::string::npos) << status;
   EXPECT_NE(status.find("faults=1 "), std::string::npos) << "the estop was carried out, nothing else: " << status;
   // A play after the stall arms, plays and ends normally.
-  const auto after = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
+  const auto after = link::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
   EXPECT_EQ(after.reply.rfind("done ok", 0), 0U) << after.reply;
 }
 
@@ -117,27 +117,27 @@ TEST(DaemonAnswers, ResetClearsLastFault) {
   std::this_thread::sleep_for(std::chrono::milliseconds(800));  // the nodes' own estop reaction: 0.5 s
   EXPECT_EQ(ask(d, "reset"), "ok reset state=IDLE");
   EXPECT_NE(ask(d, "status").find("last_fault=none"), std::string::npos);
-  const auto r = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
+  const auto r = link::ControlClient(d.socket_path()).play(test::drive_bytes(test::smooth_drive(0.5)));
   EXPECT_EQ(r.reply.rfind("done ok", 0), 0U) << r.reply;
   EXPECT_NE(r.reply.find(" last_fault=none"), std::string::npos) << r.reply;
 }
 
 TEST(ControlMessages, RequestsReadBackAndBadLinesAreRefused) {
-  for (const daemon::Verb v : {daemon::Verb::status, daemon::Verb::stop, daemon::Verb::estop, daemon::Verb::reset,
-                               daemon::Verb::disarm}) {
-    const auto parsed = daemon::parse_request(daemon::format_request({v, 0, {}}));
-    ASSERT_TRUE(std::holds_alternative<daemon::ControlRequest>(parsed));
-    EXPECT_EQ(std::get<daemon::ControlRequest>(parsed).verb, v);
+  for (const link::Verb v : {link::Verb::status, link::Verb::stop, link::Verb::estop, link::Verb::reset,
+                               link::Verb::disarm}) {
+    const auto parsed = link::parse_request(link::format_request({v, 0, {}}));
+    ASSERT_TRUE(std::holds_alternative<link::ControlRequest>(parsed));
+    EXPECT_EQ(std::get<link::ControlRequest>(parsed).verb, v);
   }
-  const auto play = daemon::parse_request("play 1234");
-  ASSERT_TRUE(std::holds_alternative<daemon::ControlRequest>(play));
-  EXPECT_EQ(std::get<daemon::ControlRequest>(play).drive_bytes, 1234U);
+  const auto play = link::parse_request("play 1234");
+  ASSERT_TRUE(std::holds_alternative<link::ControlRequest>(play));
+  EXPECT_EQ(std::get<link::ControlRequest>(play).drive_bytes, 1234U);
   for (const char* bad : {"play", "play 0", "play -5", "play 12x", "play 99999999999999999999999", "stop now", "jump"}) {
-    const auto r = daemon::parse_request(bad);
+    const auto r = link::parse_request(bad);
     ASSERT_TRUE(std::holds_alternative<std::string>(r)) << bad;
     EXPECT_EQ(std::get<std::string>(r).rfind("refused ", 0), 0U) << bad;
   }
-  EXPECT_EQ(daemon::reply_word("timeout no answer"), daemon::ReplyWord::timeout);
-  EXPECT_EQ(daemon::reply_word("ok"), daemon::ReplyWord::ok);
-  EXPECT_EQ(daemon::reply_word("okay"), daemon::ReplyWord::unknown);
+  EXPECT_EQ(link::reply_word("timeout no answer"), link::ReplyWord::timeout);
+  EXPECT_EQ(link::reply_word("ok"), link::ReplyWord::ok);
+  EXPECT_EQ(link::reply_word("okay"), link::ReplyWord::unknown);
 }

@@ -4,9 +4,9 @@
 
 #include "daemon_fixture.hpp"
 
-#include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/control_server.hpp"
 #include "rigdrive/daemon/play_job.hpp"
+#include "rigdrive/link/control_client.hpp"
 
 #include <gtest/gtest.h>
 
@@ -89,7 +89,7 @@ TEST(DaemonConnections, TenThousandConnectionsLeaveThreadsAndMemoryFlat) {
   daemon::Daemon d(o);
   d.start();
   const auto status_once = [&] {
-    const std::string s = daemon::ControlClient(d.socket_path()).request("status");
+    const std::string s = link::ControlClient(d.socket_path()).request("status");
     ASSERT_EQ(s.rfind("status state=IDLE", 0), 0U) << s;
   };
   for (int i = 0; i < 200; ++i) status_once();
@@ -110,16 +110,16 @@ TEST(DaemonConnections, AtMostMaxClientsAtOnceAndTheNextOneIsToldWhy) {
   o.max_clients = 4;
   daemon::Daemon d(o);
   d.start();
-  std::vector<std::unique_ptr<daemon::ControlClient>> open;
+  std::vector<std::unique_ptr<link::ControlClient>> open;
   for (int i = 0; i < 4; ++i) {
-    open.push_back(std::make_unique<daemon::ControlClient>(d.socket_path()));
+    open.push_back(std::make_unique<link::ControlClient>(d.socket_path()));
     EXPECT_EQ(open.back()->request("status").rfind("status", 0), 0U);  // admitted and served
   }
-  const std::string refused = daemon::ControlClient(d.socket_path()).request("status");
+  const std::string refused = link::ControlClient(d.socket_path()).request("status");
   EXPECT_EQ(refused.rfind("refused 4 control connections are open", 0), 0U) << refused;
   open.pop_back();
   wait_for_no_clients(d);  // returns once the hung-up one is reaped (the other three stay)
-  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("status").rfind("status", 0), 0U);
+  EXPECT_EQ(link::ControlClient(d.socket_path()).request("status").rfind("status", 0), 0U);
   for (auto& c : open) EXPECT_EQ(c->request("status").rfind("status", 0), 0U) << "the open ones are still served";
 }
 
@@ -130,7 +130,7 @@ TEST(DaemonConnections, AnOversizedPlayIsRefusedBeforeItsBytesWithTheLimitNamed)
   ASSERT_GE(fd, 0);
   const std::string line = "play 1000000000\n";  // announced, never sent
   ASSERT_EQ(::send(fd, line.data(), line.size(), MSG_NOSIGNAL), static_cast<ssize_t>(line.size()));
-  daemon::LineChannel ch(fd);
+  link::LineChannel ch(fd);
   const auto reply = ch.read_line();
   ASSERT_TRUE(reply);
   const std::size_t limit = daemon::max_drive_bytes(test::daemon_options("huge").rig);
@@ -140,7 +140,7 @@ TEST(DaemonConnections, AnOversizedPlayIsRefusedBeforeItsBytesWithTheLimitNamed)
   // The limit: 4 h of the 2 actuators and 2 responses (+2) as 4-byte values, plus padding.
   const double samples = std::ceil(14400.0 * 204.8) + 4096.0;
   EXPECT_EQ(limit, static_cast<std::size_t>(256.0 * 1024.0 + 6.0 * samples * 4.0));
-  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("status").rfind("status state=IDLE", 0), 0U);
+  EXPECT_EQ(link::ControlClient(d.socket_path()).request("status").rfind("status state=IDLE", 0), 0U);
 }
 
 TEST(DaemonConnections, AClientThatStopsReadingDoesNotHoldThePlaySlot) {
@@ -156,7 +156,7 @@ TEST(DaemonConnections, AClientThatStopsReadingDoesNotHoldThePlaySlot) {
   // Wait until that play is over (status back to IDLE after having played).
   bool played = false;
   for (int i = 0; i < 1500; ++i) {
-    const std::string s = daemon::ControlClient(d.socket_path()).request("status");
+    const std::string s = link::ControlClient(d.socket_path()).request("status");
     if (s.find("state=PLAYING") != std::string::npos) played = true;
     if (played && s.find("state=IDLE") != std::string::npos) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -164,9 +164,9 @@ TEST(DaemonConnections, AClientThatStopsReadingDoesNotHoldThePlaySlot) {
   ASSERT_TRUE(played);
   // The next play is taken at once, while the first client still reads nothing.
   // (The slot frees when the first play's recording is complete, a few ticks after IDLE shows.)
-  daemon::ControlClient::PlayResult r;
+  link::ControlClient::PlayResult r;
   for (int i = 0; i < 50; ++i) {
-    r = daemon::ControlClient(d.socket_path()).play(drive_at_2048(0.5));
+    r = link::ControlClient(d.socket_path()).play(drive_at_2048(0.5));
     if (r.reply != "refused another drive is playing") break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -197,7 +197,7 @@ TEST(DaemonConnections, AClientThatDoesNotReadItsRecordingDoesNotDisturbTheNextP
   const std::vector<std::uint8_t> bytes = drive_at_2048(6.0);
   const int fd = connect_to(d.socket_path());
   ASSERT_GE(fd, 0);
-  daemon::LineChannel first(fd);
+  link::LineChannel first(fd);
   first.send_line("play " + std::to_string(bytes.size()));
   first.send_blob(bytes);
   std::string line;
@@ -209,9 +209,9 @@ TEST(DaemonConnections, AClientThatDoesNotReadItsRecordingDoesNotDisturbTheNextP
   EXPECT_EQ(line.rfind("done ok", 0), 0U) << line;
   // The recording (295 kB) does not fit the socket: the daemon's send stalls and gives up after
   // 500 ms, in the middle of this second play (4100 samples, 2 s), which must go on as if nothing happened.
-  const auto second = daemon::ControlClient(d.socket_path()).play(drive_at_2048(2.0));
+  const auto second = link::ControlClient(d.socket_path()).play(drive_at_2048(2.0));
   EXPECT_EQ(second.reply.rfind("done ok lost=0 samples=4100 missing=0", 0), 0U) << second.reply;
-  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("status").rfind("status state=IDLE", 0), 0U);
+  EXPECT_EQ(link::ControlClient(d.socket_path()).request("status").rfind("status state=IDLE", 0), 0U);
 }
 
 TEST(DaemonConnections, ASecondDaemonDoesNotTakeALiveSocketOver) {
@@ -228,7 +228,7 @@ TEST(DaemonConnections, ASecondDaemonDoesNotTakeALiveSocketOver) {
     }
   }
   // The first still answers, at the same path, after the second has gone.
-  EXPECT_EQ(daemon::ControlClient(first.socket_path()).request("estop"), "ok estop state=FAULT");
+  EXPECT_EQ(link::ControlClient(first.socket_path()).request("estop"), "ok estop state=FAULT");
 }
 
 TEST(DaemonConnections, APathThatIsNotASocketIsNeitherUsedNorDeleted) {
@@ -262,7 +262,7 @@ TEST(DaemonConnections, AStaleSocketIsReplacedAndOursIsRemovedOnExit) {
   {
     daemon::Daemon d(o);
     d.start();
-    EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("status").rfind("status", 0), 0U);
+    EXPECT_EQ(link::ControlClient(d.socket_path()).request("status").rfind("status", 0), 0U);
   }
   EXPECT_FALSE(std::filesystem::exists(o.rig.socket_path));
   // A socket put in our place while we ran (by hand, by another daemon) is not ours to delete.
@@ -287,7 +287,7 @@ TEST(DaemonConnections, DestroyedMidPlayEndsCleanly) {
     d.start();
     playing = std::async(std::launch::async, [path = d.socket_path()] {
       try {
-        return daemon::ControlClient(path).play(test::drive_bytes(test::smooth_drive(4.0))).reply;
+        return link::ControlClient(path).play(test::drive_bytes(test::smooth_drive(4.0))).reply;
       } catch (const std::exception& e) {
         return std::string("error ") + e.what();
       }

@@ -6,8 +6,8 @@
 
 #include "daemon_fixture.hpp"
 
-#include "rigdrive/daemon/control_messages.hpp"
 #include "rigdrive/daemon/telemetry_messages.hpp"
+#include "rigdrive/link/control_messages.hpp"
 #include "rigdrive/sim/plant.hpp"
 #include "rigdrive/telemetry/publisher.hpp"
 
@@ -22,7 +22,7 @@ namespace {
 
 std::map<std::string, std::string> fields(const std::string& line) {
   std::map<std::string, std::string> m;
-  for (const auto& [k, v] : daemon::parse_fields(line)) m[k] = v;
+  for (const auto& [k, v] : link::parse_fields(line)) m[k] = v;
   return m;
 }
 
@@ -52,7 +52,7 @@ TEST(DaemonResponseLimits, AbortLevelEndsThePlayInAFaultNamingChannelSampleValue
   const std::string name = o.rig.responses[0].name;
   daemon::Daemon d(o);
   d.start();
-  daemon::ControlClient client(d.socket_path());
+  link::ControlClient client(d.socket_path());
   const auto r = client.play(test::drive_bytes(drive));
   ASSERT_FALSE(r.refused) << r.reply;
   ASSERT_EQ(r.reply.rfind("done fault ", 0), 0U) << r.reply;
@@ -60,7 +60,7 @@ TEST(DaemonResponseLimits, AbortLevelEndsThePlayInAFaultNamingChannelSampleValue
   EXPECT_EQ(f["last_fault"], "response_abort") << r.reply;
   EXPECT_EQ(f["last_fault_channel"], name) << r.reply;
   EXPECT_EQ(f["last_fault_unit"], "m/s^2") << r.reply;
-  EXPECT_EQ(f["last_fault_limit"], daemon::exact_text(level)) << r.reply;
+  EXPECT_EQ(f["last_fault_limit"], link::exact_text(level)) << r.reply;
   EXPECT_EQ(f["warnings"], "0") << r.reply;
   ASSERT_FALSE(f["last_fault_sample"].empty()) << r.reply;
   const long long sample = std::stoll(f["last_fault_sample"]);
@@ -103,7 +103,7 @@ TEST(DaemonResponseLimits, WarningLevelPlaysToTheEndListingEachWarning) {
   const std::string name = o.rig.responses[0].name;
   daemon::Daemon d(o);
   d.start();
-  daemon::ControlClient client(d.socket_path());
+  link::ControlClient client(d.socket_path());
   const auto r = client.play(test::drive_bytes(drive));
   ASSERT_FALSE(r.refused) << r.reply;
   ASSERT_EQ(r.reply.rfind("done ok ", 0), 0U) << r.reply;
@@ -117,7 +117,7 @@ TEST(DaemonResponseLimits, WarningLevelPlaysToTheEndListingEachWarning) {
   for (const std::string& line : r.warnings) {
     auto w = fields(line);
     EXPECT_EQ(w["channel"], name) << line;
-    EXPECT_EQ(w["level"], daemon::exact_text(level)) << line;
+    EXPECT_EQ(w["level"], link::exact_text(level)) << line;
     EXPECT_EQ(w["unit"], "m/s^2") << line;
     if (w["sample"].empty()) continue;  // a warning in a ramp has no drive sample
     const long long k = std::stoll(w["sample"]);

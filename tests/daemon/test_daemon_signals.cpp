@@ -4,8 +4,8 @@
 
 #include "daemon_fixture.hpp"
 
-#include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/daemon.hpp"
+#include "rigdrive/link/control_client.hpp"
 
 #include <gtest/gtest.h>
 
@@ -25,7 +25,7 @@ namespace {
 const std::string rig_toml = test::trailer_rig_toml("realtime");
 
 struct Played {
-  daemon::ControlClient::PlayResult result;
+  link::ControlClient::PlayResult result;
   int exit_status = -1;
   bool socket_left = true;
   std::vector<std::filesystem::path> recordings;
@@ -46,7 +46,7 @@ Played play_and_signal(int sig) {
     ::_exit(127);
   }
   Played p;
-  std::unique_ptr<daemon::ControlClient> client = test::client_when_up(o.rig.socket_path);
+  std::unique_ptr<link::ControlClient> client = test::client_when_up(o.rig.socket_path);
   if (client) {
     bool sent = false;
     p.result = client->play(test::drive_bytes(test::smooth_drive(4.0)), [&](long long i, long long, const std::string&) {
@@ -110,7 +110,7 @@ TEST(DaemonSim, PlaysEverySampleOnABusyMachine) {
     });
   }
   const auto drive = test::smooth_drive(3.0);
-  const auto r = daemon::ControlClient(d.socket_path()).play(test::drive_bytes(drive));
+  const auto r = link::ControlClient(d.socket_path()).play(test::drive_bytes(drive));
   stop = true;
   for (auto& t : burners) t.join();
   EXPECT_EQ(r.reply.rfind("done ok lost=0 samples=" + std::to_string(drive.samples()) + " missing=0 last_fault=none", 0), 0U)

@@ -5,11 +5,11 @@
 
 #include "daemon_fixture.hpp"
 
-#include "rigdrive/daemon/control_client.hpp"
 #include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/daemon/telemetry_messages.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/io/rpc3_stream.hpp"
+#include "rigdrive/link/control_client.hpp"
 #include "rigdrive/telemetry/publisher.hpp"
 
 #include <gtest/gtest.h>
@@ -53,7 +53,7 @@ TEST(DaemonSocket, PlaysADriveAndReturnsTheRecording) {
   daemon::Daemon d(options("play"));
   d.start();
   const auto drive = test::smooth_drive(1.5);
-  daemon::ControlClient client(d.socket_path());
+  link::ControlClient client(d.socket_path());
   const std::string status = client.request("status");
   EXPECT_EQ(status.rfind("status state=IDLE", 0), 0U) << status;
   // What a campaign's DaemonRig needs to know before it sends a drive.
@@ -109,7 +109,7 @@ TEST(DaemonSocket, DriveOverALimitIsRefusedBeforeArming) {
   d.start();
   auto drive = test::smooth_drive(1.0);
   drive(100, 1) = 0.2;  // beyond the 0.08 m stroke
-  daemon::ControlClient client(d.socket_path());
+  link::ControlClient client(d.socket_path());
   const auto r = client.play(drive_bytes(drive));
   ASSERT_TRUE(r.refused);
   EXPECT_NE(r.reply.find("RIGHT_Z"), std::string::npos) << r.reply;
@@ -123,11 +123,11 @@ TEST(DaemonSocket, StopFromAnotherClientRampsOut) {
   d.start();
   const auto drive = test::smooth_drive(4.0);
   auto playing = std::async(std::launch::async, [&] {
-    daemon::ControlClient c(d.socket_path());
+    link::ControlClient c(d.socket_path());
     return c.play(drive_bytes(drive));
   });
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
-  daemon::ControlClient other(d.socket_path());
+  link::ControlClient other(d.socket_path());
   EXPECT_EQ(other.request("stop").rfind("ok stop", 0), 0U);
   const auto r = playing.get();
   EXPECT_EQ(r.reply.rfind("done stopped", 0), 0U) << r.reply;
@@ -139,9 +139,9 @@ TEST(DaemonSocket, StopFromAnotherClientRampsOut) {
 TEST(DaemonSocket, EstopLatchesAndResetClears) {
   daemon::Daemon d(options("estop"));
   d.start();
-  daemon::ControlClient c(d.socket_path());
+  link::ControlClient c(d.socket_path());
   EXPECT_EQ(c.request("estop").rfind("ok estop state=FAULT", 0), 0U);
-  const auto r = daemon::ControlClient(d.socket_path()).play(drive_bytes(test::smooth_drive(0.5)));
+  const auto r = link::ControlClient(d.socket_path()).play(drive_bytes(test::smooth_drive(0.5)));
   EXPECT_TRUE(r.refused);
   EXPECT_NE(r.reply.find("reset"), std::string::npos) << r.reply;
   const std::string reset = c.request("reset");
@@ -166,7 +166,7 @@ TEST(DaemonSocket, PeerOutsideTheGroupIsRefused) {
     std::string reply;
     if (::setgid(65534) == 0 && ::setuid(65534) == 0) {
       try {
-        daemon::ControlClient c(o.rig.socket_path);
+        link::ControlClient c(o.rig.socket_path);
         reply = c.request("status");
       } catch (const std::exception& e) {
         reply = std::string("error ") + e.what();
@@ -186,7 +186,7 @@ TEST(DaemonSocket, PeerOutsideTheGroupIsRefused) {
   ::waitpid(pid, nullptr, 0);
   EXPECT_EQ(reply.rfind("refused uid 65534", 0), 0U) << reply;
   // Root (this process) is allowed.
-  EXPECT_EQ(daemon::ControlClient(o.rig.socket_path).request("status").rfind("status", 0), 0U);
+  EXPECT_EQ(link::ControlClient(o.rig.socket_path).request("status").rfind("status", 0), 0U);
 }
 
 TEST(DaemonSocket, ShutdownWhilePlayingRampsOutAndFinishesTheRecording) {
@@ -194,7 +194,7 @@ TEST(DaemonSocket, ShutdownWhilePlayingRampsOutAndFinishesTheRecording) {
   d.start();
   const auto drive = test::smooth_drive(4.0);
   auto playing = std::async(std::launch::async, [&] {
-    daemon::ControlClient c(d.socket_path());
+    link::ControlClient c(d.socket_path());
     return c.play(drive_bytes(drive));
   });
   auto running = std::async(std::launch::async, [&] { return d.run(); });
@@ -227,7 +227,7 @@ TEST(DaemonSocket, KilledMidPlayLeavesAReadablePartialRecording) {
     ::_exit(2);
   }
   // Wait for the control socket, then play; kill the daemon while the drive plays.
-  std::unique_ptr<daemon::ControlClient> client = test::client_when_up(o.rig.socket_path);
+  std::unique_ptr<link::ControlClient> client = test::client_when_up(o.rig.socket_path);
   ASSERT_TRUE(client) << "rigdrived did not come up";
   long long progress_seen = 0;
   bool killed = false;

@@ -6,13 +6,13 @@
 
 #include "daemon_fixture.hpp"
 
-#include "rigdrive/daemon/control_client.hpp"
-#include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/daemon/schedule_telemetry.hpp"
-#include "rigdrive/telemetry/publisher.hpp"
+#include "rigdrive/link/control_client.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 #include "rigdrive/schedule/play_summary.hpp"
 #include "rigdrive/schedule/progress_file.hpp"
+#include "rigdrive/telemetry/publisher.hpp"
 
 #include <gtest/gtest.h>
 
@@ -34,7 +34,7 @@ namespace {
 
 std::map<std::string, std::string> status_of(const std::string& socket) {
   std::map<std::string, std::string> f;
-  for (const auto& [k, v] : daemon::parse_fields(daemon::ControlClient(socket).request("status"))) f[k] = v;
+  for (const auto& [k, v] : link::parse_fields(link::ControlClient(socket).request("status"))) f[k] = v;
   return f;
 }
 
@@ -105,7 +105,7 @@ TEST(DaemonSchedule, PlaysTheWholePlanAsOneCommandWithASummaryLinePerPlay) {
   // Plays 0, 2 and 4 recorded in full, within a budget that only ever keeps the newest.
   const std::string path =
       write_schedule(o.rig.recording_dir + "-in", 2, 1.0, 1.5, "record_every = 2\nrecord_budget_mb = 0.000001\n");
-  daemon::ControlClient client(d.socket_path());
+  link::ControlClient client(d.socket_path());
   const std::string reply = client.request("schedule run " + path);
   ASSERT_EQ(reply.rfind("ok schedule started play=0 plays=6", 0), 0u) << reply;
   const auto f = wait_status(d.socket_path(), [](auto& s) { return s["schedule"] != "playing"; }, 60.0);
@@ -196,14 +196,14 @@ TEST(DaemonSchedule, AnEntryBeyondALimitAtItsLevelIsRefusedBeforeAnythingMoves) 
   d.start();
   // a at level 10: faster than the actuators' 1 m/s.
   const std::string path = write_schedule(o.rig.recording_dir + "-in", 1, 10.0);
-  const std::string reply = daemon::ControlClient(d.socket_path()).request("schedule run " + path);
+  const std::string reply = link::ControlClient(d.socket_path()).request("schedule run " + path);
   EXPECT_EQ(reply.rfind("refused schedule refused: entry[0] (a.drv at level 10): drive refused: channel LEFT_Z, sample ", 0), 0u)
       << reply;
   EXPECT_NE(reply.find("limit max_velocity_m_s: value "), std::string::npos) << reply;
   const auto f = status_of(d.socket_path());
   EXPECT_EQ(f.at("state"), "IDLE");
   EXPECT_EQ(f.at("schedule"), "none");
-  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("schedule run relative/S.toml").rfind("refused give the schedule's absolute path", 0), 0u);
+  EXPECT_EQ(link::ControlClient(d.socket_path()).request("schedule run relative/S.toml").rfind("refused give the schedule's absolute path", 0), 0u);
   std::error_code ec;
   std::filesystem::remove_all(o.rig.recording_dir + "-in", ec);
 }
@@ -213,10 +213,10 @@ TEST(DaemonSchedule, StopThenResumeGoesOnAtTheInterruptedPlay) {
   daemon::Daemon d(o);
   d.start();
   const std::string path = write_schedule(o.rig.recording_dir + "-in", 2);
-  ASSERT_EQ(daemon::ControlClient(d.socket_path()).request("schedule run " + path).rfind("ok schedule started", 0), 0u);
+  ASSERT_EQ(link::ControlClient(d.socket_path()).request("schedule run " + path).rfind("ok schedule started", 0), 0u);
   const auto mid = wait_status(d.socket_path(), [](auto& s) { return field(s, "schedule_plays_done") >= 2 && field(s, "schedule_sample") > 30; }, 60.0);
   ASSERT_GE(field(mid, "schedule_plays_done"), 2) << d.status_line();
-  const std::string stopped = daemon::ControlClient(d.socket_path()).request("schedule stop");
+  const std::string stopped = link::ControlClient(d.socket_path()).request("schedule stop");
   EXPECT_EQ(stopped.rfind("ok stop", 0), 0u) << stopped;
   const auto after = wait_status(d.socket_path(), [](auto& s) { return s["schedule"] != "playing" && s["state"] == "IDLE"; }, 10.0);
   EXPECT_EQ(after.at("schedule"), "interrupted") << d.status_line();
@@ -225,12 +225,12 @@ TEST(DaemonSchedule, StopThenResumeGoesOnAtTheInterruptedPlay) {
   EXPECT_LT(done_before, 6);
   const std::string progress = o.rig.recording_dir + "/schedule/progress";
   EXPECT_EQ(schedule::read_progress(progress).next_play, done_before);
-  const std::string resumed = daemon::ControlClient(d.socket_path()).request("schedule resume");
+  const std::string resumed = link::ControlClient(d.socket_path()).request("schedule resume");
   EXPECT_EQ(resumed.rfind("ok schedule resumed play=" + std::to_string(done_before) + " plays=6", 0), 0u) << resumed;
   const auto end = wait_status(d.socket_path(), [](auto& s) { return s["schedule"] != "playing"; }, 60.0);
   EXPECT_EQ(end.at("schedule"), "done") << d.status_line();
   expect_every_play_once(schedule::plays_in(summary_of(progress)), 6);
-  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("schedule resume").rfind("refused the schedule", 0), 0u);
+  EXPECT_EQ(link::ControlClient(d.socket_path()).request("schedule resume").rfind("refused the schedule", 0), 0u);
   std::error_code ec;
   std::filesystem::remove_all(o.rig.recording_dir + "-in", ec);
 }
@@ -242,7 +242,7 @@ TEST(DaemonSchedule, DriftBeyondDriftStopStopsTheSchedule) {
   // Without time to settle, a's second play starts while the rig still rings from its first: its
   // response differs from the first play's by about half its RMS, beyond drift_stop = 0.3.
   const std::string path = write_schedule(o.rig.recording_dir + "-in", 2, 1.0, 0.0, "drift_warning = 0.1\ndrift_stop = 0.3\n");
-  ASSERT_EQ(daemon::ControlClient(d.socket_path()).request("schedule run " + path).rfind("ok schedule started", 0), 0u);
+  ASSERT_EQ(link::ControlClient(d.socket_path()).request("schedule run " + path).rfind("ok schedule started", 0), 0u);
   const auto f = wait_status(d.socket_path(), [](auto& s) { return s["schedule"] != "playing" && s["state"] == "IDLE"; }, 30.0);
   EXPECT_EQ(f.at("schedule"), "interrupted") << d.status_line();
   EXPECT_EQ(f.at("schedule_end"), "drift");
@@ -258,16 +258,16 @@ TEST(DaemonSchedule, AFaultInterruptsItAndAfterResetItResumesAtThatPlay) {
   daemon::Daemon d(o);
   d.start();
   const std::string path = write_schedule(o.rig.recording_dir + "-in", 2);
-  ASSERT_EQ(daemon::ControlClient(d.socket_path()).request("schedule run " + path).rfind("ok schedule started", 0), 0u);
+  ASSERT_EQ(link::ControlClient(d.socket_path()).request("schedule run " + path).rfind("ok schedule started", 0), 0u);
   wait_status(d.socket_path(), [](auto& s) { return field(s, "schedule_plays_done") >= 1 && field(s, "schedule_sample") > 30; }, 30.0);
-  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("estop").rfind("ok estop", 0), 0u);
+  EXPECT_EQ(link::ControlClient(d.socket_path()).request("estop").rfind("ok estop", 0), 0u);
   const auto f = wait_status(d.socket_path(), [](auto& s) { return s["schedule"] != "playing"; }, 10.0);
   EXPECT_EQ(f.at("schedule"), "interrupted") << d.status_line();
   EXPECT_EQ(f.at("schedule_end"), "fault_estop");
   EXPECT_EQ(f.at("state"), "FAULT");
-  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("schedule resume").rfind("refused cannot arm in state FAULT", 0), 0u);
-  EXPECT_EQ(daemon::ControlClient(d.socket_path()).request("reset").rfind("ok reset", 0), 0u);
-  const std::string resumed = daemon::ControlClient(d.socket_path()).request("schedule resume");
+  EXPECT_EQ(link::ControlClient(d.socket_path()).request("schedule resume").rfind("refused cannot arm in state FAULT", 0), 0u);
+  EXPECT_EQ(link::ControlClient(d.socket_path()).request("reset").rfind("ok reset", 0), 0u);
+  const std::string resumed = link::ControlClient(d.socket_path()).request("schedule resume");
   EXPECT_EQ(resumed.rfind("ok schedule resumed play=" + f.at("schedule_plays_done"), 0), 0u) << resumed;
   const auto end = wait_status(d.socket_path(), [](auto& s) { return s["schedule"] != "playing"; }, 30.0);
   EXPECT_EQ(end.at("schedule"), "done") << d.status_line();
@@ -302,7 +302,7 @@ TEST(DaemonSchedule, SigkillMidPlayRestartResumeRecordsEveryPlayExactlyOnce) {
   const std::string path = write_schedule(o.rig.recording_dir + "-in", 3);  // 9 plays
   pid_t child = start_daemon(o, config, log);
   ASSERT_NE(test::client_when_up(o.rig.socket_path), nullptr);
-  const std::string reply = daemon::ControlClient(o.rig.socket_path).request("schedule run " + path);
+  const std::string reply = link::ControlClient(o.rig.socket_path).request("schedule run " + path);
   ASSERT_EQ(reply.rfind("ok schedule started", 0), 0u) << reply;
   // Mid-play, a few plays in.
   const auto mid = wait_status(o.rig.socket_path, [](auto& s) { return field(s, "schedule_plays_done") >= 3 && field(s, "schedule_sample") > 40; }, 60.0);
@@ -318,7 +318,7 @@ TEST(DaemonSchedule, SigkillMidPlayRestartResumeRecordsEveryPlayExactlyOnce) {
   child = start_daemon(o, config, log);
   ASSERT_NE(test::client_when_up(o.rig.socket_path), nullptr);
   EXPECT_EQ(status_of(o.rig.socket_path).at("schedule"), "interrupted");
-  const std::string resumed = daemon::ControlClient(o.rig.socket_path).request("schedule resume");
+  const std::string resumed = link::ControlClient(o.rig.socket_path).request("schedule resume");
   EXPECT_EQ(resumed.rfind("ok schedule resumed play=" + std::to_string(before.size()) + " plays=9", 0), 0u) << resumed;
   const auto end = wait_status(o.rig.socket_path, [](auto& s) { return s["schedule"] != "playing"; }, 60.0);
   EXPECT_EQ(end.at("schedule"), "done");

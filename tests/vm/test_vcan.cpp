@@ -9,16 +9,16 @@
 #include "rigdrive/can/playback_session.hpp"
 #include "rigdrive/can/protocol.hpp"
 #include "rigdrive/can/socketcan_bus.hpp"
-#include "rigdrive/daemon/control_client.hpp"
-#include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/daemon.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/recorder.hpp"
-#include "rigdrive/sim/plant.hpp"
-#include "rigdrive/sim/rig_nodes.hpp"
 #include "rigdrive/io/rpc3.hpp"
+#include "rigdrive/link/control_client.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 #include "rigdrive/schedule/play_summary.hpp"
 #include "rigdrive/schedule/progress_file.hpp"
+#include "rigdrive/sim/plant.hpp"
+#include "rigdrive/sim/rig_nodes.hpp"
 #include "rigdrive/sim/trailer.hpp"
 
 #include "play_record.hpp"
@@ -649,7 +649,7 @@ namespace {
 
 std::map<std::string, std::string> daemon_status(const std::string& socket) {
   std::map<std::string, std::string> f;
-  for (const auto& [k, v] : daemon::parse_fields(daemon::ControlClient(socket).request("status"))) f[k] = v;
+  for (const auto& [k, v] : link::parse_fields(link::ControlClient(socket).request("status"))) f[k] = v;
   return f;
 }
 
@@ -699,17 +699,17 @@ TEST(VcanDaemon, ScheduleStoppedAndResumedPlaysEveryRepeatExactlyOnce) {
   std::ofstream(schedule) << "[schedule]\nrepeats = 2\n[[entry]]\ndrive = \"a.drv\"\nrepeats = 2\n"
                              "[[entry]]\ndrive = \"b.drv\"\nlevel = 0.5\njoin_s = 0.2\n";
   const std::string socket = d.socket_path();
-  const std::string reply = daemon::ControlClient(socket).request("schedule run " + schedule);
+  const std::string reply = link::ControlClient(socket).request("schedule run " + schedule);
   ASSERT_EQ(reply.rfind("ok schedule started play=0 plays=6", 0), 0u) << reply;
   auto f = wait_for_status(socket, [](auto& s) { return s["schedule_play"] == "1"; }, 60.0);
   ASSERT_EQ(f["schedule_play"], "1") << d.status_line();
-  const std::string stopped = daemon::ControlClient(socket).request("schedule stop");
+  const std::string stopped = link::ControlClient(socket).request("schedule stop");
   EXPECT_EQ(stopped.rfind("ok stop", 0), 0u) << stopped;
   f = wait_for_status(socket, [](auto& s) { return s["schedule"] != "playing" && s["state"] == "IDLE"; }, 60.0);
   ASSERT_EQ(f["schedule"], "interrupted") << d.status_line();
   const std::string next = std::to_string(schedule::read_progress(o.rig.recording_dir + "/schedule/progress").next_play);
 
-  const std::string resumed = daemon::ControlClient(socket).request("schedule resume");
+  const std::string resumed = link::ControlClient(socket).request("schedule resume");
   ASSERT_EQ(resumed.rfind("ok schedule resumed play=" + next + " plays=6", 0), 0u) << resumed;
   f = wait_for_status(socket, [](auto& s) { return s["schedule"] != "playing"; }, 120.0);
   EXPECT_EQ(f["schedule"], "done") << d.status_line();

@@ -9,7 +9,7 @@
 // that is not a socket, and replaces only a stale socket nobody listens on; stop() unlinks the
 // path only while it is still the socket we bound (same device and inode).
 
-#include "rigdrive/daemon/control_protocol.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 
 #include <sys/types.h>
 
@@ -36,7 +36,7 @@ class ControlServer {
  public:
   // Serves one admitted client until it hangs up (on the client's thread). Exceptions end the
   // connection and are logged.
-  using Serve = std::function<void(LineChannel&)>;
+  using Serve = std::function<void(link::LineChannel&)>;
   using Log = std::function<void(const std::string&)>;
 
   ControlServer(ControlServerOptions options, Serve serve, Log log);

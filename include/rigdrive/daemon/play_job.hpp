@@ -12,9 +12,9 @@
 //
 // Thread use: play() on a control client's thread, add() on the consumer thread, the rest anywhere.
 
-#include "rigdrive/daemon/control_protocol.hpp"
 #include "rigdrive/daemon/recorder.hpp"
 #include "rigdrive/daemon/request_board.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 #include "rigdrive/rig/rig_config.hpp"
 
 #include <atomic>
@@ -40,7 +40,7 @@ class PlayJob {
 
   // Serves one `play <bytes>` on `ch`; false when the connection must end (the bytes were not
   // consumed, or the client is gone).
-  bool play(LineChannel& ch, std::size_t drive_bytes);
+  bool play(link::LineChannel& ch, std::size_t drive_bytes);
   // Consumer thread: one tick of the RT loop for the running play's recorder.
   void add(const TickRecord& r);
 

@@ -14,7 +14,7 @@
 
 #include <string>
 
-namespace rigdrive::daemon {
+namespace rigdrive::link {
 
 std::string limits_reply(const rig::RigConfig& rig);
 
@@ -22,4 +22,4 @@ std::string limits_reply(const rig::RigConfig& rig);
 // other field keeps its default. Throws std::runtime_error on a line that is not a limits reply.
 rig::RigConfig parse_limits_reply(const std::string& line);
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::link

@@ -1,6 +1,6 @@
-#include "rigdrive/daemon/control_client.hpp"
+#include "rigdrive/link/control_client.hpp"
 
-#include "rigdrive/daemon/control_messages.hpp"
+#include "rigdrive/link/control_messages.hpp"
 
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace rigdrive::daemon {
+namespace rigdrive::link {
 
 ControlClient::ControlClient(const std::string& socket_path) {
   const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -103,4 +103,4 @@ ControlClient::PlayResult ControlClient::play(const std::vector<std::uint8_t>& d
   }
 }
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::link

@@ -1,10 +1,10 @@
-#include "rigdrive/daemon/control_messages.hpp"
+#include "rigdrive/link/control_messages.hpp"
 
 #include <array>
 #include <charconv>
 #include <sstream>
 
-namespace rigdrive::daemon {
+namespace rigdrive::link {
 
 namespace {
 constexpr std::array<std::pair<Verb, std::string_view>, 8> verbs{{
@@ -102,4 +102,4 @@ ReplyWord reply_word(std::string_view line) noexcept {
   return ReplyWord::unknown;
 }
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::link

@@ -1,6 +1,6 @@
-#include "rigdrive/daemon/limits_reply.hpp"
+#include "rigdrive/link/limits_reply.hpp"
 
-#include "rigdrive/daemon/control_protocol.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 
 #include <charconv>
 #include <cstdio>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-namespace rigdrive::daemon {
+namespace rigdrive::link {
 
 namespace {
 
@@ -110,4 +110,4 @@ rig::RigConfig parse_limits_reply(const std::string& line) {
   return rig;
 }
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::link

@@ -4,7 +4,7 @@
 //
 //   client                          daemon
 //   status                          status key=value ... (one line)
-//   limits                          limits rate_hz=... actuator=... (daemon/limits_reply.hpp)
+//   limits                          limits rate_hz=... actuator=... (limits_reply.hpp)
 //   stop | estop | reset | disarm   ok <what> state=<STATE>  (the RT loop's word that it did it)
 //                                   | refused <why> | timeout <why> (no word from the RT loop)
 //   play <n>  + n bytes (RPC III)   refused <why>            (too large, drive checks, busy, ...)
@@ -20,9 +20,10 @@
 //
 // The drive travels over the socket, and the recording back, so neither side needs the other's
 // file permissions (the daemon's unit has ProtectSystem=strict). Motion commands come only this
-// way, and only from the peers peer_allowed() accepts.
-
-#include <sys/types.h>
+// way, and only from the peers the daemon admits (daemon/peer_access.hpp).
+//
+// The part link/ is what both ends of the socket share (the daemon serves it; the CLI and the
+// campaign's DaemonRig are its clients), so a client does not build on the daemon.
 
 #include <chrono>
 #include <cstdint>
@@ -31,7 +32,7 @@
 #include <string>
 #include <vector>
 
-namespace rigdrive::daemon {
+namespace rigdrive::link {
 
 inline constexpr std::size_t max_line_bytes = 4096;
 inline constexpr std::size_t max_blob_bytes = std::size_t{1} << 30;  // 1 GiB: hours of a big rig
@@ -72,18 +73,7 @@ class LineChannel {
   std::chrono::milliseconds send_stall_limit_{0};
 };
 
-struct PeerCredentials {
-  pid_t pid = 0;
-  uid_t uid = 0;
-  gid_t gid = 0;
-  std::vector<gid_t> groups;  // supplementary groups (from /proc/<pid>/status)
-};
-// SO_PEERCRED of a connected Unix socket, with the peer's supplementary groups.
-PeerCredentials peer_credentials(int fd);
-// Root, the daemon's own user, and members of `group` (primary or supplementary) may command.
-bool peer_allowed(const PeerCredentials& peer, gid_t group, uid_t daemon_uid);
-
 // Parses "key=value key=value" of a status line into pairs (in order).
 std::vector<std::pair<std::string, std::string>> parse_fields(const std::string& line);
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::link

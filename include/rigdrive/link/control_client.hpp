@@ -3,15 +3,14 @@
 // Blocking, non-RT. Errors throw std::runtime_error with what to do (daemon not running, not in
 // the group, ...).
 
-#include "rigdrive/daemon/control_protocol.hpp"
-#include "rigdrive/signal/time_history.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
-namespace rigdrive::daemon {
+namespace rigdrive::link {
 
 inline constexpr const char* default_socket_path = "/run/rigdrive/control.sock";
 
@@ -35,4 +34,4 @@ class ControlClient {
   std::unique_ptr<LineChannel> channel_;
 };
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::link

@@ -20,7 +20,7 @@
 #include <string_view>
 #include <variant>
 
-namespace rigdrive::daemon {
+namespace rigdrive::link {
 
 enum class Verb : std::uint8_t { status, limits, play, stop, estop, reset, disarm, schedule };
 std::string_view to_string(Verb v) noexcept;
@@ -44,4 +44,4 @@ std::string exact_text(double x);
 enum class ReplyWord : std::uint8_t { status, limits, ok, refused, timeout, progress, done, file, warning, unknown };
 ReplyWord reply_word(std::string_view line) noexcept;
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::link

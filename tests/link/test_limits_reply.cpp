@@ -1,18 +1,18 @@
 // The `limits` reply carries every limit the drive check uses, exactly, and a name with blanks
 // or commas survives it; the shipped configuration's reply fits the protocol's line.
 #include "rigdrive/daemon/config_file.hpp"
-#include "rigdrive/daemon/control_protocol.hpp"
-#include "rigdrive/daemon/limits_reply.hpp"
+#include "rigdrive/link/control_protocol.hpp"
+#include "rigdrive/link/limits_reply.hpp"
 
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 
-using namespace rigdrive::daemon;
+using namespace rigdrive::link;
 using namespace rigdrive::rig;
 
 TEST(LimitsReply, CarriesTheShippedRigsLimitsExactly) {
-  const RigConfig rig = load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
+  const RigConfig rig = rigdrive::daemon::load_rig_config(std::string(RIGDRIVE_SOURCE_DIR) + "/config/rigdrive.toml");
   const std::string line = limits_reply(rig);
   EXPECT_EQ(line.rfind("limits rate_hz=204.8 ", 0), 0u) << line;
   const RigConfig back = parse_limits_reply(line);
