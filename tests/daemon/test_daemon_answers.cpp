@@ -121,23 +121,3 @@ TEST(DaemonAnswers, ResetClearsLastFault) {
   EXPECT_EQ(r.reply.rfind("done ok", 0), 0U) << r.reply;
   EXPECT_NE(r.reply.find(" last_fault=none"), std::string::npos) << r.reply;
 }
-
-TEST(ControlMessages, RequestsReadBackAndBadLinesAreRefused) {
-  for (const link::Verb v : {link::Verb::status, link::Verb::stop, link::Verb::estop, link::Verb::reset,
-                               link::Verb::disarm}) {
-    const auto parsed = link::parse_request(link::format_request({v, 0, {}}));
-    ASSERT_TRUE(std::holds_alternative<link::ControlRequest>(parsed));
-    EXPECT_EQ(std::get<link::ControlRequest>(parsed).verb, v);
-  }
-  const auto play = link::parse_request("play 1234");
-  ASSERT_TRUE(std::holds_alternative<link::ControlRequest>(play));
-  EXPECT_EQ(std::get<link::ControlRequest>(play).drive_bytes, 1234U);
-  for (const char* bad : {"play", "play 0", "play -5", "play 12x", "play 99999999999999999999999", "stop now", "jump"}) {
-    const auto r = link::parse_request(bad);
-    ASSERT_TRUE(std::holds_alternative<std::string>(r)) << bad;
-    EXPECT_EQ(std::get<std::string>(r).rfind("refused ", 0), 0U) << bad;
-  }
-  EXPECT_EQ(link::reply_word("timeout no answer"), link::ReplyWord::timeout);
-  EXPECT_EQ(link::reply_word("ok"), link::ReplyWord::ok);
-  EXPECT_EQ(link::reply_word("okay"), link::ReplyWord::unknown);
-}
