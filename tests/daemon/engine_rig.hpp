@@ -2,6 +2,8 @@
 // A simulated trailer rig on the in-process bus with the daemon's engine in front of it, for the
 // end-to-end tests: the nodes (sim/) run on their own thread, the test thread plays the RT loop.
 
+#include "trailer_rig.hpp"
+
 #include "rigdrive/can/in_process_bus.hpp"
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/daemon/recorder.hpp"
@@ -15,32 +17,6 @@
 #include <vector>
 
 namespace rigdrive::test {
-
-inline rig::RigConfig trailer_rig(rig::Pacing pacing = rig::Pacing::lockstep) {
-  rig::RigConfig rig;
-  rig.sample_rate_hz = 204.8;
-  rig.pacing = pacing;
-  rig.ramp_in_s = 0.25;
-  rig.ramp_out_s = 0.25;
-  rig.lockstep_timeout_s = 0.5;
-  for (int i = 0; i < 2; ++i) {
-    rig::ActuatorConfig a;
-    a.name = i == 0 ? "LEFT_Z" : "RIGHT_Z";
-    a.node = static_cast<std::uint8_t>(i + 1);
-    a.stroke_min_m = -0.08;
-    a.stroke_max_m = 0.08;
-    a.max_velocity_m_s = 1.0;
-    a.max_acceleration_m_s2 = 100.0;
-    rig.actuators.push_back(a);
-  }
-  sim::TrailerAxle plant{sim::TrailerParams{}};
-  for (int j = 0; j < plant.responses(); ++j) {
-    const auto& info = plant.response_channels()[static_cast<std::size_t>(j)];
-    rig.responses.push_back({info.name, info.unit, static_cast<std::uint8_t>(j + 1)});
-  }
-  rig::validate(rig);
-  return rig;
-}
 
 // A smooth two-tone drive of `seconds`, starting and ending near 0, opposite on the two sides.
 inline signal::TimeHistory smooth_drive(double seconds, double amplitude_m = 0.01) {

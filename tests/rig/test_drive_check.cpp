@@ -1,4 +1,6 @@
 // Pre-arm checks: every refusal names channel, sample and limit; a drive inside the limits passes.
+#include "trailer_rig.hpp"
+
 #include "rigdrive/rig/drive_check.hpp"
 
 #include <gtest/gtest.h>
@@ -11,25 +13,13 @@ using rigdrive::signal::TimeHistory;
 
 namespace {
 
+// The trailer rig with the limits the numbers below are worked out from.
 RigConfig two_actuator_rig() {
-  RigConfig rig;
-  rig.sample_rate_hz = 200.0;
-  rig.ramp_in_s = 1.0;
-  rig.ramp_out_s = 1.0;
-  for (int i = 0; i < 2; ++i) {
-    ActuatorConfig a;
-    a.name = i == 0 ? "LEFT_Z" : "RIGHT_Z";
-    a.node = static_cast<std::uint8_t>(i + 1);
-    a.stroke_min_m = -0.05;
-    a.stroke_max_m = 0.05;
-    a.max_velocity_m_s = 0.5;
-    a.max_acceleration_m_s2 = 50.0;
-    rig.actuators.push_back(a);
-  }
-  rig.responses.push_back({"LEFT_ACC", "m/s^2", 1});
-  rig.responses.push_back({"RIGHT_ACC", "m/s^2", 2});
-  validate(rig);
-  return rig;
+  return rigdrive::test::trailer_rig({.sample_rate_hz = 200.0,
+                                      .ramp_s = 1.0,
+                                      .stroke_m = 0.05,
+                                      .max_velocity_m_s = 0.5,
+                                      .max_acceleration_m_s2 = 50.0});
 }
 
 // 2 s of a 1 Hz, 1 cm sine on both channels: well inside every limit

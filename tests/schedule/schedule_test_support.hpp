@@ -1,8 +1,9 @@
 #pragma once
 // Drives and schedules on disk for the schedule tests: a scratch folder per test, the trailer
-// rig's two actuators, drives as RPC III files.
+// rig's two actuators (trailer_rig.hpp), drives as RPC III files.
 
-#include "rigdrive/rig/rig_config.hpp"
+#include "trailer_rig.hpp"
+
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
@@ -64,27 +65,6 @@ inline signal::TimeHistory burst(double seconds, double amplitude_m, double hz =
     d(k, 1) = offset_m - 0.5 * x;
   }
   return d;
-}
-
-inline rig::RigConfig two_actuator_rig() {
-  rig::RigConfig rig;
-  rig.sample_rate_hz = 204.8;
-  rig.ramp_in_s = 0.25;
-  rig.ramp_out_s = 0.25;
-  for (int i = 0; i < 2; ++i) {
-    rig::ActuatorConfig a;
-    a.name = i == 0 ? "LEFT_Z" : "RIGHT_Z";
-    a.node = static_cast<std::uint8_t>(i + 1);
-    a.stroke_min_m = -0.08;
-    a.stroke_max_m = 0.08;
-    a.max_velocity_m_s = 1.0;
-    a.max_acceleration_m_s2 = 100.0;
-    rig.actuators.push_back(a);
-  }
-  rig.responses.push_back({"SPINDLE_L_AZ", "m/s^2", 1});
-  rig.responses.push_back({"SPINDLE_R_AZ", "m/s^2", 2});
-  rig::validate(rig);
-  return rig;
 }
 
 }  // namespace rigdrive::test

@@ -38,7 +38,7 @@ TEST(PlanStream, RepeatsBackToBackJoinsTaperedLevelsAboutHold) {
   schedule::Plan p = schedule::make_plan(schedule::load_schedule(
       dir.write("S.toml", "[[entry]]\ndrive = \"a.drv\"\nrepeats = 2\n[[entry]]\ndrive = \"b.drv\"\nlevel = 0.5\njoin_s = 0.1\n")));
   schedule::measure_blocks(p);
-  rig::RigConfig rig = test::two_actuator_rig();
+  rig::RigConfig rig = test::trailer_rig();
   rig.actuators[0].hold_position_m = 0.002;
   const auto rows = play_out(p, rig, 0, dir.file(""));
   const long long na = a.samples(), nb = b.samples(), join = 20;  // 0.1 s at 204.8 Hz
@@ -76,7 +76,7 @@ TEST(PlanStream, AResumeStartsAtTheStartOfItsPlayWithoutAJoin) {
   schedule::Plan p = schedule::make_plan(schedule::load_schedule(
       dir.write("S.toml", "[schedule]\nrepeats = 2\n[[entry]]\ndrive = \"a.drv\"\n[[entry]]\ndrive = \"b.drv\"\njoin_s = 0.1\n")));
   schedule::measure_blocks(p);
-  const auto rows = play_out(p, test::two_actuator_rig(), 1, dir.file(""));
+  const auto rows = play_out(p, test::trailer_rig(), 1, dir.file(""));
   // b, then a (b->a: a has no join_s, a step), then b again with its join.
   ASSERT_EQ(static_cast<long long>(rows.size()), 2 * b.samples() + a.samples() + 20);
   EXPECT_EQ(rows[0].play, 1u);

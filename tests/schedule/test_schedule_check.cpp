@@ -26,7 +26,7 @@ TEST(ScheduleCheck, AScheduleWithinTheLimitsPasses) {
   dir.write_drive("b.drv", test::burst(1.0, 0.02, 3.0, 0.005));
   const auto p = plan_of(dir, "[schedule]\nrepeats = 2\n[[entry]]\ndrive = \"a.drv\"\nrepeats = 2\n[[entry]]\ndrive = "
                               "\"b.drv\"\njoin_s = 0.5\n[[entry]]\ndrive = \"a.drv\"\nlevel = 2.0\njoin_s = 0.5\n");
-  const auto r = schedule::check_plan(p, test::two_actuator_rig());
+  const auto r = schedule::check_plan(p, test::trailer_rig());
   EXPECT_FALSE(r.has_value()) << r->message();
 }
 
@@ -35,7 +35,7 @@ TEST(ScheduleCheck, ALevelBeyondTheStrokeIsRefusedNamingEntryChannelSampleLimit)
   dir.write_drive("a.drv", test::burst(2.0, 0.03));
   // At level 1 a fits; at 3 its peak (about 0.09 m) is beyond the 0.08 m stroke.
   const auto p = plan_of(dir, "[[entry]]\ndrive = \"a.drv\"\n[[entry]]\ndrive = \"a.drv\"\nlevel = 3.0\n");
-  const auto r = schedule::check_plan(p, test::two_actuator_rig());
+  const auto r = schedule::check_plan(p, test::trailer_rig());
   ASSERT_TRUE(r.has_value());
   EXPECT_EQ(r->entry, "entry[1] (a.drv at level 3)");
   EXPECT_EQ(r->refusal.channel, "LEFT_Z");
@@ -56,14 +56,14 @@ TEST(ScheduleCheck, AStepBetweenDrivesIsRefusedAndAJoinTaperMakesItPass) {
   // b sits 2 cm off hold: a step from a's last sample (0) to 0.02 m in one tick is 4 m/s.
   dir.write_drive("b.drv", test::burst(1.0, 0.01, 2.0, 0.02));
   const auto stepped = plan_of(dir, "[[entry]]\ndrive = \"a.drv\"\n[[entry]]\ndrive = \"b.drv\"\n");
-  const auto r = schedule::check_plan(stepped, test::two_actuator_rig());
+  const auto r = schedule::check_plan(stepped, test::trailer_rig());
   ASSERT_TRUE(r.has_value());
   EXPECT_EQ(r->refusal.limit, "max_velocity_m_s");
   EXPECT_NE(r->seam.find("step (join_s = 0) from entry[0] into entry[1]"), std::string::npos) << r->message();
   EXPECT_NE(r->seam.find("the start of entry[1]"), std::string::npos) << r->message();
   EXPECT_EQ(r->refusal.sample, 0) << r->message();
   const auto joined = plan_of(dir, "[[entry]]\ndrive = \"a.drv\"\n[[entry]]\ndrive = \"b.drv\"\njoin_s = 0.5\n");
-  const auto ok = schedule::check_plan(joined, test::two_actuator_rig());
+  const auto ok = schedule::check_plan(joined, test::trailer_rig());
   EXPECT_FALSE(ok.has_value()) << ok->message();
 }
 
@@ -76,8 +76,8 @@ TEST(ScheduleCheck, BackToBackRepeatsAreCheckedAcrossTheirSeam) {
     d(k, 1) = 0.0;
   }
   dir.write_drive("ramp.drv", d);
-  EXPECT_FALSE(schedule::check_plan(plan_of(dir, "[[entry]]\ndrive = \"ramp.drv\"\n"), test::two_actuator_rig()));
-  const auto r = schedule::check_plan(plan_of(dir, "[[entry]]\ndrive = \"ramp.drv\"\nrepeats = 2\n"), test::two_actuator_rig());
+  EXPECT_FALSE(schedule::check_plan(plan_of(dir, "[[entry]]\ndrive = \"ramp.drv\"\n"), test::trailer_rig()));
+  const auto r = schedule::check_plan(plan_of(dir, "[[entry]]\ndrive = \"ramp.drv\"\nrepeats = 2\n"), test::trailer_rig());
   ASSERT_TRUE(r.has_value());
   EXPECT_NE(r->seam.find("back to back repeats of entry[0]"), std::string::npos) << r->message();
   EXPECT_EQ(r->refusal.channel, "LEFT_Z");

@@ -158,7 +158,7 @@ join_s = 0.5
   EXPECT_EQ(p.join_samples(1), 0);
   const double expected = (3.0 * (2 * 410 + 205 + 102)) / 204.8;
   EXPECT_NEAR(schedule::plan_seconds(p), expected, 1e-9);
-  const rig::RigConfig rig = test::two_actuator_rig();
+  const rig::RigConfig rig = test::trailer_rig();
   EXPECT_NEAR(schedule::plan_seconds(p, &rig), expected + 0.5, 1e-9);
   const std::string shown = schedule::describe(p, s, &rig);
   EXPECT_NE(shown.find("9 plays"), std::string::npos) << shown;
