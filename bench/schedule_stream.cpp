@@ -6,9 +6,12 @@
 //   bench_schedule_stream                      8 h of a 10-minute drive and a 5-minute one
 //   bench_schedule_stream hours=24 drive_s=1800 dir=/var/tmp
 //
-// The drives are generated (band-limited noise within the trailer rig's limits) into `dir`.
+// The drives are generated (sums of sines within the trailer rig's limits, tests/support's
+// sine_drive.hpp, as the schedule's memory test plays them) into `dir`.
 
 #include "bench_args.hpp"
+#include "resident_memory.hpp"
+#include "sine_drive.hpp"
 
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/io/rpc3.hpp"
@@ -16,47 +19,15 @@
 #include "rigdrive/schedule/plan_stream.hpp"
 #include "rigdrive/schedule/play_summary.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <numbers>
 #include <string>
 
 using namespace rigdrive;
-
-namespace {
-
-long resident_kib() {
-  std::ifstream in("/proc/self/status");
-  std::string key;
-  while (in >> key) {
-    if (key == "VmRSS:") {
-      long kib = 0;
-      in >> kib;
-      return kib;
-    }
-    in.ignore(1 << 20, '\n');
-  }
-  return -1;
-}
-
-// `seconds` of two sums of sines within 1 m/s and 100 m/s^2, tapered to 0 at both ends.
-signal::TimeHistory drive(double seconds, double fs, double phase) {
-  const auto n = static_cast<Eigen::Index>(std::lround(seconds * fs));
-  signal::TimeHistory d({{"LEFT_Z", "m"}, {"RIGHT_Z", "m"}}, fs, n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) / fs;
-    const double w = std::min(1.0, std::min(t, seconds - t) / 2.0);
-    const double x = 0.01 * w * (std::sin(2 * std::numbers::pi * 1.3 * t + phase) + 0.4 * std::sin(2 * std::numbers::pi * 4.1 * t));
-    d(k, 0) = x;
-    d(k, 1) = -0.6 * x;
-  }
-  return d;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   const auto args = bench::parse_args(argc, argv, "bench_schedule_stream");
@@ -68,8 +39,8 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(dir);
   io::Rpc3WriteOptions w;
   w.floating_point = true;
-  io::write_rpc3(dir + "/long.drv", drive(drive_s, fs, 0.0), w);
-  io::write_rpc3(dir + "/short.drv", drive(drive_s / 2, fs, 1.0), w);
+  io::write_rpc3(dir + "/long.drv", test::sine_drive(drive_s, fs, 0.0), w);
+  io::write_rpc3(dir + "/short.drv", test::sine_drive(drive_s / 2, fs, 1.0), w);
   const long long cycles = std::max(1LL, std::llround(hours * 3600.0 / (1.5 * drive_s)));
   std::ofstream(dir + "/SCHEDULE.toml") << "[schedule]\nrepeats = " << cycles
                                         << "\n[[entry]]\ndrive = \"long.drv\"\n[[entry]]\ndrive = \"short.drv\"\nlevel = 0.8\njoin_s = 0.5\n";
@@ -86,9 +57,9 @@ int main(int argc, char** argv) {
   rig.responses.push_back({"R", "m", 1});
   rig::validate(rig);
   std::printf("%zu plays, %.2f h of drive; resident memory before streaming: %ld KiB\n", plan.plays.size(),
-              schedule::plan_seconds(plan) / 3600.0, resident_kib());
+              schedule::plan_seconds(plan) / 3600.0, test::resident_kib());
   schedule::write_plan_rows(plan, rig, dir);
-  std::printf("resident memory after writing the drives' rows: %ld KiB\n", resident_kib());
+  std::printf("resident memory after writing the drives' rows: %ld KiB\n", test::resident_kib());
   schedule::PlanStream stream(plan, rig, 0, dir);
   rt::Handoff<daemon::StreamRow> ring(1024);
   daemon::StreamRow row;
@@ -113,13 +84,13 @@ int main(int argc, char** argv) {
       const float response = static_cast<float>(taken.setpoints_m[0]);
       stats.add(rows, &response, true);
       if (++rows % rows_per_hour == 0) {
-        std::printf("after %lld h played: resident memory %ld KiB\n", rows / rows_per_hour, resident_kib());
+        std::printf("after %lld h played: resident memory %ld KiB\n", rows / rows_per_hour, test::resident_kib());
       }
     }
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%lld rows (%.2f h at %.1f Hz) in %.1f s; resident memory at the end: %ld KiB\n", rows,
-              static_cast<double>(rows) / fs / 3600.0, fs, s, resident_kib());
+              static_cast<double>(rows) / fs / 3600.0, fs, s, test::resident_kib());
   std::error_code ec;
   std::filesystem::remove_all(dir, ec);
   return 0;

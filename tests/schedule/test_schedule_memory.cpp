@@ -3,6 +3,9 @@
 // the resident memory stays flat. The references alone would take 12 MB if they were held
 // (16 response channels of a 10- and a 5-minute drive); the rows of the drives another 3.5 MB.
 
+#include "resident_memory.hpp"
+#include "sine_drive.hpp"
+
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/schedule/plan.hpp"
@@ -13,47 +16,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <numbers>
 #include <set>
 #include <string>
 
 using namespace rigdrive;
-
-namespace {
-
-long resident_kib() {
-  std::ifstream in("/proc/self/status");
-  std::string key;
-  while (in >> key) {
-    if (key == "VmRSS:") {
-      long kib = 0;
-      in >> kib;
-      return kib;
-    }
-    in.ignore(1 << 20, '\n');
-  }
-  return -1;
-}
-
-// `seconds` of two sums of sines well within the rig's limits, tapered to 0 at both ends.
-signal::TimeHistory sine_drive(double seconds, double fs, double phase) {
-  const auto n = static_cast<Eigen::Index>(std::lround(seconds * fs));
-  signal::TimeHistory d({{"LEFT_Z", "m"}, {"RIGHT_Z", "m"}}, fs, n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) / fs;
-    const double w = std::min(1.0, std::min(t, seconds - t) / 2.0);
-    const double x = 0.01 * w * (std::sin(2 * std::numbers::pi * 1.3 * t + phase) + 0.4 * std::sin(2 * std::numbers::pi * 4.1 * t));
-    d(k, 0) = x;
-    d(k, 1) = -0.6 * x;
-  }
-  return d;
-}
-
-}  // namespace
 
 TEST(ScheduleMemory, EightHoursStreamWithTheResidentMemoryFlat) {
 #if defined(__SANITIZE_ADDRESS__)
@@ -67,8 +38,8 @@ TEST(ScheduleMemory, EightHoursStreamWithTheResidentMemoryFlat) {
   std::filesystem::create_directories(dir);
   io::Rpc3WriteOptions w;
   w.floating_point = true;
-  io::write_rpc3(dir + "/long.drv", sine_drive(600.0, fs, 0.0), w);
-  io::write_rpc3(dir + "/short.drv", sine_drive(300.0, fs, 1.0), w);
+  io::write_rpc3(dir + "/long.drv", test::sine_drive(600.0, fs, 0.0), w);
+  io::write_rpc3(dir + "/short.drv", test::sine_drive(300.0, fs, 1.0), w);
   std::ofstream(dir + "/SCHEDULE.toml") << "[schedule]\nrepeats = 32\n[[entry]]\ndrive = \"long.drv\"\n"
                                            "[[entry]]\ndrive = \"short.drv\"\nlevel = 0.8\njoin_s = 0.5\n";
   schedule::Plan plan = schedule::make_plan(schedule::load_schedule(dir + "/SCHEDULE.toml"));
@@ -98,7 +69,7 @@ TEST(ScheduleMemory, EightHoursStreamWithTheResidentMemoryFlat) {
   long long rows = 0;
   const auto rows_per_hour = static_cast<long long>(std::llround(3600.0 * fs));
   long rss_at_1h = -1, rss_at_8h = -1, max_drift_seen = 0;
-  const long rss_before = resident_kib();
+  const long rss_before = test::resident_kib();
   while (stream.next(row)) {
     if (stream.play() != play) {
       if (writer) {
@@ -128,8 +99,8 @@ TEST(ScheduleMemory, EightHoursStreamWithTheResidentMemoryFlat) {
       stats->add(stream.sample(), response, true);
     }
     if (++rows % rows_per_hour == 0) {
-      if (rows / rows_per_hour == 1) rss_at_1h = resident_kib();
-      if (rows / rows_per_hour == 8) rss_at_8h = resident_kib();
+      if (rows / rows_per_hour == 1) rss_at_1h = test::resident_kib();
+      if (rows / rows_per_hour == 8) rss_at_8h = test::resident_kib();
     }
   }
   ASSERT_GT(rss_at_8h, 0);
