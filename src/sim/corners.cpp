@@ -1,5 +1,6 @@
 #include "rigdrive/sim/corners.hpp"
 
+#include "parameter_check.hpp"
 #include "rk4.hpp"
 
 #include <Eigen/Dense>
@@ -10,18 +11,6 @@
 
 namespace rigdrive::sim {
 namespace {
-
-void require_positive(double v, const std::string& name) {
-  if (!(v > 0) || !std::isfinite(v)) {
-    throw std::invalid_argument("corners parameter " + name + " must be positive, is " + std::to_string(v));
-  }
-}
-void require_non_negative(double v, const std::string& name) {
-  if (!(v >= 0) || !std::isfinite(v)) {
-    throw std::invalid_argument("corners parameter " + name + " must be zero or positive, is " +
-                                std::to_string(v));
-  }
-}
 
 // Body share of each corner's static load: the body settles on springs of equal stiffness, so
 // the loads follow from force and moment balance about the centre of gravity (statically
@@ -50,32 +39,24 @@ struct CornersVehicle::Buffers {
 };
 
 void validate(const CornersParams& p) {
-  require_positive(p.sample_rate_hz, "sample_rate_hz");
-  if (p.substeps < 1 || p.substeps > 1000) {
-    throw std::invalid_argument("corners parameter substeps must be 1..1000, is " + std::to_string(p.substeps));
-  }
+  const detail::ParameterCheck check("corners");
+  check.positive(p.sample_rate_hz, "sample_rate_hz");
+  check.substeps(p.substeps);
   if (p.corners.size() < 3 || p.corners.size() > 32) {
     throw std::invalid_argument("corners: need 3..32 corners, have " + std::to_string(p.corners.size()));
   }
-  require_non_negative(p.gravity, "gravity");
-  require_positive(p.body_mass, "body.mass");
-  require_positive(p.body_roll_inertia, "body.roll_inertia");
-  require_positive(p.body_pitch_inertia, "body.pitch_inertia");
+  check.non_negative(p.gravity, "gravity");
+  check.positive(p.body_mass, "body.mass");
+  check.positive(p.body_roll_inertia, "body.roll_inertia");
+  check.positive(p.body_pitch_inertia, "body.pitch_inertia");
   for (std::size_t i = 0; i < p.corners.size(); ++i) {
     const Corner& c = p.corners[i];
     const std::string where = "corner[" + std::to_string(i) + "] (" + c.name + ")";
     if (c.name.empty()) throw std::invalid_argument("corners: corner[" + std::to_string(i) + "] has no name");
-    require_positive(c.unsprung_mass, where + ".unsprung_mass");
+    check.positive(c.unsprung_mass, where + ".unsprung_mass");
     if (!std::isfinite(c.x) || !std::isfinite(c.y)) throw std::invalid_argument("corners: " + where + " position is not finite");
   }
-  require_positive(p.servo.bandwidth_hz, "servo.bandwidth_hz");
-  require_positive(p.servo.max_velocity, "servo.max_velocity");
-  require_positive(p.servo.stroke_limit, "servo.stroke_limit");
-  require_positive(p.tire.stiffness, "tire.stiffness");
-  require_non_negative(p.tire.damping, "tire.damping");
-  require_positive(p.suspension.stiffness, "suspension.stiffness");
-  require_non_negative(p.suspension.damping_compression, "suspension.damping_compression");
-  require_non_negative(p.suspension.damping_rebound, "suspension.damping_rebound");
+  check.components(p.servo, p.tire, p.suspension);
   const std::vector<double> loads = static_body_loads(p);
   for (std::size_t i = 0; i < loads.size(); ++i) {
     if (loads[i] <= 0) {

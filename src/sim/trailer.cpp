@@ -1,5 +1,6 @@
 #include "rigdrive/sim/trailer.hpp"
 
+#include "parameter_check.hpp"
 #include "rk4.hpp"
 
 #include <cmath>
@@ -11,19 +12,6 @@ namespace {
 
 enum : int { xL, xR, zb, pb, za, pa, vzb, vpb, vza, vpa, state_size };
 
-void require_positive(double v, const char* name) {
-  if (!(v > 0) || !std::isfinite(v)) {
-    throw std::invalid_argument(std::string("trailer parameter ") + name + " must be positive, is " +
-                                std::to_string(v));
-  }
-}
-void require_non_negative(double v, const char* name) {
-  if (!(v >= 0) || !std::isfinite(v)) {
-    throw std::invalid_argument(std::string("trailer parameter ") + name +
-                                " must be zero or positive, is " + std::to_string(v));
-  }
-}
-
 }  // namespace
 
 struct TrailerAxle::Buffers {
@@ -31,29 +19,21 @@ struct TrailerAxle::Buffers {
 };
 
 void validate(const TrailerParams& p) {
-  require_positive(p.sample_rate_hz, "sample_rate_hz");
-  if (p.substeps < 1 || p.substeps > 1000) {
-    throw std::invalid_argument("trailer parameter substeps must be 1..1000, is " + std::to_string(p.substeps));
-  }
-  require_non_negative(p.gravity, "gravity");
-  require_positive(p.body_mass, "body.mass");
-  require_positive(p.body_roll_inertia, "body.roll_inertia");
-  require_positive(p.axle_mass, "axle.mass");
-  require_positive(p.axle_roll_inertia, "axle.roll_inertia");
-  require_positive(p.track, "axle.track");
-  require_positive(p.spring_track, "axle.spring_track");
-  require_positive(p.servo.bandwidth_hz, "servo.bandwidth_hz");
-  require_positive(p.servo.max_velocity, "servo.max_velocity");
-  require_positive(p.servo.stroke_limit, "servo.stroke_limit");
-  require_positive(p.tire.stiffness, "tire.stiffness");
-  require_non_negative(p.tire.damping, "tire.damping");
-  require_positive(p.suspension.stiffness, "suspension.stiffness");
-  require_non_negative(p.suspension.damping_compression, "suspension.damping_compression");
-  require_non_negative(p.suspension.damping_rebound, "suspension.damping_rebound");
-  require_non_negative(p.suspension.bump_clearance, "suspension.bump_clearance");
-  require_non_negative(p.suspension.rebound_clearance, "suspension.rebound_clearance");
-  require_non_negative(p.suspension.stop_linear, "suspension.stop_linear");
-  require_non_negative(p.suspension.stop_cubic, "suspension.stop_cubic");
+  const detail::ParameterCheck check("trailer");
+  check.positive(p.sample_rate_hz, "sample_rate_hz");
+  check.substeps(p.substeps);
+  check.non_negative(p.gravity, "gravity");
+  check.positive(p.body_mass, "body.mass");
+  check.positive(p.body_roll_inertia, "body.roll_inertia");
+  check.positive(p.axle_mass, "axle.mass");
+  check.positive(p.axle_roll_inertia, "axle.roll_inertia");
+  check.positive(p.track, "axle.track");
+  check.positive(p.spring_track, "axle.spring_track");
+  check.components(p.servo, p.tire, p.suspension);
+  check.non_negative(p.suspension.bump_clearance, "suspension.bump_clearance");
+  check.non_negative(p.suspension.rebound_clearance, "suspension.rebound_clearance");
+  check.non_negative(p.suspension.stop_linear, "suspension.stop_linear");
+  check.non_negative(p.suspension.stop_cubic, "suspension.stop_cubic");
   // RK4 is stable for |lambda h| < 2.78; keep the fastest mode (servo or wheel hop) well inside.
   const double h = 1.0 / (p.sample_rate_hz * p.substeps);
   const double servo_pole = 2 * std::numbers::pi * p.servo.bandwidth_hz;
