@@ -32,17 +32,6 @@ struct Segment {
   long long first_sample = 0;
 };
 
-// When a play ended, for its summary line: ISO 8601, as a spreadsheet reads it (file names take
-// rt::utc_stamp's compact form).
-std::string iso_utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
-}
-
 std::string reference_path(const std::string& dir, int block) {
   return (std::filesystem::path(dir) / ("reference-" + std::to_string(block) + ".f32")).string();
 }
@@ -381,7 +370,7 @@ void ScheduleJob::save_progress(Session& s, long long next_play, long long sampl
 void ScheduleJob::play_done(Session& s, long long play) {
   const schedule::Play& p = s.plan.plays[static_cast<std::size_t>(play)];
   const schedule::Block& b = s.plan.blocks[static_cast<std::size_t>(p.block)];
-  schedule::PlayRecord r{play, p.cycle, b.label, b.drive_text, b.level, p.repeat, p.pass, iso_utc_now()};
+  schedule::PlayRecord r{play, p.cycle, b.label, b.drive_text, b.level, p.repeat, p.pass, rt::utc_iso8601(std::time(nullptr))};
   try {
     schedule::append_play(s.summary_path, s.channels, r, *s.stats);
   } catch (const std::exception& e) {

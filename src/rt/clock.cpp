@@ -10,12 +10,20 @@ std::chrono::nanoseconds monotonic_now() noexcept {
   return std::chrono::seconds(ts.tv_sec) + std::chrono::nanoseconds(ts.tv_nsec);
 }
 
-std::string utc_stamp(std::time_t t) {
+namespace {
+
+std::string utc_text(std::time_t t, const char* format) {
   std::tm tm{};
   gmtime_r(&t, &tm);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
-  return stamp;
+  char text[32];
+  std::strftime(text, sizeof text, format, &tm);
+  return text;
 }
+
+}  // namespace
+
+std::string utc_stamp(std::time_t t) { return utc_text(t, "%Y%m%dT%H%M%SZ"); }
+
+std::string utc_iso8601(std::time_t t) { return utc_text(t, "%Y-%m-%dT%H:%M:%SZ"); }
 
 }  // namespace rigdrive::rt
