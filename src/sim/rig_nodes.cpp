@@ -15,26 +15,28 @@ using std::chrono::nanoseconds;
 
 namespace {
 
-double parse_number(const std::string& text, const std::string& option) {
-  std::size_t used = 0;
-  double v = 0;
+// The number `text` begins with, as std::stod reads it, and how many characters it took (0: it
+// begins with none).
+double leading_number(const std::string& text, std::size_t& used) {
+  used = 0;
   try {
-    v = std::stod(text, &used);
+    return std::stod(text, &used);
   } catch (const std::exception&) {
     used = 0;
+    return 0;
   }
+}
+
+double parse_number(const std::string& text, const std::string& option) {
+  std::size_t used = 0;
+  const double v = leading_number(text, used);
   if (used == 0) throw std::invalid_argument("--fault " + option + ": '" + text + "' is not a number");
   return v;
 }
 
 nanoseconds parse_duration(const std::string& text, const std::string& option) {
   std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
+  const double v = leading_number(text, used);
   const std::string unit = text.substr(used);
   double scale = 0;
   if (unit == "us") scale = 1e3;
