@@ -12,6 +12,7 @@
 #include "bench_args.hpp"
 #include "resident_memory.hpp"
 #include "sine_drive.hpp"
+#include "trailer_rig.hpp"
 
 #include "rigdrive/daemon/playback_engine.hpp"
 #include "rigdrive/io/rpc3.hpp"
@@ -46,16 +47,7 @@ int main(int argc, char** argv) {
                                         << "\n[[entry]]\ndrive = \"long.drv\"\n[[entry]]\ndrive = \"short.drv\"\nlevel = 0.8\njoin_s = 0.5\n";
   schedule::Plan plan = schedule::make_plan(schedule::load_schedule(dir + "/SCHEDULE.toml"));
   schedule::measure_blocks(plan);
-  rig::RigConfig rig;
-  rig.sample_rate_hz = fs;
-  for (const char* name : {"LEFT_Z", "RIGHT_Z"}) {
-    rig::ActuatorConfig a;
-    a.name = name;
-    rig.actuators.push_back(a);
-  }
-  rig.actuators[1].node = 2;
-  rig.responses.push_back({"R", "m", 1});
-  rig::validate(rig);
+  const rig::RigConfig rig = test::trailer_rig();
   std::printf("%zu plays, %.2f h of drive; resident memory before streaming: %ld KiB\n", plan.plays.size(),
               schedule::plan_seconds(plan) / 3600.0, test::resident_kib());
   schedule::write_plan_rows(plan, rig, dir);

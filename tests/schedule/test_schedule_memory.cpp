@@ -5,9 +5,9 @@
 
 #include "resident_memory.hpp"
 #include "sine_drive.hpp"
+#include "trailer_rig.hpp"
 
 #include "rigdrive/io/rpc3.hpp"
-#include "rigdrive/rig/rig_config.hpp"
 #include "rigdrive/schedule/plan.hpp"
 #include "rigdrive/schedule/plan_stream.hpp"
 #include "rigdrive/schedule/play_summary.hpp"
@@ -45,14 +45,8 @@ TEST(ScheduleMemory, EightHoursStreamWithTheResidentMemoryFlat) {
   schedule::Plan plan = schedule::make_plan(schedule::load_schedule(dir + "/SCHEDULE.toml"));
   schedule::measure_blocks(plan);
   ASSERT_GE(schedule::plan_seconds(plan), 8 * 3600.0);
-  rig::RigConfig rig;
-  rig.sample_rate_hz = fs;
-  for (const char* name : {"LEFT_Z", "RIGHT_Z"}) {
-    rig::ActuatorConfig a;
-    a.name = name;
-    rig.actuators.push_back(a);
-  }
-  rig.actuators[1].node = 2;
+  rig::RigConfig rig = test::trailer_rig();
+  rig.responses.clear();
   for (int c = 0; c < responses; ++c) rig.responses.push_back({"R" + std::to_string(c + 1), "m", static_cast<std::uint8_t>(c + 1)});
   rig::validate(rig);
   schedule::write_plan_rows(plan, rig, dir);
