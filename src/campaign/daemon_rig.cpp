@@ -3,32 +3,19 @@
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/io/rpc3.hpp"
 #include "rigdrive/link/control_client.hpp"
+#include "rigdrive/link/control_protocol.hpp"
 #include "rigdrive/link/limits_reply.hpp"
 
 #include <sstream>
 
 namespace rigdrive::campaign {
 
-namespace {
-
-// The value of `key=` in a status or done line, or "" when absent.
-std::string field(const std::string& line, const std::string& key) {
-  std::istringstream in(line);
-  std::string word;
-  while (in >> word) {
-    if (word.rfind(key + "=", 0) == 0) return word.substr(key.size() + 1);
-  }
-  return {};
-}
-
-}  // namespace
-
 DaemonRig::DaemonRig(std::string socket_path) : socket_(std::move(socket_path)) {
   link::ControlClient client(socket_);
   status_ = client.request("status");
-  const std::string rate = field(status_, "rate_hz");
-  const std::string actuators = field(status_, "actuators");
-  const std::string responses = field(status_, "responses");
+  const std::string rate = link::field_value(status_, "rate_hz");
+  const std::string actuators = link::field_value(status_, "actuators");
+  const std::string responses = link::field_value(status_, "responses");
   if (rate.empty() || actuators.empty() || responses.empty()) {
     throw std::runtime_error("rigdrived at " + socket_ + " did not say its rate and channels (status: '" + status_ +
                              "'): is it an older rigdrived?");
@@ -47,8 +34,8 @@ std::optional<rig::RigConfig> DaemonRig::limits() const {
 
 std::string DaemonRig::describe() const {
   return "rigdrived at " + socket_ + " (" + std::to_string(drive_channels_) + " actuators, " +
-         std::to_string(response_channels_) + " responses, " + field(status_, "rate_hz") + " Hz, " +
-         field(status_, "interface") + ")";
+         std::to_string(response_channels_) + " responses, " + link::field_value(status_, "rate_hz") + " Hz, " +
+         link::field_value(status_, "interface") + ")";
 }
 
 signal::TimeHistory DaemonRig::play(const signal::TimeHistory& drive) {

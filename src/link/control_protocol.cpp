@@ -104,4 +104,11 @@ std::vector<std::pair<std::string, std::string>> parse_fields(const std::string&
   return out;
 }
 
+std::string field_value(const std::string& line, const std::string& key) {
+  for (const auto& [k, v] : parse_fields(line)) {
+    if (k == key) return v;
+  }
+  return {};
+}
+
 }  // namespace rigdrive::link

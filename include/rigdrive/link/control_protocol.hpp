@@ -75,5 +75,7 @@ class LineChannel {
 
 // Parses "key=value key=value" of a status line into pairs (in order).
 std::vector<std::pair<std::string, std::string>> parse_fields(const std::string& line);
+// The value of `key=` in a status or done line (its first, if given twice), "" when absent.
+std::string field_value(const std::string& line, const std::string& key);
 
 }  // namespace rigdrive::link
