@@ -29,7 +29,7 @@ std::optional<Verb> parse_verb(std::string_view word) noexcept;
 struct ControlRequest {
   Verb verb = Verb::status;
   std::size_t drive_bytes = 0;  // play only: the RPC III bytes that follow the line
-  // schedule only: "run <absolute path>", "resume", "stop" (schedule_job.hpp)
+  // schedule only: "run <absolute path>", "resume", "stop" (daemon/schedule_job.hpp)
   std::string argument;
 };
 // "play 1234", "stop", ... The line that asks for it.

@@ -9,11 +9,11 @@
 //                                   | refused <why> | timeout <why> (no word from the RT loop)
 //   play <n>  + n bytes (RPC III)   refused <why>            (too large, drive checks, busy, ...)
 //                                   progress <i> <n> <STATE> (every ~100 ms while playing)
-//                                   warning channel=<name> ... (per response warning, fault_fields.hpp)
+//                                   warning channel=<name> ... (per response warning, daemon/fault_fields.hpp)
 //                                   done <ok|fault|stopped> lost=<k> ... warnings=<w>
 //                                   file <m> + m bytes       (the recorded response, RPC III)
 //   schedule run <absolute path>    ok schedule started play=0 plays=N duration_s=... progress=...
-//   schedule resume | schedule stop | refused <why>  (schedule_job.hpp; the schedule plays on
+//   schedule resume | schedule stop | refused <why>  (daemon/schedule_job.hpp; the schedule plays on
 //                                   its own, its progress is in the status line)
 // A play refused before its bytes were read (too large, bad line) ends the connection: the bytes
 // that follow cannot be told from lines. The verbs and reply words: control_messages.hpp.
