@@ -1,16 +1,15 @@
 // The configuration file: the shipped example parses; errors name the line and the key.
-#include "rigdrive/daemon/config_file.hpp"
+#include "rigdrive/rig/rig_config_file.hpp"
 
 #include <gtest/gtest.h>
 
-using namespace rigdrive::daemon;
 using namespace rigdrive::rig;
 
 namespace {
 std::string error_of(const std::string& text) {
   try {
     parse_rig_config(text, "test.toml");
-  } catch (const ConfigError& e) {
+  } catch (const rigdrive::config::ConfigFileError& e) {
     return e.what();
   }
   return "";
@@ -62,4 +61,13 @@ TEST(ConfigFile, BadValuesNameLineAndKey) {
 TEST(ConfigFile, SyntaxErrorNamesTheLine) {
   const std::string e = error_of(std::string(minimal) + "[can\n");
   EXPECT_NE(e.find("test.toml:3"), std::string::npos) << e;
+}
+
+TEST(ConfigFile, AMisspeltKeyIsNamedAsUnknownNotAsTheKeyItLeavesMissing) {
+  std::string e = error_of("[[actuator]]\nnmae = \"A\"\n");
+  EXPECT_EQ(e.rfind("test.toml:2: key 'actuator[0].nmae': unknown key (known: hold_position_m, ", 0), 0u) << e;
+  e = error_of("[[actuators]]\nname = \"A\"\n");
+  EXPECT_EQ(e.rfind("test.toml:1: key 'actuators': unknown key (known: actuator, can, ", 0), 0u) << e;
+  e = error_of(std::string(minimal) + "[[response]]\nnaem = \"R\"\n");
+  EXPECT_NE(e.find("key 'response[0].naem': unknown key"), std::string::npos) << e;
 }
