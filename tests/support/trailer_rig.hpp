@@ -1,9 +1,9 @@
 #pragma once
-// The trailer rig the tests describe in code: actuators LEFT_Z and RIGHT_Z on nodes 1 and 2, the
-// spindle accelerations SPINDLE_L_AZ and SPINDLE_R_AZ on channels 1 and 2, as config/rigdrive.toml
-// and the simulated trailer axle (sim/trailer.cpp) name them. One description, so the daemon's,
-// the schedule's and the drive check's tests speak of the same rig; a test whose numbers are
-// worked out from the limits states the limits it uses.
+// The trailer rig the tests describe in code: actuators LEFT_Z and RIGHT_Z on nodes 1 and 2 (as
+// config/rigdrive.toml has them), the spindle accelerations SPINDLE_L_AZ and SPINDLE_R_AZ on
+// channels 1 and 2 (as the simulated trailer axle, sim/trailer.cpp, names them). One description,
+// so the daemon's, the schedule's and the drive check's tests speak of the same rig; a test whose
+// numbers are worked out from the limits states the limits it uses.
 
 #include "rigdrive/rig/rig_config.hpp"
 
