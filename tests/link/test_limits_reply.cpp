@@ -1,14 +1,14 @@
 // The `limits` reply carries every limit the drive check uses, exactly, and a name with blanks
 // or commas survives it; the shipped configuration's reply fits the protocol's line.
+#include "rigdrive/link/control_protocol.hpp"
+#include "rigdrive/link/limits_reply.hpp"
 #include "rigdrive/rig/rig_config_file.hpp"
-#include "rigdrive/daemon/control_protocol.hpp"
-#include "rigdrive/daemon/limits_reply.hpp"
 
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 
-using namespace rigdrive::daemon;
+using namespace rigdrive::link;
 using namespace rigdrive::rig;
 
 TEST(LimitsReply, CarriesTheShippedRigsLimitsExactly) {

@@ -20,7 +20,7 @@
 #include <string_view>
 #include <variant>
 
-namespace rigdrive::daemon {
+namespace rigdrive::link {
 
 enum class Verb : std::uint8_t { status, limits, play, stop, estop, reset, disarm, schedule };
 std::string_view to_string(Verb v) noexcept;
@@ -29,7 +29,7 @@ std::optional<Verb> parse_verb(std::string_view word) noexcept;
 struct ControlRequest {
   Verb verb = Verb::status;
   std::size_t drive_bytes = 0;  // play only: the RPC III bytes that follow the line
-  // schedule only: "run <absolute path>", "resume", "stop" (schedule_job.hpp)
+  // schedule only: "run <absolute path>", "resume", "stop" (daemon/schedule_job.hpp)
   std::string argument;
 };
 // "play 1234", "stop", ... The line that asks for it.
@@ -44,4 +44,4 @@ std::string exact_text(double x);
 enum class ReplyWord : std::uint8_t { status, limits, ok, refused, timeout, progress, done, file, warning, unknown };
 ReplyWord reply_word(std::string_view line) noexcept;
 
-}  // namespace rigdrive::daemon
+}  // namespace rigdrive::link
