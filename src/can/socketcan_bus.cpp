@@ -11,6 +11,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -100,15 +101,18 @@ SocketCanBus::SocketCanBus(const SocketCanOptions& options) : interface_(options
     if (::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
       throw std::runtime_error("bind to CAN interface '" + interface_ + "' failed: " + errno_text(errno));
     }
-    ifreq ifr{};
-    std::memcpy(ifr.ifr_name, interface_.c_str(), interface_.size() + 1);
-    if (::ioctl(fd_, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_UP) == 0) {
-      state_.store(BusState::down);
-    }
+    if (!interface_up()) state_.store(BusState::down);
   } catch (...) {
     ::close(fd_);
     throw;
   }
+}
+
+bool SocketCanBus::interface_up() const noexcept {
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, interface_.c_str(), std::min(interface_.size() + 1, sizeof ifr.ifr_name));
+  ifr.ifr_name[sizeof ifr.ifr_name - 1] = '\0';
+  return ::ioctl(fd_, SIOCGIFFLAGS, &ifr) != 0 || (ifr.ifr_flags & IFF_UP) != 0;
 }
 
 SocketCanBus::~SocketCanBus() {
@@ -204,8 +208,12 @@ IoResult SocketCanBus::receive(Frame& frame, std::chrono::nanoseconds timeout) n
     std::memcpy(frame.data.data(), cf.data, frame.dlc);
     frame.timestamp_ns = stamp;
     frames_received_.fetch_add(1, std::memory_order_relaxed);
-    BusState expected = BusState::down;
-    state_.compare_exchange_strong(expected, BusState::active, std::memory_order_relaxed);
+    // A frame queued before the interface went down is still read after it: only the interface's
+    // own flag says it is up again (one ioctl, and only while down).
+    if (state_.load(std::memory_order_relaxed) == BusState::down && interface_up()) {
+      BusState expected = BusState::down;
+      state_.compare_exchange_strong(expected, BusState::active, std::memory_order_relaxed);
+    }
     return IoResult::ok;
   }
 }

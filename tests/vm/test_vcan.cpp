@@ -221,6 +221,30 @@ TEST(VcanSocket, InterfaceDownIsReportedNotSpunOn) {
   EXPECT_EQ(bus.state(), BusState::active);
 }
 
+// Frames queued before the interface went down are still read after it; reading them must not
+// take the bus for up again (the session would ramp out on a dead bus and call it active).
+TEST(VcanSocket, FramesQueuedBeforeADownDoNotBringTheBusUp) {
+  SocketCanBus rx(SocketCanOptions{interface, {}, false, true, 0});
+  SocketCanBus tx(SocketCanOptions{interface, {}, false, true, 0});
+  for (std::uint32_t t = 0; t < 3; ++t) ASSERT_EQ(tx.send(encode(Sync{t}), 100ms), IoResult::ok);
+  ip("down");
+  Frame f;
+  int results[2] = {0, 0};  // bus_down, ok
+  for (int i = 0; i < 8; ++i) {
+    const IoResult r = rx.receive(f, 20ms);
+    if (r == IoResult::bus_down) ++results[0];
+    if (r == IoResult::ok) ++results[1];
+  }
+  const BusState while_down = rx.state();
+  EXPECT_EQ(tx.send(encode(Sync{8}), 10ms), IoResult::bus_down);  // and takes the sender's pending error
+  ip("up");
+  EXPECT_GE(results[0], 1) << "the down is reported to the reader";
+  EXPECT_EQ(while_down, BusState::down) << results[1] << " queued frames were read after the down";
+  ASSERT_EQ(tx.send(encode(Sync{9}), 100ms), IoResult::ok);
+  ASSERT_EQ(rx.receive(f, 1s), IoResult::ok);
+  EXPECT_EQ(rx.state(), BusState::active) << "a frame read with the interface up clears the down";
+}
+
 TEST(VcanSocket, MissingInterfaceIsNamed) {
   try {
     SocketCanBus bus(SocketCanOptions{"vcan9", {}, false, true, 0});

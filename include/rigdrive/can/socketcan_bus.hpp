@@ -47,6 +47,8 @@ class SocketCanBus final : public Bus {
  private:
   void handle_error_frame(std::uint32_t can_id, const std::uint8_t* data) noexcept;
   IoResult fail(int err) noexcept;
+  // The interface's IFF_UP flag (true when it cannot be read: down is claimed only when seen).
+  bool interface_up() const noexcept;
 
   std::string interface_;
   int fd_ = -1;
