@@ -23,6 +23,7 @@
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
 //     truth_band=0               1: the known drive band-passed to the correction band (0.5-50 Hz)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
+//     select=0                   1: psi's C and epsilon chosen by held-out error (psi_selection.hpp)
 //     window=-6,6,2 focus=0      psi's regressor lags (first,last,stride) and the share of its
 //                                points taken where Hinv's residual is largest
 #include "bench_args.hpp"
@@ -265,12 +266,14 @@ void run_case(const Case& c, const Args& args) {
   nl.residual_focus = args.num("focus", 0.0);
   nl.points_per_record = static_cast<Eigen::Index>(args.num("points", 1000));
   nl.max_points = 6 * nl.points_per_record;
+  nl.select.enabled = args.num("select", 0) > 0;
   control::TrainingSet d0(nl);
   d0.add_record(ident.model, n, r, true);
   control::CompositeInverse composite(ident.model);
   composite.set_nonlinear(d0.train());
   std::printf("psi_0: %lld points, %lld support vectors  [%.1f s]\n", static_cast<long long>(d0.size()),
               static_cast<long long>(d0.last_report().support_vectors), secs());
+  if (d0.selection()) std::printf("psi_0: %s\n", d0.selection()->describe().c_str());
 
   control::IterationOptions it;
   it.max_iterations = static_cast<int>(args.num("iterations", 10));

@@ -1,5 +1,7 @@
 #include "rigdrive/control/composite.hpp"
 
+#include "rigdrive/svr/norm.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -75,6 +77,40 @@ signal::TimeHistory CompositeInverse::linearized_correction(const signal::TimeHi
   return correction;
 }
 
+namespace {
+
+// The dual rows of dropped points leave the others' sum off zero. Subtracting the mean of the
+// nonzero rows from each of them is the least change that restores it and leaves the zero rows
+// zero (the Euclidean projection onto sum_i Gamma_i = 0 with them fixed): a zero row made
+// slightly nonzero points in an arbitrary direction, and the SMO then crawls to take each back.
+// Rows pushed past the ball ||Gamma_i||_q <= C go back onto it and the rest is spread again over
+// the rows inside. False when a few passes cannot place it (the caller starts cold).
+bool project_to_zero_sum(Eigen::MatrixXd& gamma, double C, svr::LossNorm norm) {
+  const Eigen::Index l = gamma.rows(), d = gamma.cols();
+  std::vector<char> on_ball(static_cast<std::size_t>(l), 0);  // or zero: fixed
+  for (Eigen::Index i = 0; i < l; ++i) on_ball[static_cast<std::size_t>(i)] = gamma.row(i).isZero(0.0) ? 1 : 0;
+  for (int pass = 0; pass < 8; ++pass) {
+    const Eigen::RowVectorXd sum = gamma.colwise().sum();
+    if (sum.cwiseAbs().maxCoeff() <= 1e-12 * C * static_cast<double>(l)) return true;
+    const auto free = static_cast<Eigen::Index>(std::count(on_ball.begin(), on_ball.end(), 0));
+    if (free == 0) return false;
+    const Eigen::RowVectorXd shift = sum / static_cast<double>(free);
+    for (Eigen::Index i = 0; i < l; ++i) {
+      if (on_ball[static_cast<std::size_t>(i)]) continue;
+      gamma.row(i) -= shift;
+      const Eigen::RowVectorXd row = gamma.row(i);
+      const double q = svr::dual_norm(row.data(), d, norm);
+      if (q >= C) {
+        gamma.row(i) *= C / q;
+        on_ball[static_cast<std::size_t>(i)] = 1;
+      }
+    }
+  }
+  return gamma.colwise().sum().cwiseAbs().maxCoeff() <= 1e-9 * C * static_cast<double>(l);
+}
+
+}  // namespace
+
 TrainingSet::TrainingSet(NonlinearOptions options) : options_(std::move(options)) {
   validate(options_.window);
   if (options_.points_per_record < 10 || options_.max_points < 2 * options_.points_per_record) {
@@ -112,7 +148,7 @@ void TrainingSet::add_record(const sysid::InverseFir& linear, const signal::Time
     inputs_.conservativeResize(inputs_.rows() - n, Eigen::NoChange);
     targets_.conservativeResize(targets_.rows() - n, Eigen::NoChange);
     record_sizes_.erase(record_sizes_.begin() + static_cast<std::ptrdiff_t>(victim));
-    warm_gamma_.resize(0, 0);  // rows moved: the old dual no longer lines up
+    drop_warm_rows(start, n);
   }
   const Eigen::Index old = inputs_.rows();
   inputs_.conservativeResize(old + phi.rows(), phi.cols());
@@ -123,26 +159,61 @@ void TrainingSet::add_record(const sysid::InverseFir& linear, const signal::Time
   if (identification_record && record_sizes_.size() == 1) has_identification_record_ = true;
 }
 
+void TrainingSet::drop_warm_rows(Eigen::Index start, Eigen::Index n) {
+  if (!options_.warm_start_across_drops) {
+    warm_gamma_.resize(0, 0);
+    return;
+  }
+  const Eigen::Index kept = warm_gamma_.rows();
+  if (kept <= start) return;  // the dual covers only rows before the dropped ones
+  if (kept < start + n) {
+    warm_gamma_.conservativeResize(start, Eigen::NoChange);
+    return;
+  }
+  const Eigen::Index tail = kept - start - n;
+  warm_gamma_.middleRows(start, tail) = warm_gamma_.bottomRows(tail).eval();
+  warm_gamma_.conservativeResize(kept - n, Eigen::NoChange);
+}
+
 NonlinearPart TrainingSet::train(std::function<void(const std::string&)> log) {
   if (inputs_.rows() == 0) throw std::logic_error("nonlinear training: the training set is empty");
+  if (options_.select.enabled && !selection_) {
+    selection_ = select_psi_parameters(inputs_, targets_, options_.svr, options_.select);
+    options_.svr.C = selection_->C;
+    options_.svr.epsilon = selection_->epsilon;
+    warm_gamma_.resize(0, 0);  // a dual for another C need not be feasible
+    if (log) log(selection_->describe());
+  }
   svr::TrainOptions opt = options_.svr;
+  if (options_.smo_tolerance > 0) opt.smo.tolerance = options_.smo_tolerance;
+  const double whole_mb = static_cast<double>(inputs_.rows()) * static_cast<double>(inputs_.rows()) * sizeof(float) / (1024.0 * 1024.0);
+  if (whole_mb <= options_.whole_kernel_cache_mb) opt.smo.cache_mb = std::max(opt.smo.cache_mb, whole_mb + 1.0);
   if (warm_gamma_.rows() > 0 && warm_gamma_.cols() == targets_.cols()) {
-    // New points start at Gamma = 0: the sum stays zero and every norm bound holds.
+    // New points start at Gamma = 0; after a drop the rest no longer sum to zero.
     Eigen::MatrixXd warm = Eigen::MatrixXd::Zero(inputs_.rows(), targets_.cols());
     warm.topRows(warm_gamma_.rows()) = warm_gamma_;
-    opt.smo.initial_gamma = std::move(warm);
+    if (project_to_zero_sum(warm, opt.C, opt.loss_norm)) opt.smo.initial_gamma = std::move(warm);
   }
   NonlinearPart part;
   part.window = options_.window;
   part.target_scale = target_scale_;
-  part.model = svr::train(inputs_, targets_, opt, &report_);
+  if (options_.keep_standardization && opt.standardize) {
+    if (!standardization_) standardization_ = svr::Standardization::fit(inputs_);
+    opt.standardize = false;
+    part.model = svr::train(standardization_->apply(inputs_), targets_, opt, &report_);
+    part.model.standardization = *standardization_;
+  } else {
+    part.model = svr::train(inputs_, targets_, opt, &report_);
+  }
   warm_gamma_ = report_.gamma;
   if (log) {
     char line[200];
-    std::snprintf(line, sizeof line, "SVR on %lld points x %lld inputs: %lld support vectors, %lld iterations, %.2f s%s",
+    std::snprintf(line, sizeof line,
+                  "SVR on %lld points x %lld inputs: %lld support vectors, %lld iterations, %lld kernel rows, %.2f s%s",
                   static_cast<long long>(inputs_.rows()), static_cast<long long>(inputs_.cols()),
                   static_cast<long long>(report_.support_vectors), static_cast<long long>(report_.iterations),
-                  report_.seconds, opt.smo.initial_gamma.size() ? " (warm start)" : "");
+                  static_cast<long long>(report_.kernel_rows), report_.seconds,
+                  opt.smo.initial_gamma.size() ? " (warm start)" : "");
     log(line);
   }
   return part;

@@ -221,6 +221,7 @@ SmoResult Smo::result(double gap, bool converged) const {
   r.newton_finishes = final_ ? final_->newton_finishes() : 0;
   r.converged = converged;
   r.support_vectors = state_.support_vectors();
+  r.kernel_rows = state_.cache->misses();
   for (Index i = 0; i < state_.l; ++i) r.bounded_support_vectors += state_.at_bound(i) ? 1 : 0;
   return r;
 }

@@ -44,6 +44,7 @@ Model train(const Eigen::Ref<const Eigen::MatrixXd>& inputs, const Eigen::Ref<co
     r.final_phase_iterations = s.final_phase_iterations;
     r.newton_finishes = s.newton_finishes;
     r.converged = s.converged;
+    r.kernel_rows = s.kernel_rows;
   }
   model.kernel = problem.kernel;
   model.loss_norm = options.loss_norm;

@@ -6,6 +6,7 @@
 //     D = { (phi_r(k), n(k) - (Hinv * r)(k)) }.
 // Both parts and the training set live here; the strategies in strategies.hpp use them.
 
+#include "rigdrive/control/psi_selection.hpp"
 #include "rigdrive/control/regressor.hpp"
 #include "rigdrive/signal/time_history.hpp"
 #include "rigdrive/svr/model.hpp"
@@ -55,6 +56,25 @@ struct NonlinearOptions {
   // spaced: the nonlinearity shows in short events (a tire leaving its pad, a bump stop), which
   // evenly spaced points mostly miss. 0: evenly spaced only.
   double residual_focus = 0.0;
+  // When old records are dropped, the dual of the points that stay is the next training's warm
+  // start (projected back onto sum_i Gamma_i = 0); false: a cold start after every drop.
+  bool warm_start_across_drops = true;
+  // The kernel cache grows to the whole kernel matrix of the set (l^2 floats; 6000 points:
+  // 137 MB) while that takes at most this many MB: a row evicted is a row computed again, and an
+  // SMO run asks for most rows thousands of times. 0: svr.smo.cache_mb as given.
+  double whole_kernel_cache_mb = 256.0;
+  // The inputs' standardization fitted on the first training is kept for the later ones: refitted
+  // on every grown set it would change the kernel between every two old points, and the warm
+  // start would be optimal nowhere. false: refitted on every training.
+  bool keep_standardization = true;
+  // psi's SMO tolerance (the optimality gap, on targets scaled to unit RMS), in place of
+  // svr.smo.tolerance: 1e-2 takes half the SMO iterations of LIBSVM's 1e-3 and leaves a psi
+  // 0.3 % RMS away from it, far below what the tube of epsilon lets it fit (docs/performance.md).
+  // 0: svr.smo.tolerance as given.
+  double smo_tolerance = 1e-2;
+  // C and epsilon chosen by held-out error on the first training's set (D_0, before the first
+  // play) and kept for the later ones; off: svr.C and svr.epsilon as given.
+  PsiSelectionOptions select;
 };
 
 // The rows of a record (samples x drive channels of Hinv's residual) that enter the training set:
@@ -66,7 +86,7 @@ std::vector<Eigen::Index> training_rows(const Eigen::Ref<const Eigen::MatrixXd>&
 // every played record contributes points_per_record evenly spaced samples; the identification
 // record (D_0) keeps at most half of max_points; when the set would exceed max_points, the oldest
 // iteration records are dropped whole, so the newest observations (nearest to the desired
-// response) always stay. The dual solution is kept for a warm start as long as nothing is dropped.
+// response) always stay. The dual solution is kept for a warm start, the dropped rows taken out.
 class TrainingSet {
  public:
   explicit TrainingSet(NonlinearOptions options);
@@ -78,6 +98,8 @@ class TrainingSet {
   Eigen::Index size() const { return inputs_.rows(); }
   const svr::TrainReport& last_report() const { return report_; }
   const NonlinearOptions& options() const { return options_; }
+  // The choice of C and epsilon, once the first training made it (options().select.enabled).
+  const std::optional<PsiSelection>& selection() const { return selection_; }
 
  private:
   NonlinearOptions options_;
@@ -86,7 +108,11 @@ class TrainingSet {
   bool has_identification_record_ = false;
   Eigen::VectorXd target_scale_;
   Eigen::MatrixXd warm_gamma_;  // rows for the first warm_gamma_.rows() points, still valid
+  std::optional<PsiSelection> selection_;
+  std::optional<svr::Standardization> standardization_;  // of the first training (keep_standardization)
   svr::TrainReport report_;
+  // The dropped rows [start, start + n) leave the warm start too (or all of it, if not kept).
+  void drop_warm_rows(Eigen::Index start, Eigen::Index n);
 };
 
 }  // namespace rigdrive::control

@@ -55,6 +55,7 @@ struct SmoResult {
   bool converged = false;
   Eigen::Index support_vectors = 0;
   Eigen::Index bounded_support_vectors = 0;  // ||G_i||_q = C
+  std::int64_t kernel_rows = 0;  // kernel rows computed (cache misses, the warm start's included)
 };
 
 SmoResult solve_smo(const DualProblem& problem, const SmoOptions& options = {});

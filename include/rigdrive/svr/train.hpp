@@ -30,6 +30,7 @@ struct TrainReport {
   std::int64_t final_phase_iterations = 0;  // SMO, d > 1: the bias-steered final phase's share
   std::int64_t newton_finishes = 0;         // SMO, p = 2, d > 1: where its pair steps crawled
   bool converged = false;
+  std::int64_t kernel_rows = 0;             // SMO: kernel rows computed (cache misses)
   Eigen::Index support_vectors = 0;
   Eigen::Index bounded_support_vectors = 0;
   double seconds = 0;
