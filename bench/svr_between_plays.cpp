@@ -1,8 +1,8 @@
 // The time between two plays that observe-adapt-diff spends training psi (issue 16): the
 // campaign's case replayed, then psi's training timed on exactly the same growing set by the
-// baseline (a cold start after every drop of an old record, the kernel cache at svr.smo.cache_mb)
-// and by the current path (the warm start kept across drops, the whole kernel matrix cached),
-// both in this run. Each iteration's row: points, SMO iterations, support vectors, CPU and wall
+// baseline (LIBSVM's tolerance 1e-3, a cold start after every drop of an old record, the kernel
+// cache at svr.smo.cache_mb) and by the current path (tolerance 1e-2, the warm start kept across
+// drops, the whole kernel matrix cached), both in this run. Each iteration's row: points, SMO iterations, support vectors, CPU and wall
 // seconds of each, and how far apart the two psi are on the set (RMS of the prediction
 // difference over the RMS of the targets: both solve the same dual to the same tolerance).
 //
@@ -11,6 +11,8 @@
 //     iterations=6 noise_s=180 target_s=60
 //     C=1 eps=0.05 points=1000 max_points=6000 window=-6,6,2   psi as in config/campaign-trailer.toml
 //     select=0                    1: the current path also chooses C and epsilon by held-out error
+//     across=1 whole_cache_mb=256 keep_std=0 tol=0.01   the current path's settings, one at a time
+//                                 (control::NonlinearOptions; the baseline: 0, 0, 0 and 1e-3)
 #include "bench_args.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
@@ -145,11 +147,12 @@ int main(int argc, char** argv) {
   baseline.warm_start_across_drops = false;
   baseline.whole_kernel_cache_mb = 0;
   baseline.keep_standardization = false;
+  baseline.smo_tolerance = 0;  // svr.smo.tolerance: LIBSVM's 1e-3
   // Knobs of the current path, to measure each change alone.
   current.warm_start_across_drops = args.num("across", 1) > 0;
   current.whole_kernel_cache_mb = args.num("whole_cache_mb", current.whole_kernel_cache_mb);
-  current.keep_standardization = args.num("keep_std", 1) > 0;
-  current.svr.smo.tolerance = args.num("tol", current.svr.smo.tolerance);
+  current.keep_standardization = args.num("keep_std", 0) > 0;
+  current.smo_tolerance = args.num("tol", current.smo_tolerance);
   current.select.enabled = args.num("select", 0) > 0;
 
   // The plays: one observe-adapt-diff run on the current path.

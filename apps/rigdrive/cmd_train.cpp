@@ -117,6 +117,8 @@ rigdrive::control::NonlinearOptions training_options(const TrainArgs& a) {
   o.svr.C = a.C;
   o.svr.epsilon = a.eps;
   o.svr.smo.tolerance = a.tol;
+  o.smo_tolerance = 0;          // --tol and --cache as given, not psi's defaults
+  o.whole_kernel_cache_mb = 0;
   o.svr.smo.cache_mb = a.cache_mb;
   o.svr.smo.shrinking = !a.no_shrinking;
   // The identification record keeps max_points / 2 points (control::TrainingSet's D_0 policy).

@@ -121,6 +121,7 @@ Psi train_psi(CampaignRun& run, const Models& models, const NoiseRun& noise, boo
   nl.points_per_record = static_cast<Eigen::Index>(spec.nonlinear.points_per_record);
   nl.max_points = static_cast<Eigen::Index>(spec.nonlinear.max_points);
   nl.residual_focus = spec.nonlinear.residual_focus;
+  nl.select.enabled = spec.nonlinear.select;
   Psi psi{control::TrainingSet(nl), control::CompositeInverse(models.hinv.model)};
   if (!needed) {
     run.progress.say(format("step 4/%d psi_0 not needed by the strategies", campaign_steps));

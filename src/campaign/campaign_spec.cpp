@@ -239,7 +239,7 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
 
   if (const toml::table* t = r.table(root, "", "nonlinear")) {
     const std::string p = "nonlinear.";
-    r.only(*t, p, {"enabled", "window", "C", "epsilon", "points_per_record", "max_points", "residual_focus"});
+    r.only(*t, p, {"enabled", "window", "C", "epsilon", "points_per_record", "max_points", "residual_focus", "select"});
     NonlinearStep& nl = c.nonlinear;
     r.boolean(*t, p, "enabled", nl.enabled);
     if (t->contains("window")) nl.window = parse_window(r, *t, "window");
@@ -250,6 +250,7 @@ CampaignSpec parse_campaign_spec(const std::string& toml_text, const std::string
     if (nl.max_points < nl.points_per_record) r.fail(t->get("max_points"), p + "max_points", "must be >= points_per_record");
     r.positive(*t, p, "residual_focus", nl.residual_focus, true);
     if (nl.residual_focus > 1.0) r.fail(t->get("residual_focus"), p + "residual_focus", "must be a share in [0, 1]");
+    r.boolean(*t, p, "select", nl.select);
   }
 
   if (const toml::table* t = r.table(root, "", "target")) {

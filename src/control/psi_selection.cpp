@@ -10,8 +10,8 @@ namespace rigdrive::control {
 
 std::string PsiSelection::describe() const {
   char head[160];
-  std::snprintf(head, sizeof head, "C %g, epsilon %g chosen by held-out error from %zu candidates (%.1f s):", C, epsilon,
-                candidates.size(), seconds);
+  std::snprintf(head, sizeof head, "C %g, epsilon %g chosen by held-out error from %zu candidates (%.1f s; psi = 0: %.4f):", C,
+                epsilon, candidates.size(), seconds, zero_rms);
   std::string out = head;
   for (const PsiCandidate& c : candidates) {
     char item[96];
@@ -45,6 +45,7 @@ PsiSelection select_psi_parameters(const Eigen::Ref<const Eigen::MatrixXd>& inpu
   const Eigen::MatrixXd fit_x = inputs(fit_rows, Eigen::all), fit_y = targets(fit_rows, Eigen::all);
   const Eigen::MatrixXd held_x = inputs(held_rows, Eigen::all), held_y = targets(held_rows, Eigen::all);
   PsiSelection out;
+  out.zero_rms = std::sqrt(held_y.squaredNorm() / static_cast<double>(held_y.size()));
   double best = INFINITY;
   for (double c : options.C_grid) {
     svr::TrainOptions o = base;

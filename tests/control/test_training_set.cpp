@@ -92,6 +92,7 @@ TEST(PsiSelection, TheChoiceIsTheGridsLeastHeldOutErrorAndTheSetTrainsWithIt) {
   EXPECT_EQ(s.epsilon, best->epsilon);
   // A wider tube keeps fewer support vectors (same C).
   EXPECT_LT(s.candidates[2].support_vectors, s.candidates[0].support_vectors);
+  EXPECT_GT(s.zero_rms, 0.0);
   EXPECT_NE(s.describe().find("held-out"), std::string::npos);
 
   // The set chooses on its first training and keeps the choice for the later ones.

@@ -96,6 +96,7 @@ struct NonlinearStep {
   long long points_per_record = 1000;
   long long max_points = 6000;
   double residual_focus = 0.0;  // share of each record's points where Hinv's residual is largest
+  bool select = false;          // C and epsilon chosen by held-out error on D_0 (control/psi_selection.hpp)
 };
 
 struct TargetStep {

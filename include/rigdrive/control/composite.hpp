@@ -63,10 +63,10 @@ struct NonlinearOptions {
   // 137 MB) while that takes at most this many MB: a row evicted is a row computed again, and an
   // SMO run asks for most rows thousands of times. 0: svr.smo.cache_mb as given.
   double whole_kernel_cache_mb = 256.0;
-  // The inputs' standardization fitted on the first training is kept for the later ones: refitted
-  // on every grown set it would change the kernel between every two old points, and the warm
-  // start would be optimal nowhere. false: refitted on every training.
-  bool keep_standardization = true;
+  // The inputs' standardization fitted on the first training kept for the later ones: refitted on
+  // every grown set it changes the kernel between every two old points, so the warm start is
+  // optimal nowhere. Off: measured, it saved no SMO iterations (bench_svr_between_plays keep_std=1).
+  bool keep_standardization = false;
   // psi's SMO tolerance (the optimality gap, on targets scaled to unit RMS), in place of
   // svr.smo.tolerance: 1e-2 takes half the SMO iterations of LIBSVM's 1e-3 and leaves a psi
   // 0.3 % RMS away from it, far below what the tube of epsilon lets it fit (docs/performance.md).

@@ -32,6 +32,7 @@ struct PsiCandidate {
 struct PsiSelection {
   double C = 0, epsilon = 0;  // the candidate with the least held-out error
   std::vector<PsiCandidate> candidates;
+  double zero_rms = 0;        // the held-out RMS of psi = 0, for reference: the residual's own
   double seconds = 0;         // the whole grid's training
   std::string describe() const;
 };
