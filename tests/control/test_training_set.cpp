@@ -43,7 +43,7 @@ control::NonlinearOptions small_set() {
 
 }  // namespace
 
-TEST(TrainingSet, TheWarmStartSurvivesADropAndReachesTheColdOptimum) {
+TEST(TrainingSetWarmStart, TheWarmStartSurvivesADropAndReachesTheColdOptimum) {
   const sysid::InverseFir hinv(0, {2.0 * Eigen::MatrixXd::Identity(2, 2)}, 204.8);
   control::NonlinearOptions keep = small_set(), cold = small_set();
   cold.warm_start_across_drops = false;
