@@ -67,7 +67,7 @@ struct Timing {
   Eigen::Index points = 0;
   std::int64_t iterations = 0, kernel_rows = 0;
   Eigen::Index support_vectors = 0;
-  double cpu = 0, wall = 0;
+  double cpu = 0, wall = 0, gap = 0;
   bool converged = false;
   control::NonlinearPart psi;
 };
@@ -83,6 +83,7 @@ Timing train_timed(control::TrainingSet& set) {
   t.iterations = set.last_report().iterations;
   t.kernel_rows = set.last_report().kernel_rows;
   t.converged = set.last_report().converged;
+  t.gap = set.last_report().gap;
   t.support_vectors = set.last_report().support_vectors;
   return t;
 }
@@ -205,6 +206,8 @@ int main(int argc, char** argv) {
                 static_cast<long long>(tc.iterations), tc.converged ? " " : "!", static_cast<long long>(tc.support_vectors),
                 static_cast<long long>(tc.kernel_rows), tc.cpu, tc.wall,
                 tb.cpu / std::max(tc.cpu, 1e-9), diff);
+    if (!tb.converged || !tc.converged)
+      std::printf("#   play %zu stopped before its tolerance: final gap %.3g (baseline), %.3g (current)\n", p, tb.gap, tc.gap);
     std::fflush(stdout);
   }
   std::printf("# between plays, CPU s per play: baseline %.2f, current %.2f\n",
