@@ -193,6 +193,7 @@ void read_nonlinear(Section& s, NonlinearStep& nl) {
   s.integer("max_points", 10LL, 10000000LL, nl.max_points);
   s.positive("residual_focus", nl.residual_focus, Zero::allowed);
   if (nl.residual_focus > 1.0) s.fail("residual_focus", "must be a share in [0, 1]");
+  s.boolean("select", nl.select);
   s.refuse_unknown();
   if (nl.max_points < nl.points_per_record) s.fail("max_points", "must be >= points_per_record");
 }
