@@ -36,6 +36,11 @@
 //                                of the first drive holds the basin
 //     first_from=                pc: every strategy starts from predict-correct's first drive
 //                                (the composite inverse's), then iterates its own way
+//                                lift: from the drive solved through the lift model
+//                                (lift_model.hpp: H plus a liftoff branch per tire, from the
+//                                noise run): lift_deltas=0.005,...,0.03 [m] the static
+//                                deflections tried, lift_steps=20 lift_cg=60 lift_lambda=1e-3
+//                                its Levenberg-Marquardt steps on the model
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
 //                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -44,6 +49,7 @@
 #include "basin_probes.hpp"
 #include "bench_args.hpp"
 #include "contact_map.hpp"
+#include "lift_model.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
@@ -289,6 +295,22 @@ void run_case(const Case& c, const Args& args) {
   linear_first.data() = signal::band_pass(linear_first.data(), fs, it.correction_band);
   const double linear_distance = (linear_first.data() - truth.data()).norm();
 
+  // first_from=lift: the forward model with the tires' liftoff (lift_model.hpp), from the noise run.
+  std::shared_ptr<const LiftModel> lift;
+  if (args.text("first_from", "") == "lift") {
+    std::vector<double> deltas;
+    for (const auto& d : split(args.text("lift_deltas", "0.005,0.01,0.015,0.02,0.025,0.03"))) deltas.push_back(std::atof(d.c_str()));
+    long noise_off = 0;
+    for (bool b : liftoff_samples(rig.plant(), n)) noise_off += b ? 1 : 0;
+    std::printf("lift model (the noise run's tires were off in %.2f %% of its samples, read from the plant):\n",
+                100.0 * static_cast<double>(noise_off) / static_cast<double>(n.samples()));
+    lift = std::make_shared<const LiftModel>(n, r, forward, fo, deltas);
+    // Diagnostic: how well each model explains the target from the known drive.
+    std::printf("  lift model: delta %.1f mm; the known drive through H: max m_i %.4f, through the lift model %.4f  [%.1f s]\n",
+                1e3 * lift->delta(), signal::rms_error_ratio(a.data(), lift->predict_linear(truth.data())).maxCoeff(),
+                signal::rms_error_ratio(a.data(), lift->predict(truth.data())).maxCoeff(), secs());
+  }
+
   std::vector<Row> rows;
   for (const std::string& key : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
     std::unique_ptr<control::Strategy> s;
@@ -348,6 +370,11 @@ void run_case(const Case& c, const Args& args) {
     std::shared_ptr<control::Strategy> inner = std::move(s);
     std::shared_ptr<control::Strategy> first = inner;
     if (args.text("first_from", "") == "pc") first = std::make_shared<FirstFrom>(inner, std::make_shared<control::PredictCorrect>(composite));
+    if (lift) {
+      first = std::make_shared<LiftFirst>(inner, lift, [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                          static_cast<int>(args.num("lift_steps", 20)), static_cast<int>(args.num("lift_cg", 60)),
+                                          args.num("lift_lambda", 1e-3), it.correction_band);
+    }
     if (args.num("start_low_hz", 0) > 0 || args.num("start_high_hz", 0) > 0) {
       // Both: the band between them.
       first = std::make_shared<StartBetween>(first, truth, alpha,
