@@ -305,10 +305,21 @@ void run_case(const Case& c, const Args& args) {
     std::printf("lift model (the noise run's tires were off in %.2f %% of its samples, read from the plant):\n",
                 100.0 * static_cast<double>(noise_off) / static_cast<double>(n.samples()));
     lift = std::make_shared<const LiftModel>(n, r, forward, fo, deltas);
-    // Diagnostic: how well each model explains the target from the known drive.
+    // Diagnostic: how well each model explains the target from the known drive (band-passed, as
+    // every drive is).
+    const Eigen::MatrixXd banded = signal::band_pass(truth.data(), fs, it.correction_band);
     std::printf("  lift model: delta %.1f mm; the known drive through H: max m_i %.4f, through the lift model %.4f  [%.1f s]\n",
-                1e3 * lift->delta(), signal::rms_error_ratio(a.data(), lift->predict_linear(truth.data())).maxCoeff(),
-                signal::rms_error_ratio(a.data(), lift->predict(truth.data())).maxCoeff(), secs());
+                1e3 * lift->delta(), signal::rms_error_ratio(a.data(), lift->predict_linear(banded)).maxCoeff(),
+                signal::rms_error_ratio(a.data(), lift->predict(banded)).maxCoeff(), secs());
+    {
+      const Eigen::MatrixXd eh = a.data() - lift->predict_linear(banded), el = a.data() - lift->predict(banded);
+      const signal::BandPass bands[3] = {{0.0, 4.0, 1.0}, {4.0, 12.0, 1.0}, {12.0, 0.0, 1.0}};
+      std::printf("  lift model: that error by band <4 / 4-12 / >12 Hz, rms over the target's rms, H:");
+      for (const auto& b : bands) std::printf(" %.3f", signal::band_pass(eh, fs, b).norm() / a.data().norm());
+      std::printf("; lift model:");
+      for (const auto& b : bands) std::printf(" %.3f", signal::band_pass(el, fs, b).norm() / a.data().norm());
+      std::printf("\n");
+    }
   }
 
   std::vector<Row> rows;

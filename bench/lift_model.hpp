@@ -5,8 +5,8 @@
 // every strategy stalls in a basin near 0.105; from a start near the known drive they converge.
 //
 // The model, per tire a (drive channel a under response channel a, its spindle):
-//   c_a  = u_a - II((H u)_a)              the tire's compression change as H sees it (pad minus
-//                                         spindle; II a band-limited double integral)
+//   c_a  = HP u_a - II((H u)_a)           the tire's compression change as H sees it (pad minus
+//                                         spindle above 0.5 Hz; II a double integral)
 //   l_a  = max(0, -c_a - delta)           how far the pad is below where the tire leaves it
 //   y    = H_u u + H_l l                  one FIR from [u, l] to the responses
 // The pad pulls on the tire where the linear model is right only while it touches; l is that
@@ -33,10 +33,11 @@
 
 namespace rigdrive::bench {
 
-// Double integral of each column in the frequency domain, -X(f) / (2 pi f)^2, faded in over
-// f_low..2 f_low and zero below (accelerations say nothing near 0 Hz). Zero-padded to twice the
-// length: the operator is symmetric, so it is its own transpose.
-inline Eigen::MatrixXd double_integral(const Eigen::MatrixXd& x, double fs, double f_low) {
+// Each column in the frequency domain, faded in over f_low..2 f_low and zero below
+// (accelerations say nothing near 0 Hz, and there the spindle follows the pad); `integrate`:
+// doubly integrated too, -X(f) / (2 pi f)^2. Zero-padded to twice the length: the operator is
+// symmetric, so it is its own transpose.
+inline Eigen::MatrixXd high_passed(const Eigen::MatrixXd& x, double fs, double f_low, bool integrate) {
   const Eigen::Index L = x.rows();
   const Eigen::Index nfft = signal::fast_fft_size(2 * L);
   Eigen::MatrixXd out(L, x.cols());
@@ -45,7 +46,7 @@ inline Eigen::MatrixXd double_integral(const Eigen::MatrixXd& x, double fs, doub
     for (Eigen::Index k = 0; k < X.size(); ++k) {
       const double f = static_cast<double>(k) * fs / static_cast<double>(nfft);
       const double w = f < f_low ? 0.0 : f < 2 * f_low ? 0.5 * (1.0 - std::cos(M_PI * (f - f_low) / f_low)) : 1.0;
-      X[k] *= w == 0.0 ? 0.0 : -w / std::pow(2 * M_PI * f, 2);
+      X[k] *= w == 0.0 ? 0.0 : integrate ? -w / std::pow(2 * M_PI * f, 2) : w;
     }
     out.col(ch) = signal::irfft(X, nfft).head(L);
   }
@@ -61,6 +62,7 @@ class LiftModel {
       : h_(std::move(h)), fs_(noise.sample_rate()), n_(noise.channels()) {
     if (response.channels() < n_) throw std::invalid_argument("lift model: needs a response (spindle) per drive channel");
     options.holdout_fraction = 0.2;
+    std::printf("  lift model: H alone, held-out error ratio %.4f\n", limits::identify_forward_fir(noise, response, options).fit.holdout_error_ratio.mean());
     double best = INFINITY;
     for (double d : deltas) {
       delta_ = d;
@@ -85,7 +87,7 @@ class LiftModel {
 
   double delta() const { return delta_; }
   Eigen::MatrixXd compression(const Eigen::MatrixXd& u) const {
-    return u - double_integral(Eigen::MatrixXd(h_.apply(u).leftCols(n_)), fs_, 0.5);
+    return high_passed(u, fs_, 0.5, false) - high_passed(Eigen::MatrixXd(h_.apply(u).leftCols(n_)), fs_, 0.5, true);
   }
   Eigen::MatrixXd lift(const Eigen::MatrixXd& u) const { return (-compression(u).array() - delta_).cwiseMax(0.0).matrix(); }
   Eigen::MatrixXd predict(const Eigen::MatrixXd& u) const { return aug_->apply(augmented(u, lift(u))); }
@@ -93,7 +95,7 @@ class LiftModel {
   Eigen::MatrixXd predict_linear(const Eigen::MatrixXd& u) const { return h_.apply(u); }
 
   // J du along u: H_u du + H_l (s o -C du), s = 1 where the pad is below the liftoff point.
-  // C du = du - II(H du), its transpose C^T w = w - H^T II(w).
+  // C du = HP du - II(H du), its transpose C^T w = HP w - H^T II(w).
   struct Tangent {
     const LiftModel& m;
     Eigen::MatrixXd switched;  // samples x n, 1 where l > 0
@@ -102,15 +104,16 @@ class LiftModel {
         : m(model), switched((model.lift(u).array() > 0).cast<double>().matrix()), aug(model.aug_->fir(), Eigen::MatrixXd::Zero(u.rows(), 2 * model.n_), nullptr),
           h(model.h_.fir(), u, nullptr) {}
     Eigen::MatrixXd apply(const Eigen::MatrixXd& du) const {
-      const Eigen::MatrixXd c = du - double_integral(Eigen::MatrixXd(h.apply(du).leftCols(m.n_)), m.fs_, 0.5);
+      const Eigen::MatrixXd c =
+          high_passed(du, m.fs_, 0.5, false) - high_passed(Eigen::MatrixXd(h.apply(du).leftCols(m.n_)), m.fs_, 0.5, true);
       return aug.apply(augmented(du, Eigen::MatrixXd(-c.cwiseProduct(switched))));
     }
     Eigen::MatrixXd apply_transpose(const Eigen::MatrixXd& w) const {
       const Eigen::MatrixXd g = aug.apply_transpose(w);  // samples x 2n
       const Eigen::MatrixXd gl = -g.rightCols(m.n_).cwiseProduct(switched);
       Eigen::MatrixXd spindle = Eigen::MatrixXd::Zero(w.rows(), w.cols());
-      spindle.leftCols(m.n_) = double_integral(gl, m.fs_, 0.5);
-      return Eigen::MatrixXd(g.leftCols(m.n_) + gl - h.apply_transpose(spindle));
+      spindle.leftCols(m.n_) = high_passed(gl, m.fs_, 0.5, true);
+      return Eigen::MatrixXd(g.leftCols(m.n_) + high_passed(gl, m.fs_, 0.5, false) - h.apply_transpose(spindle));
     }
   };
 
