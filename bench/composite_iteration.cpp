@@ -40,7 +40,9 @@
 //                                (lift_model.hpp: H plus a liftoff branch per tire, from the
 //                                noise run): lift_deltas=0.005,...,0.03 [m] the static
 //                                deflections tried, lift_steps=20 lift_cg=60 lift_lambda=1e-3
-//                                its Levenberg-Marquardt steps on the model
+//                                its Levenberg-Marquardt steps on the model; lift_explain=1:
+//                                which nonlinearity keeps it from explaining the target
+//                                (explain_target, a diagnostic on plant variants)
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
 //                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -187,6 +189,43 @@ double drift(const signal::TimeHistory& drive, double below_hz) {
 }
 
 
+// lift_explain=1 (trailer): which of the plant's nonlinearities keeps a forward model from
+// explaining the target at the known drive. The same noise and known drive on the plant with
+// one nonlinearity or more removed; H and the lift model identified on each from its own noise
+// run; max m_i of their prediction at the band-passed known drive against that plant's target.
+void explain_target(const signal::TimeHistory& n, const signal::TimeHistory& truth, const Eigen::MatrixXd& banded,
+                    const limits::ForwardOptions& fo, const std::vector<double>& deltas) {
+  struct Variant {
+    const char* name;
+    bool symmetric_damping, no_stops, no_saturation;
+  };
+  const Variant variants[] = {{"as it is", false, false, false},
+                              {"symmetric damping", true, false, false},
+                              {"no bump/rebound stops", false, true, false},
+                              {"no servo saturation", false, false, true},
+                              {"tire liftoff only", true, true, true}};
+  for (const auto& v : variants) {
+    sim::TrailerParams p;
+    if (v.symmetric_damping) {
+      p.suspension.damping_compression = p.suspension.damping_rebound =
+          0.5 * (p.suspension.damping_compression + p.suspension.damping_rebound);
+    }
+    if (v.no_stops) p.suspension.bump_clearance = p.suspension.rebound_clearance = 10.0;
+    if (v.no_saturation) {
+      p.servo.max_velocity = 1e3;
+      p.servo.stroke_limit = 10.0;
+    }
+    campaign::OfflineRig rig(std::make_unique<sim::TrailerAxle>(p));
+    const signal::TimeHistory r = rig.play(n);
+    const signal::TimeHistory a = rig.play(truth);
+    const limits::ForwardModel h = limits::identify_forward_fir(n, r, fo).model;
+    const LiftModel lift(n, r, h, fo, deltas);
+    std::printf("  explain: %-22s the known drive through H: max m_i %.4f, through the lift model (delta %.0f mm) %.4f\n", v.name,
+                signal::rms_error_ratio(a.data(), h.apply(banded)).maxCoeff(), 1e3 * lift.delta(),
+                signal::rms_error_ratio(a.data(), lift.predict(banded)).maxCoeff());
+  }
+}
+
 struct Row {
   std::string name;
   control::IterationResult result;
@@ -311,6 +350,7 @@ void run_case(const Case& c, const Args& args) {
     std::printf("  lift model: delta %.1f mm; the known drive through H: max m_i %.4f, through the lift model %.4f  [%.1f s]\n",
                 1e3 * lift->delta(), signal::rms_error_ratio(a.data(), lift->predict_linear(banded)).maxCoeff(),
                 signal::rms_error_ratio(a.data(), lift->predict(banded)).maxCoeff(), secs());
+    if (args.num("lift_explain", 0) > 0 && c.name == "trailer") explain_target(n, truth, banded, fo, deltas);
     {
       const Eigen::MatrixXd eh = a.data() - lift->predict_linear(banded), el = a.data() - lift->predict(banded);
       const signal::BandPass bands[3] = {{0.0, 4.0, 1.0}, {4.0, 12.0, 1.0}, {12.0, 0.0, 1.0}};
