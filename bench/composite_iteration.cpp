@@ -40,7 +40,9 @@
 //                                (lift_model.hpp: H plus a liftoff branch per tire, from the
 //                                noise run): lift_deltas=0.005,...,0.03 [m] the static
 //                                deflections tried, lift_steps=20 lift_cg=60 lift_lambda=1e-3
-//                                its Levenberg-Marquardt steps on the model; lift_explain=1:
+//                                its Levenberg-Marquardt steps on the model; lift_spindle=model
+//                                (the spindle's motion as H predicts it) or target (as the record
+//                                says: the noise run's to fit, the target's to solve); lift_explain=1:
 //                                which nonlinearity keeps it from explaining the target
 //                                (explain_target, a diagnostic on plant variants)
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
@@ -194,18 +196,20 @@ double drift(const signal::TimeHistory& drive, double below_hz) {
 // one nonlinearity or more removed; H and the lift model identified on each from its own noise
 // run; max m_i of their prediction at the band-passed known drive against that plant's target.
 void explain_target(const signal::TimeHistory& n, const signal::TimeHistory& truth, const Eigen::MatrixXd& banded,
-                    const limits::ForwardOptions& fo, const std::vector<double>& deltas) {
+                    const limits::ForwardOptions& fo, const std::vector<double>& deltas, bool from_response) {
   struct Variant {
     const char* name;
-    bool symmetric_damping, no_stops, no_saturation;
+    bool symmetric_damping, no_stops, no_saturation, linear = false;
   };
   const Variant variants[] = {{"as it is", false, false, false},
                               {"symmetric damping", true, false, false},
                               {"no bump/rebound stops", false, true, false},
                               {"no servo saturation", false, false, true},
-                              {"tire liftoff only", true, true, true}};
+                              {"tire liftoff only", true, true, true},
+                              {"linear", true, true, true, true}};
   for (const auto& v : variants) {
     sim::TrailerParams p;
+    p.linear = v.linear;
     if (v.symmetric_damping) {
       p.suspension.damping_compression = p.suspension.damping_rebound =
           0.5 * (p.suspension.damping_compression + p.suspension.damping_rebound);
@@ -219,10 +223,14 @@ void explain_target(const signal::TimeHistory& n, const signal::TimeHistory& tru
     const signal::TimeHistory r = rig.play(n);
     const signal::TimeHistory a = rig.play(truth);
     const limits::ForwardModel h = limits::identify_forward_fir(n, r, fo).model;
-    const LiftModel lift(n, r, h, fo, deltas);
-    std::printf("  explain: %-22s the known drive through H: max m_i %.4f, through the lift model (delta %.0f mm) %.4f\n", v.name,
+    const LiftModel lift(n, r, h, fo, deltas, from_response);
+    const Eigen::MatrixXd z = lift.spindle(a.data());
+    long off = 0;
+    for (bool b : liftoff_samples(rig.plant(), truth)) off += b ? 1 : 0;
+    std::printf("  explain: %-22s tires off %4.1f %%; the known drive through H: max m_i %.4f, through the lift model (delta %.0f mm) %.4f\n",
+                v.name, 100.0 * static_cast<double>(off) / static_cast<double>(truth.samples()),
                 signal::rms_error_ratio(a.data(), h.apply(banded)).maxCoeff(), 1e3 * lift.delta(),
-                signal::rms_error_ratio(a.data(), lift.predict(banded)).maxCoeff());
+                signal::rms_error_ratio(a.data(), lift.predict(banded, from_response ? &z : nullptr)).maxCoeff());
   }
 }
 
@@ -343,16 +351,17 @@ void run_case(const Case& c, const Args& args) {
     for (bool b : liftoff_samples(rig.plant(), n)) noise_off += b ? 1 : 0;
     std::printf("lift model (the noise run's tires were off in %.2f %% of its samples, read from the plant):\n",
                 100.0 * static_cast<double>(noise_off) / static_cast<double>(n.samples()));
-    lift = std::make_shared<const LiftModel>(n, r, forward, fo, deltas);
+    lift = std::make_shared<const LiftModel>(n, r, forward, fo, deltas, args.text("lift_spindle", "model") == "target");
     // Diagnostic: how well each model explains the target from the known drive (band-passed, as
     // every drive is).
     const Eigen::MatrixXd banded = signal::band_pass(truth.data(), fs, it.correction_band);
+    const Eigen::MatrixXd target_spindle = lift->spindle(a.data());
     std::printf("  lift model: delta %.1f mm; the known drive through H: max m_i %.4f, through the lift model %.4f  [%.1f s]\n",
                 1e3 * lift->delta(), signal::rms_error_ratio(a.data(), lift->predict_linear(banded)).maxCoeff(),
-                signal::rms_error_ratio(a.data(), lift->predict(banded)).maxCoeff(), secs());
-    if (args.num("lift_explain", 0) > 0 && c.name == "trailer") explain_target(n, truth, banded, fo, deltas);
+                signal::rms_error_ratio(a.data(), lift->predict(banded, lift->from_response() ? &target_spindle : nullptr)).maxCoeff(), secs());
+    if (args.num("lift_explain", 0) > 0 && c.name == "trailer") explain_target(n, truth, banded, fo, deltas, lift->from_response());
     {
-      const Eigen::MatrixXd eh = a.data() - lift->predict_linear(banded), el = a.data() - lift->predict(banded);
+      const Eigen::MatrixXd eh = a.data() - lift->predict_linear(banded), el = a.data() - lift->predict(banded, lift->from_response() ? &target_spindle : nullptr);
       const signal::BandPass bands[3] = {{0.0, 4.0, 1.0}, {4.0, 12.0, 1.0}, {12.0, 0.0, 1.0}};
       std::printf("  lift model: that error by band <4 / 4-12 / >12 Hz, rms over the target's rms, H:");
       for (const auto& b : bands) std::printf(" %.3f", signal::band_pass(eh, fs, b).norm() / a.data().norm());

@@ -14,6 +14,9 @@
 // (the static deflection) is chosen on the noise run's held-out part, H_u and H_l by least
 // squares with it. The drive is found by Levenberg-Marquardt steps on the model (nonlinear in u
 // through l's switch), from Hinv * target.
+// from_response (bench lift_spindle=target): the spindle's motion in c taken from the record
+// instead of from H: the noise run's measured one to fit, the target's own to solve the drive.
+// In a flight the spindle does not move as H says; at the right drive it moves as the target.
 
 #include "rigdrive/limits/forward_model.hpp"
 #include "rigdrive/control/forward_composite.hpp"
@@ -58,15 +61,16 @@ class LiftModel {
   // H (drive to response, from the noise run) gives the compression; the augmented FIR is fitted
   // for each delta and the one with the least held-out error (mean over the responses) kept.
   LiftModel(const signal::TimeHistory& noise, const signal::TimeHistory& response, limits::ForwardModel h,
-            limits::ForwardOptions options, const std::vector<double>& deltas)
-      : h_(std::move(h)), fs_(noise.sample_rate()), n_(noise.channels()) {
+            limits::ForwardOptions options, const std::vector<double>& deltas, bool from_response = false)
+      : h_(std::move(h)), fs_(noise.sample_rate()), n_(noise.channels()), from_response_(from_response) {
     if (response.channels() < n_) throw std::invalid_argument("lift model: needs a response (spindle) per drive channel");
     options.holdout_fraction = 0.2;
     std::printf("  lift model: H alone, held-out error ratio %.4f\n", limits::identify_forward_fir(noise, response, options).fit.holdout_error_ratio.mean());
     double best = INFINITY;
+    const Eigen::MatrixXd measured = spindle(response.data());
     for (double d : deltas) {
       delta_ = d;
-      const Eigen::MatrixXd l = lift(noise.data());
+      const Eigen::MatrixXd l = lift(noise.data(), from_response ? &measured : nullptr);
       std::vector<signal::ChannelInfo> info = noise.channel_infos();
       for (Eigen::Index a = 0; a < n_; ++a) info.push_back({.name = "lift" + std::to_string(a + 1), .unit = "m"});
       const signal::TimeHistory in(info, fs_, augmented(noise.data(), l));
@@ -86,11 +90,19 @@ class LiftModel {
   }
 
   double delta() const { return delta_; }
-  Eigen::MatrixXd compression(const Eigen::MatrixXd& u) const {
-    return high_passed(u, fs_, 0.5, false) - high_passed(Eigen::MatrixXd(h_.apply(u).leftCols(n_)), fs_, 0.5, true);
+  bool from_response() const { return from_response_; }
+  // The spindles' displacement above 0.5 Hz from their accelerations (the first n responses).
+  Eigen::MatrixXd spindle(const Eigen::MatrixXd& y) const { return high_passed(Eigen::MatrixXd(y.leftCols(n_)), fs_, 0.5, true); }
+  // The compression with the spindle's motion `z` given (from a record), or as H predicts it.
+  Eigen::MatrixXd compression(const Eigen::MatrixXd& u, const Eigen::MatrixXd* z = nullptr) const {
+    return high_passed(u, fs_, 0.5, false) - (z ? *z : spindle(h_.apply(u)));
   }
-  Eigen::MatrixXd lift(const Eigen::MatrixXd& u) const { return (-compression(u).array() - delta_).cwiseMax(0.0).matrix(); }
-  Eigen::MatrixXd predict(const Eigen::MatrixXd& u) const { return aug_->apply(augmented(u, lift(u))); }
+  Eigen::MatrixXd lift(const Eigen::MatrixXd& u, const Eigen::MatrixXd* z = nullptr) const {
+    return (-compression(u, z).array() - delta_).cwiseMax(0.0).matrix();
+  }
+  Eigen::MatrixXd predict(const Eigen::MatrixXd& u, const Eigen::MatrixXd* z = nullptr) const {
+    return aug_->apply(augmented(u, lift(u, z)));
+  }
   // The response H alone predicts, for comparison.
   Eigen::MatrixXd predict_linear(const Eigen::MatrixXd& u) const { return h_.apply(u); }
 
@@ -100,20 +112,24 @@ class LiftModel {
     const LiftModel& m;
     Eigen::MatrixXd switched;  // samples x n, 1 where l > 0
     control::ForwardJacobian aug, h;
-    Tangent(const LiftModel& model, const Eigen::MatrixXd& u)
-        : m(model), switched((model.lift(u).array() > 0).cast<double>().matrix()), aug(model.aug_->fir(), Eigen::MatrixXd::Zero(u.rows(), 2 * model.n_), nullptr),
-          h(model.h_.fir(), u, nullptr) {}
+    bool fixed_spindle;  // z given: C du = HP du
+    Tangent(const LiftModel& model, const Eigen::MatrixXd& u, const Eigen::MatrixXd* z)
+        : m(model), switched((model.lift(u, z).array() > 0).cast<double>().matrix()),
+          aug(model.aug_->fir(), Eigen::MatrixXd::Zero(u.rows(), 2 * model.n_), nullptr), h(model.h_.fir(), u, nullptr),
+          fixed_spindle(z != nullptr) {}
     Eigen::MatrixXd apply(const Eigen::MatrixXd& du) const {
-      const Eigen::MatrixXd c =
-          high_passed(du, m.fs_, 0.5, false) - high_passed(Eigen::MatrixXd(h.apply(du).leftCols(m.n_)), m.fs_, 0.5, true);
+      Eigen::MatrixXd c = high_passed(du, m.fs_, 0.5, false);
+      if (!fixed_spindle) c -= high_passed(Eigen::MatrixXd(h.apply(du).leftCols(m.n_)), m.fs_, 0.5, true);
       return aug.apply(augmented(du, Eigen::MatrixXd(-c.cwiseProduct(switched))));
     }
     Eigen::MatrixXd apply_transpose(const Eigen::MatrixXd& w) const {
       const Eigen::MatrixXd g = aug.apply_transpose(w);  // samples x 2n
       const Eigen::MatrixXd gl = -g.rightCols(m.n_).cwiseProduct(switched);
+      Eigen::MatrixXd out = g.leftCols(m.n_) + high_passed(gl, m.fs_, 0.5, false);
+      if (fixed_spindle) return out;
       Eigen::MatrixXd spindle = Eigen::MatrixXd::Zero(w.rows(), w.cols());
       spindle.leftCols(m.n_) = high_passed(gl, m.fs_, 0.5, true);
-      return Eigen::MatrixXd(g.leftCols(m.n_) + high_passed(gl, m.fs_, 0.5, false) - h.apply_transpose(spindle));
+      return Eigen::MatrixXd(out - h.apply_transpose(spindle));
     }
   };
 
@@ -123,14 +139,17 @@ class LiftModel {
   // Every step is band-passed to `band`, as the iteration's corrections are.
   Eigen::MatrixXd solve(const Eigen::MatrixXd& desired, Eigen::MatrixXd u, int steps, int cg, double lambda,
                         const signal::BandPass& band) const {
+    // From the response: the spindles move as the target says they do when the drive is right.
+    const Eigen::MatrixXd target_spindle = spindle(desired);
+    const Eigen::MatrixXd* z = from_response_ ? &target_spindle : nullptr;
     const Eigen::VectorXd w2 = desired.colwise().squaredNorm().cwiseInverse().transpose() * static_cast<double>(desired.rows());
     auto cost = [&](const Eigen::MatrixXd& r) { return (r * w2.cwiseSqrt().asDiagonal()).squaredNorm(); };
-    Eigen::MatrixXd r = desired - predict(u);
+    Eigen::MatrixXd r = desired - predict(u, z);
     double now = cost(r);
     const double first = now;
     double mu = -1;
     for (int s = 0; s < steps; ++s) {
-      const Tangent J(*this, u);
+      const Tangent J(*this, u, z);
       const Eigen::MatrixXd b = J.apply_transpose(Eigen::MatrixXd(r * w2.asDiagonal()));
       if (mu < 0) {  // scale the damping to the normal matrix: lambda x |J^T W^2 J b| / |b|
         const Eigen::MatrixXd Jb = J.apply_transpose(Eigen::MatrixXd(J.apply(b) * w2.asDiagonal()));
@@ -151,7 +170,7 @@ class LiftModel {
         rr = next;
       }
       const Eigen::MatrixXd trial = u + signal::band_pass(x, fs_, band);
-      const Eigen::MatrixXd r_trial = desired - predict(trial);
+      const Eigen::MatrixXd r_trial = desired - predict(trial, z);
       const double c = cost(r_trial);
       if (c < now) {
         u = trial;
@@ -178,6 +197,7 @@ class LiftModel {
   std::unique_ptr<limits::ForwardModel> aug_;
   double fs_;
   Eigen::Index n_;
+  bool from_response_;
   double delta_ = 0, best_delta_ = 0;
 };
 
