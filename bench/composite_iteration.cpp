@@ -42,7 +42,9 @@
 //                                deflections tried, lift_steps=20 lift_cg=60 lift_lambda=1e-3
 //                                its Levenberg-Marquardt steps on the model; lift_spindle=model
 //                                (the spindle's motion as H predicts it) or target (as the record
-//                                says: the noise run's to fit, the target's to solve); lift_explain=1:
+//                                says: the noise run's to fit, the target's to solve);
+//                                lift_servo_hz=0: the pads lag their setpoints (a first-order
+//                                servo loop, 30 Hz on the simulated rigs; 0: no lag); lift_explain=1:
 //                                which nonlinearity keeps it from explaining the target
 //                                (explain_target, a diagnostic on plant variants)
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
@@ -196,7 +198,8 @@ double drift(const signal::TimeHistory& drive, double below_hz) {
 // one nonlinearity or more removed; H and the lift model identified on each from its own noise
 // run; max m_i of their prediction at the band-passed known drive against that plant's target.
 void explain_target(const signal::TimeHistory& n, const signal::TimeHistory& truth, const Eigen::MatrixXd& banded,
-                    const limits::ForwardOptions& fo, const std::vector<double>& deltas, bool from_response) {
+                    const limits::ForwardOptions& fo, const std::vector<double>& deltas, bool from_response,
+                    double servo_hz) {
   struct Variant {
     const char* name;
     bool symmetric_damping, no_stops, no_saturation, linear = false;
@@ -223,7 +226,7 @@ void explain_target(const signal::TimeHistory& n, const signal::TimeHistory& tru
     const signal::TimeHistory r = rig.play(n);
     const signal::TimeHistory a = rig.play(truth);
     const limits::ForwardModel h = limits::identify_forward_fir(n, r, fo).model;
-    const LiftModel lift(n, r, h, fo, deltas, from_response);
+    const LiftModel lift(n, r, h, fo, deltas, from_response, servo_hz);
     const Eigen::MatrixXd z = lift.spindle(a.data());
     long off = 0;
     for (bool b : liftoff_samples(rig.plant(), truth)) off += b ? 1 : 0;
@@ -351,7 +354,8 @@ void run_case(const Case& c, const Args& args) {
     for (bool b : liftoff_samples(rig.plant(), n)) noise_off += b ? 1 : 0;
     std::printf("lift model (the noise run's tires were off in %.2f %% of its samples, read from the plant):\n",
                 100.0 * static_cast<double>(noise_off) / static_cast<double>(n.samples()));
-    lift = std::make_shared<const LiftModel>(n, r, forward, fo, deltas, args.text("lift_spindle", "model") == "target");
+    lift = std::make_shared<const LiftModel>(n, r, forward, fo, deltas, args.text("lift_spindle", "model") == "target",
+                                            args.num("lift_servo_hz", 0));
     // Diagnostic: how well each model explains the target from the known drive (band-passed, as
     // every drive is).
     const Eigen::MatrixXd banded = signal::band_pass(truth.data(), fs, it.correction_band);
@@ -359,7 +363,7 @@ void run_case(const Case& c, const Args& args) {
     std::printf("  lift model: delta %.1f mm; the known drive through H: max m_i %.4f, through the lift model %.4f  [%.1f s]\n",
                 1e3 * lift->delta(), signal::rms_error_ratio(a.data(), lift->predict_linear(banded)).maxCoeff(),
                 signal::rms_error_ratio(a.data(), lift->predict(banded, lift->from_response() ? &target_spindle : nullptr)).maxCoeff(), secs());
-    if (args.num("lift_explain", 0) > 0 && c.name == "trailer") explain_target(n, truth, banded, fo, deltas, lift->from_response());
+    if (args.num("lift_explain", 0) > 0 && c.name == "trailer") explain_target(n, truth, banded, fo, deltas, lift->from_response(), args.num("lift_servo_hz", 0));
     {
       const Eigen::MatrixXd eh = a.data() - lift->predict_linear(banded), el = a.data() - lift->predict(banded, lift->from_response() ? &target_spindle : nullptr);
       const signal::BandPass bands[3] = {{0.0, 4.0, 1.0}, {4.0, 12.0, 1.0}, {12.0, 0.0, 1.0}};

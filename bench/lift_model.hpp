@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -61,8 +62,8 @@ class LiftModel {
   // H (drive to response, from the noise run) gives the compression; the augmented FIR is fitted
   // for each delta and the one with the least held-out error (mean over the responses) kept.
   LiftModel(const signal::TimeHistory& noise, const signal::TimeHistory& response, limits::ForwardModel h,
-            limits::ForwardOptions options, const std::vector<double>& deltas, bool from_response = false)
-      : h_(std::move(h)), fs_(noise.sample_rate()), n_(noise.channels()), from_response_(from_response) {
+            limits::ForwardOptions options, const std::vector<double>& deltas, bool from_response = false, double servo_hz = 0)
+      : h_(std::move(h)), fs_(noise.sample_rate()), n_(noise.channels()), from_response_(from_response), servo_hz_(servo_hz) {
     if (response.channels() < n_) throw std::invalid_argument("lift model: needs a response (spindle) per drive channel");
     options.holdout_fraction = 0.2;
     std::printf("  lift model: H alone, held-out error ratio %.4f\n", limits::identify_forward_fir(noise, response, options).fit.holdout_error_ratio.mean());
@@ -74,8 +75,14 @@ class LiftModel {
       std::vector<signal::ChannelInfo> info = noise.channel_infos();
       for (Eigen::Index a = 0; a < n_; ++a) info.push_back({.name = "lift" + std::to_string(a + 1), .unit = "m"});
       const signal::TimeHistory in(info, fs_, augmented(noise.data(), l));
-      auto id = limits::identify_forward_fir(in, response, options);
-      const double err = id.fit.holdout_error_ratio.mean();
+      std::optional<limits::ForwardIdentification> id;
+      try {
+        id = limits::identify_forward_fir(in, response, options);
+      } catch (const std::invalid_argument& e) {  // e.g. a tire that never lifts at this delta
+        std::printf("  lift model: delta %5.1f mm skipped: %s\n", 1e3 * d, e.what());
+        continue;
+      }
+      const double err = id->fit.holdout_error_ratio.mean();
       long lifted = 0;
       for (Eigen::Index t = 0; t < l.rows(); ++t) lifted += l.row(t).maxCoeff() > 0 ? 1 : 0;
       std::printf("  lift model: delta %5.1f mm, the noise run lifted in %5.2f %% of its samples, held-out error ratio %.4f\n", 1e3 * d,
@@ -83,19 +90,39 @@ class LiftModel {
       if (err < best) {
         best = err;
         best_delta_ = d;
-        aug_ = std::make_unique<limits::ForwardModel>(std::move(id.model));
+        aug_ = std::make_unique<limits::ForwardModel>(std::move(id->model));
       }
     }
+    if (!aug_) throw std::invalid_argument("lift model: no delta in lift_deltas gave a model");
     delta_ = best_delta_;
   }
 
   double delta() const { return delta_; }
+  // The pads' position from their setpoints: the servo loop's first-order lag at `servo_hz`
+  // (a rig's position loop bandwidth; 0: the setpoint itself), one sample late as the responses
+  // are; `transpose`: the same filter's adjoint (run backwards in time).
+  Eigen::MatrixXd pad(const Eigen::MatrixXd& u, bool transpose = false) const {
+    if (servo_hz_ <= 0) return u;
+    const double a = std::exp(-2 * M_PI * servo_hz_ / fs_);
+    Eigen::MatrixXd x = Eigen::MatrixXd::Zero(u.rows(), u.cols());
+    const Eigen::Index L = u.rows();
+    if (!transpose) {  // x_t = a x_{t-1} + (1 - a) u_{t-1}
+      for (Eigen::Index t = 1; t < L; ++t) x.row(t) = a * x.row(t - 1) + (1 - a) * u.row(t - 1);
+    } else {  // w_t = sum_{s > t} (1 - a) a^(s - t - 1) v_s
+      Eigen::RowVectorXd acc = Eigen::RowVectorXd::Zero(u.cols());
+      for (Eigen::Index t = L - 2; t >= 0; --t) {
+        acc = a * acc + u.row(t + 1);
+        x.row(t) = (1 - a) * acc;
+      }
+    }
+    return x;
+  }
   bool from_response() const { return from_response_; }
   // The spindles' displacement above 0.5 Hz from their accelerations (the first n responses).
   Eigen::MatrixXd spindle(const Eigen::MatrixXd& y) const { return high_passed(Eigen::MatrixXd(y.leftCols(n_)), fs_, 0.5, true); }
   // The compression with the spindle's motion `z` given (from a record), or as H predicts it.
   Eigen::MatrixXd compression(const Eigen::MatrixXd& u, const Eigen::MatrixXd* z = nullptr) const {
-    return high_passed(u, fs_, 0.5, false) - (z ? *z : spindle(h_.apply(u)));
+    return high_passed(pad(u), fs_, 0.5, false) - (z ? *z : spindle(h_.apply(u)));
   }
   Eigen::MatrixXd lift(const Eigen::MatrixXd& u, const Eigen::MatrixXd* z = nullptr) const {
     return (-compression(u, z).array() - delta_).cwiseMax(0.0).matrix();
@@ -118,14 +145,14 @@ class LiftModel {
           aug(model.aug_->fir(), Eigen::MatrixXd::Zero(u.rows(), 2 * model.n_), nullptr), h(model.h_.fir(), u, nullptr),
           fixed_spindle(z != nullptr) {}
     Eigen::MatrixXd apply(const Eigen::MatrixXd& du) const {
-      Eigen::MatrixXd c = high_passed(du, m.fs_, 0.5, false);
+      Eigen::MatrixXd c = high_passed(m.pad(du), m.fs_, 0.5, false);
       if (!fixed_spindle) c -= high_passed(Eigen::MatrixXd(h.apply(du).leftCols(m.n_)), m.fs_, 0.5, true);
       return aug.apply(augmented(du, Eigen::MatrixXd(-c.cwiseProduct(switched))));
     }
     Eigen::MatrixXd apply_transpose(const Eigen::MatrixXd& w) const {
       const Eigen::MatrixXd g = aug.apply_transpose(w);  // samples x 2n
       const Eigen::MatrixXd gl = -g.rightCols(m.n_).cwiseProduct(switched);
-      Eigen::MatrixXd out = g.leftCols(m.n_) + high_passed(gl, m.fs_, 0.5, false);
+      Eigen::MatrixXd out = g.leftCols(m.n_) + m.pad(high_passed(gl, m.fs_, 0.5, false), true);
       if (fixed_spindle) return out;
       Eigen::MatrixXd spindle = Eigen::MatrixXd::Zero(w.rows(), w.cols());
       spindle.leftCols(m.n_) = high_passed(gl, m.fs_, 0.5, true);
@@ -198,6 +225,7 @@ class LiftModel {
   double fs_;
   Eigen::Index n_;
   bool from_response_;
+  double servo_hz_ = 0;
   double delta_ = 0, best_delta_ = 0;
 };
 
