@@ -9,6 +9,8 @@
 //     cases=trailer,corners,demo   trailer: the paper's 2x2 rig on the rough road;
 //                                  corners: 4 actuators, 8 responses on a rough road;
 //                                  demo: the demo's mild road (the no-regression case)
+//     symmetric_damping=0 no_stops=0 no_saturation=0   the trailer with those nonlinearities
+//                                removed (trailer_variant; all three: only the liftoff left)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
@@ -193,6 +195,22 @@ double drift(const signal::TimeHistory& drive, double below_hz) {
 }
 
 
+// The trailer with some of its nonlinearities removed (diagnostics of where the basin comes from):
+// the mean of rebound and compression damping, the stops out of reach, the servo without flow
+// saturation or stroke limits. The tires' liftoff always stays.
+sim::TrailerParams trailer_variant(bool symmetric_damping, bool no_stops, bool no_saturation) {
+  sim::TrailerParams p;
+  if (symmetric_damping) {
+    p.suspension.damping_compression = p.suspension.damping_rebound = 0.5 * (p.suspension.damping_compression + p.suspension.damping_rebound);
+  }
+  if (no_stops) p.suspension.bump_clearance = p.suspension.rebound_clearance = 10.0;
+  if (no_saturation) {
+    p.servo.max_velocity = 1e3;
+    p.servo.stroke_limit = 10.0;
+  }
+  return p;
+}
+
 // lift_explain=1 (trailer): which of the plant's nonlinearities keeps a forward model from
 // explaining the target at the known drive. The same noise and known drive on the plant with
 // one nonlinearity or more removed; H and the lift model identified on each from its own noise
@@ -211,17 +229,8 @@ void explain_target(const signal::TimeHistory& n, const signal::TimeHistory& tru
                               {"tire liftoff only", true, true, true},
                               {"linear", true, true, true, true}};
   for (const auto& v : variants) {
-    sim::TrailerParams p;
+    sim::TrailerParams p = trailer_variant(v.symmetric_damping, v.no_stops, v.no_saturation);
     p.linear = v.linear;
-    if (v.symmetric_damping) {
-      p.suspension.damping_compression = p.suspension.damping_rebound =
-          0.5 * (p.suspension.damping_compression + p.suspension.damping_rebound);
-    }
-    if (v.no_stops) p.suspension.bump_clearance = p.suspension.rebound_clearance = 10.0;
-    if (v.no_saturation) {
-      p.servo.max_velocity = 1e3;
-      p.servo.stroke_limit = 10.0;
-    }
     campaign::OfflineRig rig(std::make_unique<sim::TrailerAxle>(p));
     const signal::TimeHistory r = rig.play(n);
     const signal::TimeHistory a = rig.play(truth);
@@ -537,7 +546,9 @@ int main(int argc, char** argv) {
   corners_road.bump_height = args.num("corners_bump_height", 0.15);
   for (const auto& name : split(args.text("cases", "trailer,corners,demo"))) {
     if (name == "trailer") {
-      cases.push_back({name, [] { return std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}); }, rough, args.num("noise_level", 0.04),
+      const sim::TrailerParams p = trailer_variant(args.num("symmetric_damping", 0) > 0, args.num("no_stops", 0) > 0,
+                                                   args.num("no_saturation", 0) > 0);
+      cases.push_back({name, [p] { return std::make_unique<sim::TrailerAxle>(p); }, rough, args.num("noise_level", 0.04),
                        -100, 200, 1e-3, sysid::RegularizerKind::Band});
     } else if (name == "corners") {
       cases.push_back({name, [] { return std::make_unique<sim::CornersVehicle>(sim::CornersParams{}); }, corners_road,
