@@ -372,6 +372,17 @@ void run_case(const Case& c, const Args& args) {
     std::printf("  lift model: delta %.1f mm; the known drive through H: max m_i %.4f, through the lift model %.4f  [%.1f s]\n",
                 1e3 * lift->delta(), signal::rms_error_ratio(a.data(), lift->predict_linear(banded)).maxCoeff(),
                 signal::rms_error_ratio(a.data(), lift->predict(banded, lift->from_response() ? &target_spindle : nullptr)).maxCoeff(), secs());
+    {  // The tangent's transpose is its adjoint: <J x, w> = <x, J^T w> for random x, w.
+      const LiftModel::Tangent J(*lift, banded, lift->from_response() ? &target_spindle : nullptr);
+      const Eigen::MatrixXd x = Eigen::MatrixXd::Random(banded.rows(), banded.cols()), w = Eigen::MatrixXd::Random(a.samples(), a.channels());
+      const double left = J.apply(x).cwiseProduct(w).sum(), right = x.cwiseProduct(J.apply_transpose(w)).sum();
+      // And the slope: J du against a finite difference of the model along a smooth du.
+      const Eigen::MatrixXd* z = lift->from_response() ? &target_spindle : nullptr;
+      const Eigen::MatrixXd du = 1e-6 * signal::band_pass(x, fs, it.correction_band);
+      const Eigen::MatrixXd fd = lift->predict(banded + du, z) - lift->predict(banded, z);
+      std::printf("  lift model: tangent adjoint check, |<Jx,w> - <x,J^T w>| / |<Jx,w>| = %.2g; |J du - finite difference| / |J du| = %.2g\n",
+                  std::abs(left - right) / std::abs(left), (J.apply(du) - fd).norm() / J.apply(du).norm());
+    }
     if (args.num("lift_explain", 0) > 0 && c.name == "trailer") explain_target(n, truth, banded, fo, deltas, lift->from_response(), args.num("lift_servo_hz", 0));
     {
       const Eigen::MatrixXd eh = a.data() - lift->predict_linear(banded), el = a.data() - lift->predict(banded, lift->from_response() ? &target_spindle : nullptr);
