@@ -356,14 +356,29 @@ void run_case(const Case& c, const Args& args) {
 
   // first_from=lift: the forward model with the tires' liftoff (lift_model.hpp), from the noise run.
   std::shared_ptr<const LiftModel> lift;
+  if (const std::string from = args.text("first_from", ""); !from.empty() && from != "pc" && from != "lift") {
+    std::fprintf(stderr, "bench_composite_iteration: first_from=%s is neither pc nor lift\n", from.c_str());
+    std::exit(2);
+  }
   if (args.text("first_from", "") == "lift") {
+    const std::string spindle = args.text("lift_spindle", "model");
+    if (spindle != "model" && spindle != "target") {
+      std::fprintf(stderr, "bench_composite_iteration: lift_spindle=%s is neither model nor target\n", spindle.c_str());
+      std::exit(2);
+    }
     std::vector<double> deltas;
-    for (const auto& d : split(args.text("lift_deltas", "0.005,0.01,0.015,0.02,0.025,0.03"))) deltas.push_back(std::atof(d.c_str()));
+    for (const auto& d : split(args.text("lift_deltas", "0.005,0.01,0.015,0.02,0.025,0.03"))) {
+      deltas.push_back(std::atof(d.c_str()));
+      if (!(deltas.back() > 0)) {
+        std::fprintf(stderr, "bench_composite_iteration: lift_deltas value '%s' is not a positive length [m]\n", d.c_str());
+        std::exit(2);
+      }
+    }
     long noise_off = 0;
     for (bool b : liftoff_samples(rig.plant(), n)) noise_off += b ? 1 : 0;
     std::printf("lift model (the noise run's tires were off in %.2f %% of its samples, read from the plant):\n",
                 100.0 * static_cast<double>(noise_off) / static_cast<double>(n.samples()));
-    lift = std::make_shared<const LiftModel>(n, r, forward, fo, deltas, args.text("lift_spindle", "model") == "target",
+    lift = std::make_shared<const LiftModel>(n, r, forward, fo, deltas, spindle == "target",
                                             args.num("lift_servo_hz", 0));
     // Diagnostic: how well each model explains the target from the known drive (band-passed, as
     // every drive is).
