@@ -9,6 +9,8 @@
 //     cases=trailer,corners,demo   trailer: the paper's 2x2 rig on the rough road;
 //                                  corners: 4 actuators, 8 responses on a rough road;
 //                                  demo: the demo's mild road (the no-regression case)
+//     symmetric_damping=0 no_stops=0 no_saturation=0   the trailer with those nonlinearities
+//                                removed (trailer_variant; all three: only the liftoff left)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
@@ -36,6 +38,17 @@
 //                                of the first drive holds the basin
 //     first_from=                pc: every strategy starts from predict-correct's first drive
 //                                (the composite inverse's), then iterates its own way
+//                                lift: from the drive solved through the lift model
+//                                (lift_model.hpp: H plus a liftoff branch per tire, from the
+//                                noise run): lift_deltas=0.005,...,0.03 [m] the static
+//                                deflections tried, lift_steps=20 lift_cg=60 lift_lambda=1e-3
+//                                its Levenberg-Marquardt steps on the model; lift_spindle=model
+//                                (the spindle's motion as H predicts it) or target (as the record
+//                                says: the noise run's to fit, the target's to solve);
+//                                lift_servo_hz=0: the pads lag their setpoints (a first-order
+//                                servo loop, 30 Hz on the simulated rigs; 0: no lag); lift_explain=1:
+//                                which nonlinearity keeps it from explaining the target
+//                                (explain_target, a diagnostic on plant variants)
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
 //                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -45,6 +58,7 @@
 #include "basin_probes.hpp"
 #include "bench_args.hpp"
 #include "contact_map.hpp"
+#include "lift_model.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
@@ -182,6 +196,57 @@ double drift(const signal::TimeHistory& drive, double below_hz) {
 }
 
 
+// The trailer with some of its nonlinearities removed (diagnostics of where the basin comes from):
+// the mean of rebound and compression damping, the stops out of reach, the servo without flow
+// saturation or stroke limits. The tires' liftoff always stays.
+sim::TrailerParams trailer_variant(bool symmetric_damping, bool no_stops, bool no_saturation) {
+  sim::TrailerParams p;
+  if (symmetric_damping) {
+    p.suspension.damping_compression = p.suspension.damping_rebound = 0.5 * (p.suspension.damping_compression + p.suspension.damping_rebound);
+  }
+  if (no_stops) p.suspension.bump_clearance = p.suspension.rebound_clearance = 10.0;
+  if (no_saturation) {
+    p.servo.max_velocity = 1e3;
+    p.servo.stroke_limit = 10.0;
+  }
+  return p;
+}
+
+// lift_explain=1 (trailer): which of the plant's nonlinearities keeps a forward model from
+// explaining the target at the known drive. The same noise and known drive on the plant with
+// one nonlinearity or more removed; H and the lift model identified on each from its own noise
+// run; max m_i of their prediction at the band-passed known drive against that plant's target.
+void explain_target(const signal::TimeHistory& n, const signal::TimeHistory& truth, const Eigen::MatrixXd& banded,
+                    const limits::ForwardOptions& fo, const std::vector<double>& deltas, bool from_response,
+                    double servo_hz) {
+  struct Variant {
+    const char* name;
+    bool symmetric_damping, no_stops, no_saturation, linear = false;
+  };
+  const Variant variants[] = {{"as it is", false, false, false},
+                              {"symmetric damping", true, false, false},
+                              {"no bump/rebound stops", false, true, false},
+                              {"no servo saturation", false, false, true},
+                              {"tire liftoff only", true, true, true},
+                              {"linear", true, true, true, true}};
+  for (const auto& v : variants) {
+    sim::TrailerParams p = trailer_variant(v.symmetric_damping, v.no_stops, v.no_saturation);
+    p.linear = v.linear;
+    campaign::OfflineRig rig(std::make_unique<sim::TrailerAxle>(p));
+    const signal::TimeHistory r = rig.play(n);
+    const signal::TimeHistory a = rig.play(truth);
+    const limits::ForwardModel h = limits::identify_forward_fir(n, r, fo).model;
+    const LiftModel lift(n, r, h, fo, deltas, from_response, servo_hz);
+    const Eigen::MatrixXd z = lift.spindle(a.data());
+    long off = 0;
+    for (bool b : liftoff_samples(rig.plant(), truth)) off += b ? 1 : 0;
+    std::printf("  explain: %-22s tires off %4.1f %%; the known drive through H: max m_i %.4f, through the lift model (delta %.0f mm) %.4f\n",
+                v.name, 100.0 * static_cast<double>(off) / static_cast<double>(truth.samples()),
+                signal::rms_error_ratio(a.data(), h.apply(banded)).maxCoeff(), 1e3 * lift.delta(),
+                signal::rms_error_ratio(a.data(), lift.predict(banded, from_response ? &z : nullptr)).maxCoeff());
+  }
+}
+
 struct Row {
   std::string name;
   control::IterationResult result;
@@ -292,6 +357,62 @@ void run_case(const Case& c, const Args& args) {
   linear_first.data() = signal::band_pass(linear_first.data(), fs, it.correction_band);
   const double linear_distance = (linear_first.data() - truth.data()).norm();
 
+  // first_from=lift: the forward model with the tires' liftoff (lift_model.hpp), from the noise run.
+  std::shared_ptr<const LiftModel> lift;
+  if (const std::string from = args.text("first_from", ""); !from.empty() && from != "pc" && from != "lift") {
+    std::fprintf(stderr, "bench_composite_iteration: first_from=%s is neither pc nor lift\n", from.c_str());
+    std::exit(2);
+  }
+  if (args.text("first_from", "") == "lift") {
+    const std::string spindle = args.text("lift_spindle", "model");
+    if (spindle != "model" && spindle != "target") {
+      std::fprintf(stderr, "bench_composite_iteration: lift_spindle=%s is neither model nor target\n", spindle.c_str());
+      std::exit(2);
+    }
+    std::vector<double> deltas;
+    for (const auto& d : split(args.text("lift_deltas", "0.005,0.01,0.015,0.02,0.025,0.03"))) {
+      deltas.push_back(std::atof(d.c_str()));
+      if (!(deltas.back() > 0)) {
+        std::fprintf(stderr, "bench_composite_iteration: lift_deltas value '%s' is not a positive length [m]\n", d.c_str());
+        std::exit(2);
+      }
+    }
+    long noise_off = 0;
+    for (bool b : liftoff_samples(rig.plant(), n)) noise_off += b ? 1 : 0;
+    std::printf("lift model (the noise run's tires were off in %.2f %% of its samples, read from the plant):\n",
+                100.0 * static_cast<double>(noise_off) / static_cast<double>(n.samples()));
+    lift = std::make_shared<const LiftModel>(n, r, forward, fo, deltas, spindle == "target",
+                                            args.num("lift_servo_hz", 0));
+    // Diagnostic: how well each model explains the target from the known drive (band-passed, as
+    // every drive is).
+    const Eigen::MatrixXd banded = signal::band_pass(truth.data(), fs, it.correction_band);
+    const Eigen::MatrixXd target_spindle = lift->spindle(a.data());
+    std::printf("  lift model: delta %.1f mm; the known drive through H: max m_i %.4f, through the lift model %.4f  [%.1f s]\n",
+                1e3 * lift->delta(), signal::rms_error_ratio(a.data(), lift->predict_linear(banded)).maxCoeff(),
+                signal::rms_error_ratio(a.data(), lift->predict(banded, lift->from_response() ? &target_spindle : nullptr)).maxCoeff(), secs());
+    {  // The tangent's transpose is its adjoint: <J x, w> = <x, J^T w> for random x, w.
+      const LiftModel::Tangent J(*lift, banded, lift->from_response() ? &target_spindle : nullptr);
+      const Eigen::MatrixXd x = Eigen::MatrixXd::Random(banded.rows(), banded.cols()), w = Eigen::MatrixXd::Random(a.samples(), a.channels());
+      const double left = J.apply(x).cwiseProduct(w).sum(), right = x.cwiseProduct(J.apply_transpose(w)).sum();
+      // And the slope: J du against a finite difference of the model along a smooth du.
+      const Eigen::MatrixXd* z = lift->from_response() ? &target_spindle : nullptr;
+      const Eigen::MatrixXd du = 1e-6 * signal::band_pass(x, fs, it.correction_band);
+      const Eigen::MatrixXd fd = lift->predict(banded + du, z) - lift->predict(banded, z);
+      std::printf("  lift model: tangent adjoint check, |<Jx,w> - <x,J^T w>| / |<Jx,w>| = %.2g; |J du - finite difference| / |J du| = %.2g\n",
+                  std::abs(left - right) / std::abs(left), (J.apply(du) - fd).norm() / J.apply(du).norm());
+    }
+    if (args.num("lift_explain", 0) > 0 && c.name == "trailer") explain_target(n, truth, banded, fo, deltas, lift->from_response(), args.num("lift_servo_hz", 0));
+    {
+      const Eigen::MatrixXd eh = a.data() - lift->predict_linear(banded), el = a.data() - lift->predict(banded, lift->from_response() ? &target_spindle : nullptr);
+      const signal::BandPass bands[3] = {{0.0, 4.0, 1.0}, {4.0, 12.0, 1.0}, {12.0, 0.0, 1.0}};
+      std::printf("  lift model: that error by band <4 / 4-12 / >12 Hz, rms over the target's rms, H:");
+      for (const auto& b : bands) std::printf(" %.3f", signal::band_pass(eh, fs, b).norm() / a.data().norm());
+      std::printf("; lift model:");
+      for (const auto& b : bands) std::printf(" %.3f", signal::band_pass(el, fs, b).norm() / a.data().norm());
+      std::printf("\n");
+    }
+  }
+
   std::vector<Row> rows;
   for (const std::string& key : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
     std::unique_ptr<control::Strategy> s;
@@ -351,6 +472,11 @@ void run_case(const Case& c, const Args& args) {
     std::shared_ptr<control::Strategy> inner = std::move(s);
     std::shared_ptr<control::Strategy> first = inner;
     if (args.text("first_from", "") == "pc") first = std::make_shared<FirstFrom>(inner, std::make_shared<control::PredictCorrect>(composite));
+    if (lift) {
+      first = std::make_shared<LiftFirst>(inner, lift, [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                          static_cast<int>(args.num("lift_steps", 20)), static_cast<int>(args.num("lift_cg", 60)),
+                                          args.num("lift_lambda", 1e-3), it.correction_band);
+    }
     if (args.num("start_low_hz", 0) > 0 || args.num("start_high_hz", 0) > 0) {
       // Both: the band between them.
       first = std::make_shared<StartBetween>(first, truth, alpha,
@@ -449,7 +575,9 @@ int main(int argc, char** argv) {
   corners_road.bump_height = args.num("corners_bump_height", 0.15);
   for (const auto& name : split(args.text("cases", "trailer,corners,demo"))) {
     if (name == "trailer") {
-      cases.push_back({name, [] { return std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}); }, rough, args.num("noise_level", 0.04),
+      const sim::TrailerParams p = trailer_variant(args.num("symmetric_damping", 0) > 0, args.num("no_stops", 0) > 0,
+                                                   args.num("no_saturation", 0) > 0);
+      cases.push_back({name, [p] { return std::make_unique<sim::TrailerAxle>(p); }, rough, args.num("noise_level", 0.04),
                        -100, 200, 1e-3, sysid::RegularizerKind::Band});
     } else if (name == "corners") {
       cases.push_back({name, [] { return std::make_unique<sim::CornersVehicle>(sim::CornersParams{}); }, corners_road,
