@@ -15,7 +15,12 @@
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
 //                                  and oracle: Newton-Krylov with the plant's own Jacobian; both
-//                                  diagnostics; oracle_krylov=20 oracle_step=1e-4 oracle_scale=1,
+//                                  diagnostics; gn-strut: H switched per sample by each strut's
+//                                  state (compression, rebound, a stop) estimated from the
+//                                  spindle accelerations, strut_taps=100 strut_hp_hz=1
+//                                  strut_bump=0.05 strut_rebound=0.07 strut_stops=1 strut_switch=1
+//                                  (0: unswitched, the control); gn-strut-gated: and gated by
+//                                  contact as gn-gated; oracle_krylov=20 oracle_step=1e-4 oracle_scale=1,
 //                                  the share of each Newton step taken)
 //     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_segment_s=0 gn_gain=0
 //                                Gauss-Newton through the forward composite model: LM damping
@@ -59,6 +64,7 @@
 #include "bench_args.hpp"
 #include "contact_map.hpp"
 #include "lift_model.hpp"
+#include "strut_schedule.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
@@ -461,6 +467,22 @@ void run_case(const Case& c, const Args& args) {
     } else if (key == "gn-gated") {
       s = std::make_unique<GatedGaussNewton>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, c.plant(),
                                              args.num("gn_lambda", 1e-3), static_cast<int>(args.num("gn_cg", 60)));
+      o.gain.reset();
+    } else if (key == "gn-strut" || key == "gn-strut-gated") {
+      StrutStateOptions so;
+      so.high_pass_hz = args.num("strut_hp_hz", 1.0);
+      so.bump_m = args.num("strut_bump", 0.05);
+      so.rebound_m = args.num("strut_rebound", 0.07);
+      so.stops = args.num("strut_stops", 1) > 0;
+      so.switched = args.num("strut_switch", 1) > 0;
+      const int taps = static_cast<int>(args.num("strut_taps", 100));
+      if (taps < 1 || !(so.high_pass_hz > 0)) {
+        std::fprintf(stderr, "bench_composite_iteration: strut_taps=%d must be >= 1 and strut_hp_hz > 0\n", taps);
+        std::exit(2);
+      }
+      s = std::make_unique<StrutGaussNewton>(n.data(), r.data(), fs, [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, so,
+                                             taps, args.num("gn_lambda", 1e-3), static_cast<int>(args.num("gn_cg", 60)),
+                                             key == "gn-strut-gated" ? c.plant() : nullptr);
       o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
