@@ -19,6 +19,7 @@
 //                                  state (compression, rebound, a stop) estimated from the
 //                                  spindle accelerations, strut_taps=100 strut_hp_hz=1
 //                                  strut_bump=0.05 strut_rebound=0.07 strut_stops=1 strut_switch=1
+//                                  strut_ridge=1e-3 (the per-state FIRs' ridge; on H's residual)
 //                                  (0: unswitched, the control); gn-strut-gated: and gated by
 //                                  contact as gn-gated; oracle_krylov=20 oracle_step=1e-4 oracle_scale=1,
 //                                  the share of each Newton step taken)
@@ -480,8 +481,9 @@ void run_case(const Case& c, const Args& args) {
         std::fprintf(stderr, "bench_composite_iteration: strut_taps=%d must be >= 1 and strut_hp_hz > 0\n", taps);
         std::exit(2);
       }
-      s = std::make_unique<StrutGaussNewton>(n.data(), r.data(), fs, [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, so,
-                                             taps, args.num("gn_lambda", 1e-3), static_cast<int>(args.num("gn_cg", 60)),
+      s = std::make_unique<StrutGaussNewton>(forward.fir(), n.data(), r.data(), fs,
+                                             [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, so, taps,
+                                             args.num("strut_ridge", 1e-3), args.num("gn_lambda", 1e-3), static_cast<int>(args.num("gn_cg", 60)),
                                              key == "gn-strut-gated" ? c.plant() : nullptr);
       o.gain.reset();
     } else if (key == "oa") {

@@ -1,8 +1,9 @@
 #pragma once
 // A Jacobian that knows the suspension's state (issue 16, bench_composite_iteration gn-strut):
 // the basin near 0.105 needs the struts' asymmetric damping and their stops, so the forward
-// model is switched per sample and per spindle by the strut's state, compression, rebound or in
-// a stop, each state with its own FIR identified on the noise run's samples in that state.
+// model H gets a correction switched per sample and per spindle by the strut's state,
+// compression, rebound or in a stop, each state's FIR fitted to what H leaves of the noise run
+// on the samples in that state (on H's residual, so that unswitched it stays near H alone).
 // The state is estimated from what a rig measures: the spindle acceleration integrated to a
 // velocity and a displacement above `high_pass_hz` (the body barely moves there, so the axle's
 // motion stands for the strut's). The plant does not expose its struts, so no plant-read upper
@@ -11,6 +12,7 @@
 
 #include "contact_map.hpp"
 
+#include "rigdrive/control/forward_composite.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/signal/filter.hpp"
 #include "rigdrive/signal/metrics.hpp"
@@ -67,24 +69,31 @@ class SwitchedFir {
       : taps_(taps), inputs_(u.cols()), outputs_(y.cols()) {
     const Eigen::Index p = taps * inputs_;
     h_.assign(kStates * outputs_, Eigen::VectorXd::Zero(p));
+    // A state seen in fewer than 10 samples per tap (the stops, on a noise run that seldom reaches
+    // them) gets the FIR of all samples, not a noisy or zero gain.
+    const long enough = 10 * static_cast<long>(p);
     for (Eigen::Index j = 0; j < outputs_; ++j) {
-      for (int s = 0; s < kStates; ++s) {
+      Eigen::VectorXd pooled;
+      for (int s = -1; s < kStates; ++s) {
         Eigen::MatrixXd A = Eigen::MatrixXd::Zero(p, p);
         Eigen::VectorXd b = Eigen::VectorXd::Zero(p);
         Eigen::VectorXd x(p);
         long count = 0;
         for (Eigen::Index t = taps - 1; t < u.rows(); ++t) {
-          if (states(t, j) != s) continue;
+          if (s >= 0 && states(t, j) != s) continue;
           for (int k = 0; k < taps; ++k) x.segment(k * inputs_, inputs_) = u.row(t - k).transpose();
           A.selfadjointView<Eigen::Lower>().rankUpdate(x);
           b += y(t, j) * x;
           ++count;
         }
-        counts_.push_back(count);
-        if (count == 0) continue;
+        if (s >= 0) counts_.push_back(count);
+        if (s >= 0 && count < enough) {
+          h_[static_cast<std::size_t>(s * outputs_ + j)] = pooled;
+          continue;
+        }
         A = A.selfadjointView<Eigen::Lower>();
         A.diagonal().array() += ridge * A.diagonal().mean() + 1e-300;
-        h_[static_cast<std::size_t>(s * outputs_ + j)] = A.ldlt().solve(b);
+        (s < 0 ? pooled : h_[static_cast<std::size_t>(s * outputs_ + j)]) = A.ldlt().solve(b);
       }
     }
   }
@@ -113,15 +122,6 @@ class SwitchedFir {
     }
     return out;
   }
-  // Sum of the squared taps, weighted per output (the LM damping's scale).
-  double weighted_energy(const Eigen::VectorXd& weights) const {
-    double e = 0;
-    for (int s = 0; s < kStates; ++s) {
-      for (Eigen::Index j = 0; j < outputs_; ++j) e += weights[j] * weights[j] * tap_vector(s, j).squaredNorm();
-    }
-    return e / kStates;
-  }
-
  private:
   const Eigen::VectorXd& tap_vector(int s, Eigen::Index j) const { return h_[static_cast<std::size_t>(s * outputs_ + j)]; }
   int taps_;
@@ -133,12 +133,17 @@ class SwitchedFir {
 // Gauss-Newton through the switched FIR along the best play's estimated strut states.
 class StrutGaussNewton : public control::Strategy {
  public:
-  StrutGaussNewton(const Eigen::MatrixXd& noise, const Eigen::MatrixXd& noise_response, double fs, control::InverseFn first,
-                   StrutStateOptions states, int taps, double lambda, int cg, std::unique_ptr<sim::Plant> contact_plant)
-      : fs_(fs), states_(states), first_(std::move(first)), lambda_(lambda), cg_(cg), contact_plant_(std::move(contact_plant)),
-        model_(noise, noise_response, strut_states(noise_response, fs, states), taps, 1e-6) {
+  StrutGaussNewton(const sysid::InverseFir& forward, const Eigen::MatrixXd& noise, const Eigen::MatrixXd& noise_response, double fs,
+                   control::InverseFn first, StrutStateOptions states, int taps, double ridge, double lambda, int cg,
+                   std::unique_ptr<sim::Plant> contact_plant)
+      : forward_(forward), fs_(fs), states_(states), first_(std::move(first)), lambda_(lambda), cg_(cg),
+        contact_plant_(std::move(contact_plant)),
+        model_(noise, noise_response - control::ForwardJacobian(forward, noise, nullptr).apply(noise),
+               strut_states(noise_response, fs, states), taps, ridge) {
     const Eigen::MatrixXi s = strut_states(noise_response, fs, states);
-    const Eigen::MatrixXd fit = model_.apply(noise, s);
+    const Eigen::MatrixXd h = control::ForwardJacobian(forward, noise, nullptr).apply(noise);
+    const Eigen::MatrixXd fit = h + model_.apply(noise, s);
+    std::printf("  gn-strut: H's fit of the noise run, max m_i %.4f\n", signal::rms_error_ratio(noise_response, h).maxCoeff());
     std::printf("  gn-strut: noise run's samples in compression / rebound / a stop:");
     for (Eigen::Index j = 0; j < noise_response.cols(); ++j) {
       std::printf("  %ld / %ld / %ld", model_.count(0, j), model_.count(1, j), model_.count(2, j));
@@ -155,14 +160,19 @@ class StrutGaussNewton : public control::Strategy {
     const Eigen::MatrixXi s = strut_states(best_response.data(), fs_, states_);
     const Eigen::MatrixXd contact = contact_plant_ ? Eigen::MatrixXd((1.0 - flight_map(*contact_plant_, best_drive, 0).array()).matrix())
                                                    : Eigen::MatrixXd::Ones(best_drive.samples(), best_drive.channels());
-    const double mu = lambda_ * model_.weighted_energy(weights_) / static_cast<double>(best_drive.channels());
+    const control::ForwardJacobian H(forward_, best_drive.data(), nullptr);
+    double energy = 0.0;
+    for (int i = 0; i < forward_.taps(); ++i) energy += (weights_.asDiagonal() * forward_.tap(i)).squaredNorm();
+    const double mu = lambda_ * energy / static_cast<double>(best_drive.channels());
+    auto J = [&](const Eigen::MatrixXd& du) { return Eigen::MatrixXd(H.apply(du) + model_.apply(du, s)); };
+    auto JT = [&](const Eigen::MatrixXd& w) { return Eigen::MatrixXd(H.apply_transpose(w) + model_.apply_transpose(w, s)); };
     const Eigen::VectorXd w2 = weights_.array().square();
     auto normal = [&](const Eigen::MatrixXd& x) -> Eigen::MatrixXd {
-      const Eigen::MatrixXd y = model_.apply(x.cwiseProduct(contact), s) * w2.asDiagonal();
-      return Eigen::MatrixXd(model_.apply_transpose(y, s).cwiseProduct(contact) + mu * x);
+      const Eigen::MatrixXd y = J(x.cwiseProduct(contact)) * w2.asDiagonal();
+      return Eigen::MatrixXd(JT(y).cwiseProduct(contact) + mu * x);
     };
     const Eigen::MatrixXd e = desired.data() - best_response.data();
-    const Eigen::MatrixXd b = model_.apply_transpose(Eigen::MatrixXd(e * w2.asDiagonal()), s).cwiseProduct(contact);
+    const Eigen::MatrixXd b = JT(Eigen::MatrixXd(e * w2.asDiagonal())).cwiseProduct(contact);
     Eigen::MatrixXd x = Eigen::MatrixXd::Zero(b.rows(), b.cols()), r = b, p = b;
     double rr = r.squaredNorm();
     for (int k = 0; k < cg_ && rr > 1e-8 * b.squaredNorm(); ++k) {
@@ -186,6 +196,7 @@ class StrutGaussNewton : public control::Strategy {
   }
 
  private:
+  const sysid::InverseFir& forward_;
   double fs_;
   StrutStateOptions states_;
   control::InverseFn first_;
