@@ -477,8 +477,11 @@ void run_case(const Case& c, const Args& args) {
       so.stops = args.num("strut_stops", 1) > 0;
       so.switched = args.num("strut_switch", 1) > 0;
       const int taps = static_cast<int>(args.num("strut_taps", 100));
-      if (taps < 1 || !(so.high_pass_hz > 0)) {
-        std::fprintf(stderr, "bench_composite_iteration: strut_taps=%d must be >= 1 and strut_hp_hz > 0\n", taps);
+      if (taps < 1 || !(so.high_pass_hz > 0) || !(so.bump_m > 0) || !(so.rebound_m > 0)) {
+        std::fprintf(stderr,
+                     "bench_composite_iteration: gn-strut needs strut_taps >= 1 (got %d) and strut_hp_hz, strut_bump, strut_rebound > 0 "
+                     "(got %g, %g, %g)\n",
+                     taps, so.high_pass_hz, so.bump_m, so.rebound_m);
         std::exit(2);
       }
       s = std::make_unique<StrutGaussNewton>(forward.fir(), n.data(), r.data(), fs,

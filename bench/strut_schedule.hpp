@@ -20,6 +20,7 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -149,6 +150,10 @@ class StrutGaussNewton : public control::Strategy {
       std::printf("  %ld / %ld / %ld", model_.count(0, j), model_.count(1, j), model_.count(2, j));
     }
     std::printf("; switched FIR's fit there, max m_i %.4f\n", signal::rms_error_ratio(noise_response, fit).maxCoeff());
+    // The transpose is the adjoint along the noise run's states: <J x, w> = <x, J^T w>.
+    const Eigen::MatrixXd x = Eigen::MatrixXd::Random(noise.rows(), noise.cols()), w = Eigen::MatrixXd::Random(noise.rows(), noise_response.cols());
+    const double left = model_.apply(x, s).cwiseProduct(w).sum(), right = x.cwiseProduct(model_.apply_transpose(w, s)).sum();
+    std::printf("  gn-strut: adjoint check |<Jx,w> - <x,J^T w>| / |<Jx,w>| = %.2g\n", std::abs(left - right) / std::abs(left));
   }
   std::string name() const override { return contact_plant_ ? "gauss-newton-strut-gated" : "gauss-newton-strut"; }
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
