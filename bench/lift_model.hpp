@@ -19,6 +19,7 @@
 // In a flight the spindle does not move as H says; at the right drive it moves as the target.
 
 #include "rigdrive/limits/forward_model.hpp"
+#include "rigdrive/control/conjugate_gradient.hpp"
 #include "rigdrive/control/forward_composite.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/signal/fft.hpp"
@@ -185,17 +186,7 @@ class LiftModel {
       auto normal = [&](const Eigen::MatrixXd& x) {
         return Eigen::MatrixXd(J.apply_transpose(Eigen::MatrixXd(J.apply(x) * w2.asDiagonal())) + mu * x);
       };
-      Eigen::MatrixXd x = Eigen::MatrixXd::Zero(b.rows(), b.cols()), res = b, p = b;
-      double rr = res.squaredNorm();
-      for (int k = 0; k < cg && rr > 1e-10 * b.squaredNorm(); ++k) {
-        const Eigen::MatrixXd q = normal(p);
-        const double alpha = rr / p.cwiseProduct(q).sum();
-        x += alpha * p;
-        res -= alpha * q;
-        const double next = res.squaredNorm();
-        p = res + (next / rr) * p;
-        rr = next;
-      }
+      const Eigen::MatrixXd x = control::conjugate_gradient(normal, b, cg, 1e-5).x;
       const Eigen::MatrixXd trial = u + signal::band_pass(x, fs_, band);
       const Eigen::MatrixXd r_trial = desired - predict(trial, z);
       const double c = cost(r_trial);

@@ -12,6 +12,7 @@
 
 #include "contact_map.hpp"
 
+#include "rigdrive/control/conjugate_gradient.hpp"
 #include "rigdrive/control/forward_composite.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/signal/filter.hpp"
@@ -178,17 +179,7 @@ class StrutGaussNewton : public control::Strategy {
     };
     const Eigen::MatrixXd e = desired.data() - best_response.data();
     const Eigen::MatrixXd b = JT(Eigen::MatrixXd(e * w2.asDiagonal())).cwiseProduct(contact);
-    Eigen::MatrixXd x = Eigen::MatrixXd::Zero(b.rows(), b.cols()), r = b, p = b;
-    double rr = r.squaredNorm();
-    for (int k = 0; k < cg_ && rr > 1e-8 * b.squaredNorm(); ++k) {
-      const Eigen::MatrixXd q = normal(p);
-      const double alpha = rr / p.cwiseProduct(q).sum();
-      x += alpha * p;
-      r -= alpha * q;
-      const double next = r.squaredNorm();
-      p = r + (next / rr) * p;
-      rr = next;
-    }
+    const Eigen::MatrixXd x = control::conjugate_gradient(normal, b, cg_, 1e-4).x;
     long in_state[3] = {0, 0, 0};
     for (Eigen::Index t = 0; t < s.rows(); ++t) {
       for (Eigen::Index j = 0; j < s.cols(); ++j) ++in_state[s(t, j)];

@@ -1,5 +1,6 @@
 #include "rigdrive/control/forward_composite.hpp"
 
+#include "rigdrive/control/conjugate_gradient.hpp"
 #include "rigdrive/signal/metrics.hpp"
 
 #include <Eigen/Dense>
@@ -214,30 +215,17 @@ signal::TimeHistory GaussNewtonForward::propose(const signal::TimeHistory& desir
   };
   const Eigen::MatrixXd e = desired.data() - best_response.data();
   const Eigen::MatrixXd b = J.apply_transpose(Eigen::MatrixXd(e * w2.asDiagonal()));
-  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(u.rows(), u.cols());
-  Eigen::MatrixXd r = b, p = b;
-  double rr = r.squaredNorm();
-  const double stop = options_.cg_tolerance * options_.cg_tolerance * b.squaredNorm();
-  int k = 0;
-  for (; k < options_.cg_iterations && rr > stop; ++k) {
-    const Eigen::MatrixXd q = normal(p);
-    const double alpha = rr / p.cwiseProduct(q).sum();
-    x += alpha * p;
-    r -= alpha * q;
-    const double rr_next = r.squaredNorm();
-    p = r + (rr_next / rr) * p;
-    rr = rr_next;
-  }
+  const CgSolution cg = conjugate_gradient(normal, b, options_.cg_iterations, options_.cg_tolerance);
   if (log_) {
     char line[200];
-    std::snprintf(line, sizeof line, "%d CG iterations, residual %.2g of the right-hand side, %zu secants, %s, %.2f s", k,
-                  b.squaredNorm() > 0 ? std::sqrt(rr / b.squaredNorm()) : 0.0, du.size(),
+    std::snprintf(line, sizeof line, "%d CG iterations, residual %.2g of the right-hand side, %zu secants, %s, %.2f s",
+                  cg.iterations, cg.relative_residual, du.size(),
                   residual_ ? "with the residual SVR" : "no residual SVR",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     log_(line);
   }
   signal::TimeHistory next = best_drive;
-  next.data() += x;
+  next.data() += cg.x;
   return next;
 }
 
