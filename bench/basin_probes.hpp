@@ -7,6 +7,7 @@
 // by level.
 
 #include "contact_map.hpp"
+#include "wrapped_strategy.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/control/conjugate_gradient.hpp"
@@ -91,29 +92,22 @@ class OracleNewton : public control::Strategy {
 // Any strategy, started from the known drive moved a share `alpha` of the way towards the
 // strategy's own first drive (0: the known drive, 1: the strategy's): where each start converges
 // tells a basin (a local minimum between the two) from a slow descent.
-class StartBetween : public control::Strategy {
+class StartBetween : public WrappedStrategy {
  public:
   // `band`: when set, only that band of the difference is kept (the rest of the first drive is
   // the known one): which band of the first drive puts it in the wrong basin.
   StartBetween(std::shared_ptr<control::Strategy> inner, signal::TimeHistory known, double alpha,
                std::optional<signal::BandPass> band = std::nullopt)
-      : inner_(std::move(inner)), known_(std::move(known)), alpha_(alpha), band_(band) {}
-  std::string name() const override { return inner_->name(); }
+      : WrappedStrategy(std::move(inner)), known_(std::move(known)), alpha_(alpha), band_(band) {}
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
-    signal::TimeHistory d = inner_->first_drive(desired);
+    signal::TimeHistory d = WrappedStrategy::first_drive(desired);
     Eigen::MatrixXd diff = d.data() - known_.data();
     if (band_) diff = signal::band_pass(diff, d.sample_rate(), *band_);
     d.data() = known_.data() + alpha_ * diff;
     return d;
   }
-  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
-  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
-                              const signal::TimeHistory& best_response) override {
-    return inner_->propose(desired, best_drive, best_response);
-  }
 
  private:
-  std::shared_ptr<control::Strategy> inner_;
   signal::TimeHistory known_;
   double alpha_;
   std::optional<signal::BandPass> band_;
@@ -124,26 +118,23 @@ class StartBetween : public control::Strategy {
 // target's tire is off its pad, so that the pad does not hold the tire up where it should fly;
 // with `hold`, every later correction is kept out of those flights too (there the tangent is
 // zero, and a linear model's correction pushes the pad back into the tire).
-class FlightClearance : public control::Strategy {
+class FlightClearance : public WrappedStrategy {
  public:
   FlightClearance(std::shared_ptr<control::Strategy> inner, Eigen::MatrixXd map, double depth, bool hold)
-      : inner_(std::move(inner)), map_(std::move(map)), depth_(depth), hold_(hold) {}
-  std::string name() const override { return inner_->name(); }
+      : WrappedStrategy(std::move(inner)), map_(std::move(map)), depth_(depth), hold_(hold) {}
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
-    signal::TimeHistory d = inner_->first_drive(desired);
+    signal::TimeHistory d = WrappedStrategy::first_drive(desired);
     d.data() -= depth_ * map_;
     return d;
   }
-  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override {
-    signal::TimeHistory next = inner_->propose(desired, best_drive, best_response);
+    signal::TimeHistory next = WrappedStrategy::propose(desired, best_drive, best_response);
     if (hold_) next.data() = best_drive.data() + (next.data() - best_drive.data()).cwiseProduct((1.0 - map_.array()).matrix());
     return next;
   }
 
  private:
-  std::shared_ptr<control::Strategy> inner_;
   Eigen::MatrixXd map_;
   double depth_;
   bool hold_;
@@ -153,23 +144,19 @@ class FlightClearance : public control::Strategy {
 // `iterations` proposals the strategy is asked to correct only w o e, w = 1 - (1 - floor) x (a
 // tire is off in the target near this sample), so that the steps fix the smooth stretches first
 // and leave the events' error, which the tangent cannot reduce, for later.
-class EventWeights : public control::Strategy {
+class EventWeights : public WrappedStrategy {
  public:
   EventWeights(std::shared_ptr<control::Strategy> inner, Eigen::VectorXd near_event, double floor, int iterations)
-      : inner_(std::move(inner)), weight_(1.0 - (1.0 - floor) * near_event.array()), iterations_(iterations) {}
-  std::string name() const override { return inner_->name(); }
-  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inner_->first_drive(desired); }
-  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
+      : WrappedStrategy(std::move(inner)), weight_(1.0 - (1.0 - floor) * near_event.array()), iterations_(iterations) {}
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override {
-    if (proposals_++ >= iterations_) return inner_->propose(desired, best_drive, best_response);
+    if (proposals_++ >= iterations_) return WrappedStrategy::propose(desired, best_drive, best_response);
     signal::TimeHistory weighted = best_response;
     weighted.data() += weight_.asDiagonal() * (desired.data() - best_response.data());
-    return inner_->propose(weighted, best_drive, best_response);
+    return WrappedStrategy::propose(weighted, best_drive, best_response);
   }
 
  private:
-  std::shared_ptr<control::Strategy> inner_;
   Eigen::VectorXd weight_;
   int iterations_;
   int proposals_ = 0;
@@ -219,23 +206,17 @@ class GatedGaussNewton : public control::Strategy {
 };
 
 // Any strategy's iterations, started from another strategy's first drive (bench first_from=).
-class FirstFrom : public control::Strategy {
+class FirstFrom : public WrappedStrategy {
  public:
   FirstFrom(std::shared_ptr<control::Strategy> inner, std::shared_ptr<control::Strategy> donor)
-      : inner_(std::move(inner)), donor_(std::move(donor)) {}
-  std::string name() const override { return inner_->name(); }
+      : WrappedStrategy(std::move(inner)), donor_(std::move(donor)) {}
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
-    inner_->first_drive(desired);  // the strategy's own set-up (e.g. its weights)
+    WrappedStrategy::first_drive(desired);  // the strategy's own set-up (e.g. its weights)
     return donor_->first_drive(desired);
-  }
-  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
-  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
-                              const signal::TimeHistory& best_response) override {
-    return inner_->propose(desired, best_drive, best_response);
   }
 
  private:
-  std::shared_ptr<control::Strategy> inner_, donor_;
+  std::shared_ptr<control::Strategy> donor_;
 };
 
 // Continuation in level: iterate on the target scaled to levels[0] (e.g. 0.6, where the tires fly

@@ -18,6 +18,8 @@
 // instead of from H: the noise run's measured one to fit, the target's own to solve the drive.
 // In a flight the spindle does not move as H says; at the right drive it moves as the target.
 
+#include "wrapped_strategy.hpp"
+
 #include "rigdrive/limits/forward_model.hpp"
 #include "rigdrive/control/conjugate_gradient.hpp"
 #include "rigdrive/control/forward_composite.hpp"
@@ -221,27 +223,20 @@ class LiftModel {
 };
 
 // Any strategy's iterations, started from the drive solved through the lift model.
-class LiftFirst : public control::Strategy {
+class LiftFirst : public WrappedStrategy {
  public:
   LiftFirst(std::shared_ptr<control::Strategy> inner, std::shared_ptr<const LiftModel> model, control::InverseFn inverse, int steps,
             int cg, double lambda, signal::BandPass band)
-      : inner_(std::move(inner)), model_(std::move(model)), inverse_(std::move(inverse)), steps_(steps), cg_(cg), lambda_(lambda),
+      : WrappedStrategy(std::move(inner)), model_(std::move(model)), inverse_(std::move(inverse)), steps_(steps), cg_(cg), lambda_(lambda),
         band_(band) {}
-  std::string name() const override { return inner_->name(); }
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
-    inner_->first_drive(desired);  // the strategy's own set-up
+    WrappedStrategy::first_drive(desired);  // the strategy's own set-up
     signal::TimeHistory d = inverse_(desired);
     d.data() = model_->solve(desired.data(), signal::band_pass(d.data(), d.sample_rate(), band_), steps_, cg_, lambda_, band_);
     return d;
   }
-  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override { inner_->observe(drive, response); }
-  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
-                              const signal::TimeHistory& best_response) override {
-    return inner_->propose(desired, best_drive, best_response);
-  }
 
  private:
-  std::shared_ptr<control::Strategy> inner_;
   std::shared_ptr<const LiftModel> model_;
   control::InverseFn inverse_;
   int steps_, cg_;
