@@ -185,6 +185,12 @@ void PlaybackEngine::handle(const Request& r) noexcept {
       break;
     }
     case RequestKind::reset:
+      if (reset_waits_) break;  // one reset waits at a time: a second is refused
+      if (estop_ticks_left_ > 0 && machine_.state() == PlaybackState::fault) {
+        reset_waits_ = true;  // answered when handled, once the ESTOP frames are out
+        waiting_reset_ = r;
+        return;
+      }
       ok = machine_.apply(PlaybackEvent::reset);
       if (ok) {
         status_.last_fault.store(FaultCause::none, std::memory_order_relaxed);
@@ -219,8 +225,19 @@ void PlaybackEngine::handle(const Request& r) noexcept {
 }
 
 void PlaybackEngine::tick() noexcept {
+  const auto reset_applied = [this](const Request& r) {
+    const bool was_fault = machine_.state() == PlaybackState::fault;
+    handle(r);
+    return r.kind == RequestKind::reset && was_fault && machine_.state() == PlaybackState::idle;
+  };
+  bool reset = false;
+  if (reset_waits_ && estop_ticks_left_ == 0) {
+    reset_waits_ = false;
+    reset = reset_applied(waiting_reset_);
+  }
+  // After a reset, further requests wait for the next tick: this one sends the disabled COMMAND.
   Request r;
-  while (requests_.pop(r)) handle(r);
+  while (!reset && requests_.pop(r)) reset = reset_applied(r);
 
   const PlaybackState tick_state = machine_.state();
   std::uint8_t flags = 0;

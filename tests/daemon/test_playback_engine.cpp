@@ -211,6 +211,52 @@ TEST(PlaybackEngine, EstopIsImmediateWithTheEstopFlag) {
   EXPECT_EQ(faults[0].state, PlaybackState::playing);
 }
 
+// A script that resets and re-arms the moment an e-stop latched must not arm into the e-stop's
+// own frames: the reset waits for them, takes a tick of its own (a disabled COMMAND, which
+// acknowledges the nodes' fault), and only then may the arm come.
+TEST(PlaybackEngine, AResetRightAfterAnEstopWaitsForItsFramesAndArmsCleanly) {
+  test::EngineRig rig;
+  const auto drive = test::smooth_drive(3.0);
+  const daemon::LoadedDrive loaded = daemon::load_drive(drive, rig.rig);
+  arm_and_start(rig, loaded);
+  for (int t = 0; t < 100; ++t) rig.engine.tick();
+  ASSERT_TRUE(rig.engine.request({RequestKind::estop, nullptr}));
+  rig.engine.tick();
+  ASSERT_EQ(rig.engine.state(), PlaybackState::fault);
+  ASSERT_TRUE(rig.engine.request({RequestKind::reset, nullptr}));
+  ASSERT_TRUE(rig.engine.request({RequestKind::arm, &loaded}));
+  daemon::TickRecord r;
+  while (rig.records.pop(r)) {
+  }
+  std::vector<daemon::TickRecord> after;
+  for (int t = 0; t < 20; ++t) {
+    rig.engine.tick();
+    while (rig.records.pop(r)) after.push_back(r);
+  }
+  EXPECT_EQ(rig.engine.state(), PlaybackState::idle) << "the reset applied once the ESTOP frames were out, "
+                                                        "and the arm queued with it was refused: it met FAULT";
+  ASSERT_TRUE(rig.engine.request({RequestKind::arm, &loaded}));
+  for (int t = 0; t < 20; ++t) {
+    rig.engine.tick();
+    while (rig.records.pop(r)) after.push_back(r);
+  }
+  const auto faults = rig.drain_faults();
+  ASSERT_EQ(faults.size(), 1U) << daemon::describe(faults.back());
+  EXPECT_EQ(faults[0].cause, FaultCause::estop);
+  EXPECT_EQ(rig.engine.state(), PlaybackState::armed);
+  int estop_frames = 0;
+  int disabled_idle = 0;
+  for (const daemon::TickRecord& k : after) {
+    if (k.command_flags == can::command_flags::estop) ++estop_frames;
+    if (k.state == PlaybackState::idle && k.command_flags == 0) ++disabled_idle;
+    if (k.state == PlaybackState::armed) {
+      EXPECT_EQ(k.command_flags & can::command_flags::estop, 0) << "tick " << k.tick;
+    }
+  }
+  EXPECT_EQ(estop_frames, 2) << "the e-stop's three ESTOP ticks all went out (one before the reset came)";
+  EXPECT_GE(disabled_idle, 1);
+}
+
 TEST(PlaybackEngine, NodeHeartbeatLostIsAFault) {
   // A node that goes silent also stops its heartbeat. With the lost-sample limit set out of
   // reach, the heartbeat watch (300 ms) is what catches it.

@@ -12,6 +12,10 @@
 // warning_level for warning_count samples in a row is marked in that tick's record (once per
 // excursion) and the play goes on.
 //
+// A reset waits until the e-stop's frames have gone out, and takes a tick of its own: the nodes see
+// at least one disabled COMMAND (which acknowledges their fault) between a reset and the next arm.
+// Without that, an arm right after an e-stop sent ENABLE|ESTOP, and the nodes faulted again.
+//
 // RT-safe: tick(). Every buffer is allocated by the constructor; requests arrive through a
 // lock-free hand-off (request() is for non-RT threads), records and faults leave through others.
 
@@ -199,6 +203,8 @@ class PlaybackEngine {
   int n_ = 0;
   int m_ = 0;
   int estop_ticks_left_ = 0;
+  bool reset_waits_ = false;  // a reset came while ESTOP frames were still due
+  Request waiting_reset_;
   bool session_fault_seen_ = false;
   double hold_m_[max_actuators] = {};
   double command_m_[max_actuators] = {};       // this tick's command
