@@ -26,6 +26,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rigdrive::bench {
@@ -34,6 +35,10 @@ namespace rigdrive::bench {
 // the best drive, J v from a finite difference through a private copy of the plant (one offline
 // play per Krylov vector), right-preconditioned by Hinv, GMRES on J Hinv y = e. If this stalls
 // where the model-based Jacobians stall, no better slope will help.
+//
+// With a time weight w (set_time_weight; time_horizon.hpp's remedies) GMRES solves W J Hinv z = W e
+// instead: over its Krylov space it minimizes the weighted residual |W (e - J Hinv z)|, and with w
+// zero beyond a horizon every vector, so the correction, lives on the record up to it.
 class OracleNewton : public control::Strategy {
  public:
   OracleNewton(std::unique_ptr<sim::Plant> plant, control::InverseFn inverse, int krylov, double rel_step, double scale = 1.0)
@@ -42,15 +47,18 @@ class OracleNewton : public control::Strategy {
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inverse_(desired); }
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override {
-    const Eigen::MatrixXd e = desired.data() - best_response.data();
-    auto jvp = [&](const Eigen::MatrixXd& v) {  // J (Hinv v), v response-shaped
+    Eigen::MatrixXd e = desired.data() - best_response.data();
+    if (weight_.size()) e = weight_.asDiagonal() * e;
+    auto jvp = [&](const Eigen::MatrixXd& v) {  // W J (Hinv v), v response-shaped
       signal::TimeHistory dv = best_response;
       dv.data() = v;
       const Eigen::MatrixXd du = inverse_(dv).data();
       const double h = rel_step_ * best_drive.data().norm() / std::max(du.norm(), 1e-300);
       signal::TimeHistory u = best_drive;
       u.data() += h * du;
-      return Eigen::MatrixXd((rig_.play(u).data() - best_response.data()) / h);
+      Eigen::MatrixXd jv = (rig_.play(u).data() - best_response.data()) / h;
+      if (weight_.size()) jv = weight_.asDiagonal() * jv;
+      return jv;
     };
     // GMRES without restart, modified Gram-Schmidt, on vectorized matrices.
     const double beta = e.norm();
@@ -80,6 +88,8 @@ class OracleNewton : public control::Strategy {
     next.data() += scale_ * inverse_(dz).data();
     return next;
   }
+  // Per sample, on the error and on J's answers; empty: none (the plain oracle).
+  void set_time_weight(Eigen::VectorXd w) { weight_ = std::move(w); }
 
  private:
   campaign::OfflineRig rig_;
@@ -87,6 +97,7 @@ class OracleNewton : public control::Strategy {
   int krylov_;
   double rel_step_;
   double scale_;  // < 1: a share of the Newton step, to follow the descent path rather than jump
+  Eigen::VectorXd weight_;
 };
 
 // Any strategy, started from the known drive moved a share `alpha` of the way towards the

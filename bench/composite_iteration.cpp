@@ -23,6 +23,14 @@
 //                                  (0: unswitched, the control); gn-strut-gated: and gated by
 //                                  contact as gn-gated; oracle_krylov=20 oracle_step=1e-4 oracle_scale=1,
 //                                  the share of each Newton step taken)
+//                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
+//                                (staged_iteration.hpp): the error counted up to T_k only,
+//                                horizon_first_s=horizon_grow_s=target_s/5 (grow 0: a fixed
+//                                horizon, a diagnostic; soft: beyond T_k
+//                                weighted by exp(-(t - T_k)/horizon_decay_s), 2 s); or aimed at
+//                                y0 + lambda_k (y* - y0), homotopy=0.25,0.5,0.75,1 per proposal
+//     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
+//                                road's bumps/potholes and the target's flights (event_residual.hpp)
 //     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_segment_s=0 gn_gain=0
 //                                Gauss-Newton through the forward composite model: LM damping
 //                                (on du or, order 1, its differences),
@@ -64,7 +72,9 @@
 #include "basin_probes.hpp"
 #include "bench_args.hpp"
 #include "contact_map.hpp"
+#include "event_residual.hpp"
 #include "lift_model.hpp"
+#include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
@@ -421,7 +431,19 @@ void run_case(const Case& c, const Args& args) {
   }
 
   std::vector<Row> rows;
-  for (const std::string& key : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
+  // events=1: the best drive's error by the road's event windows (event_residual.hpp).
+  std::vector<EventWindow> events;
+  if (args.num("events", 0) > 0) {
+    events = road_event_windows(road, rig.drive_channels(), off, args.num("event_before_s", 0.2), args.num("event_after_s", 0.6));
+  }
+  for (const std::string& entry : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
+    // <strategy>@<remedy>: the strategy run through staged_iterate (staged_iteration.hpp).
+    const std::string key = entry.substr(0, entry.find('@'));
+    const std::string remedy = entry.find('@') == std::string::npos ? "" : entry.substr(entry.find('@') + 1);
+    if (!remedy.empty() && remedy != "horizon" && remedy != "soft" && remedy != "homotopy") {
+      std::fprintf(stderr, "bench_composite_iteration: unknown remedy '%s' (horizon, soft, homotopy)\n", remedy.c_str());
+      std::exit(2);
+    }
     std::unique_ptr<control::Strategy> s;
     control::IterationOptions o = it;
     o.gain = gain;
@@ -521,9 +543,39 @@ void run_case(const Case& c, const Args& args) {
       first = std::make_shared<FlightClearance>(first, flight_map(rig.plant(), truth, ramp), args.num("flight_drop", 0),
                                                 args.num("flight_hold", 0) > 0);
     }
-    Row row{inner->name(), {}, 0, 0, 0, 0};
+    Row row{inner->name() + (remedy.empty() ? "" : "@" + remedy), {}, 0, 0, 0, 0};
     const std::vector<std::string> levels = split(args.text("levels", ""));
-    if (levels.empty()) {
+    if (!remedy.empty()) {
+      if (o.gain) {
+        std::fprintf(stderr, "bench_composite_iteration: %s: a remedy runs full steps, not with the gain schedule\n", entry.c_str());
+        std::exit(2);
+      }
+      StageFn stages;
+      if (remedy == "homotopy") {
+        std::vector<double> lambdas;
+        for (const auto& l : split(args.text("homotopy", "0.25,0.5,0.75,1"))) lambdas.push_back(std::atof(l.c_str()));
+        if (lambdas.empty() || !std::all_of(lambdas.begin(), lambdas.end(), [](double l) { return l > 0 && l <= 1; })) {
+          std::fprintf(stderr, "bench_composite_iteration: homotopy= needs lambdas in (0, 1]\n");
+          std::exit(2);
+        }
+        stages = homotopy_stages(a, lambdas);
+      } else {
+        const double grow = args.num("horizon_grow_s", a.duration() / 5.0);
+        const double decay = remedy == "soft" ? args.num("horizon_decay_s", 2.0) : 0.0;
+        if (!(grow >= 0) || (remedy == "soft" && !(decay > 0))) {
+          std::fprintf(stderr, "bench_composite_iteration: horizon_grow_s must be >= 0 (0: a fixed horizon) and (soft) horizon_decay_s > 0\n");
+          std::exit(2);
+        }
+        stages = horizon_stages(a, args.num("horizon_first_s", grow), grow, decay);
+      }
+      row.result = staged_iterate(rig, *first, dynamic_cast<OracleNewton*>(inner.get()), a, o, stages,
+                                  [&](const control::IterationStep& st, const Stage& stage, double stage_m) {
+                                    std::printf("  %-24s iter %2d  %-12s max m_i %.4f%s (the stage's %.4f)  compute %5.1f s  [%.0f s]\n",
+                                                row.name.c_str(), st.iteration, stage.label.c_str(), st.max_error_ratio(),
+                                                st.accepted ? " " : "*", stage_m, st.seconds_computing, secs());
+                                    std::fflush(stdout);
+                                  });
+    } else if (levels.empty()) {
       row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
         std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
                     st.accepted ? " " : "*", st.seconds_computing, secs());
@@ -546,6 +598,10 @@ void run_case(const Case& c, const Args& args) {
     print_liftoff_match("best drive", rig.plant(), row.result.best_step().drive, off);
     print_flight_offset("first drive", row.result.steps.front().drive, truth, off);
     print_flight_offset("best drive", row.result.best_step().drive, truth, off);
+    if (!events.empty()) {
+      print_event_residual(row.name, events, a, row.result.best_step().response, row.result.best_step().drive, truth, off,
+                           liftoff_samples(rig.plant(), row.result.best_step().drive));
+    }
     rows.push_back(std::move(row));
   }
 

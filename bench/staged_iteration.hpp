@@ -1,0 +1,160 @@
+#pragma once
+// Two ways out of the trailer's basin that change what each play is asked (issue 16), and the
+// loop that runs them (bench_composite_iteration, strategy keys `<strategy>@horizon`, `@soft`,
+// `@homotopy`):
+// - time-horizon continuation: the plant is causal, so in a whole-record step the error late in
+//   the record pulls on the early drive. Proposal k counts the error only on [0, T_k] (softly: a
+//   weight decaying beyond T_k), T_k growing per proposal, so the drive is converged from the
+//   start forward and each stretch starts from the right state;
+// - homotopy on the target: proposal k aims at y0 + lambda_k (y* - y0), y0 the first drive's
+//   response, lambda_k growing to 1, so each step corrects towards a nearby point on a path
+//   instead of jumping to y*.
+
+#include "basin_probes.hpp"
+
+#include "rigdrive/control/iteration.hpp"
+#include "rigdrive/signal/filter.hpp"
+#include "rigdrive/signal/metrics.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace rigdrive::bench {
+
+// What one proposal is asked: the target it steers to and the per-sample weight of its error
+// (empty: the whole record). A play is kept when its weighted max m_i against that target is no
+// larger than the current drive's, so a step that fixes [0, T_k] is not refused for what it does
+// beyond.
+struct Stage {
+  signal::TimeHistory target;
+  Eigen::VectorXd weight;
+  std::string label;
+};
+using StageFn = std::function<Stage(int proposal, const control::IterationStep& first)>;
+
+// 1 up to horizon_s, then exp(-(t - horizon_s) / decay_s); decay_s = 0: 0 beyond.
+inline Eigen::VectorXd horizon_weight(Eigen::Index samples, double fs, double horizon_s, double decay_s) {
+  Eigen::VectorXd w(samples);
+  for (Eigen::Index t = 0; t < samples; ++t) {
+    const double beyond = static_cast<double>(t) / fs - horizon_s;
+    w[t] = beyond <= 0 ? 1.0 : decay_s > 0 ? std::exp(-beyond / decay_s) : 0.0;
+  }
+  return w;
+}
+
+// m_i with each sample's error and target weighted by w (empty: the plain m_i).
+inline Eigen::VectorXd weighted_error_ratio(const Eigen::MatrixXd& target, const Eigen::MatrixXd& response, const Eigen::VectorXd& w) {
+  if (w.size() == 0) return signal::rms_error_ratio(target, response);
+  const Eigen::MatrixXd e = w.asDiagonal() * (target - response), a = w.asDiagonal() * target;
+  return (e.colwise().norm().array() / a.colwise().norm().array()).matrix().transpose();
+}
+
+using StagedProgress = std::function<void(const control::IterationStep&, const Stage&, double stage_max_m)>;
+
+// control::iterate's loop without the gain schedule (full steps, halved after a rejection, back to
+// 1 when the stage changes), each proposal with its stage. `oracle`: the strategy's own time weight
+// when it has one (the oracle's GMRES then minimizes the weighted residual); any other strategy is
+// asked for best_response + w o (target - best_response). Every step's m_i is against the full
+// target; the result's best is the play with the least max m_i there, whatever its stage.
+inline control::IterationResult staged_iterate(control::Rig& rig, control::Strategy& strategy, OracleNewton* oracle,
+                                               const signal::TimeHistory& target, const control::IterationOptions& opt,
+                                               const StageFn& stage_of, const StagedProgress& progress) {
+  using clock = std::chrono::steady_clock;
+  auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
+  const double fs = rig.sample_rate();
+  auto band = [&](const Eigen::MatrixXd& x) -> Eigen::MatrixXd {
+    const bool limited = opt.correction_band.f_low_hz > 0.0 || opt.correction_band.f_high_hz > 0.0;
+    return limited ? signal::band_pass(x, fs, opt.correction_band) : x;
+  };
+  control::IterationResult result;
+  result.strategy = strategy.name();
+  auto play = [&](signal::TimeHistory drive, int iteration, double step, double computing) {
+    control::IterationStep s;
+    s.iteration = iteration;
+    s.step = step;
+    s.response = rig.play(drive);
+    s.drive = std::move(drive);
+    s.error_ratio = signal::rms_error_ratio(target, s.response);
+    s.seconds_computing = computing;
+    strategy.observe(s.drive, s.response);
+    return s;
+  };
+  auto t0 = clock::now();
+  signal::TimeHistory c0 = strategy.first_drive(target);
+  c0.data() = band(c0.data());
+  result.steps.push_back(play(std::move(c0), 0, 1.0, since(t0)));
+  std::size_t current = 0;  // the drive the next proposal starts from (the stage's best)
+  double step = 1.0;
+  std::string last_label;
+  for (int i = 1; i <= opt.max_iterations; ++i) {
+    if ((result.best_step().error_ratio.array() <= opt.tau).all()) break;
+    const Stage stage = stage_of(i, result.steps.front());
+    if (stage.label != last_label) step = 1.0;
+    last_label = stage.label;
+    const control::IterationStep& from = result.steps[current];
+    t0 = clock::now();
+    signal::TimeHistory asked = stage.target;
+    if (oracle) {
+      oracle->set_time_weight(stage.weight);
+    } else if (stage.weight.size()) {
+      asked.data() = from.response.data() + stage.weight.asDiagonal() * (stage.target.data() - from.response.data());
+    }
+    const signal::TimeHistory candidate = strategy.propose(asked, from.drive, from.response);
+    signal::TimeHistory drive = from.drive;
+    drive.data() += step * band(candidate.data() - from.drive.data());
+    control::IterationStep s = play(std::move(drive), i, step, since(t0));
+    const double before = weighted_error_ratio(stage.target.data(), from.response.data(), stage.weight).maxCoeff();
+    const double now = weighted_error_ratio(stage.target.data(), s.response.data(), stage.weight).maxCoeff();
+    if (now > before) {
+      s.accepted = false;
+      s.note = "the stage's max m_i grew: kept the previous drive, step halved";
+      step /= 2.0;
+    }
+    result.steps.push_back(std::move(s));
+    if (result.steps.back().accepted) current = result.steps.size() - 1;
+    if (result.steps.back().max_error_ratio() < result.best_step().max_error_ratio()) result.best = result.steps.size() - 1;
+    if (progress) progress(result.steps.back(), stage, now);
+    if (step < opt.min_step) {
+      result.stop_reason = "diverging: step fell below the minimum";
+      break;
+    }
+  }
+  if (oracle) oracle->set_time_weight({});
+  result.converged = (result.best_step().error_ratio.array() <= opt.tau).all();
+  return result;
+}
+
+// Time-horizon continuation: proposal k counts the error up to T_k = first_s + (k - 1) grow_s
+// (at most the record), beyond it weighted by exp(-(t - T_k) / decay_s) (0: not at all).
+inline StageFn horizon_stages(const signal::TimeHistory& target, double first_s, double grow_s, double decay_s) {
+  return [=](int proposal, const control::IterationStep&) {
+    const double horizon = std::min(target.duration(), first_s + (proposal - 1) * grow_s);
+    char label[48];
+    std::snprintf(label, sizeof label, "T %.1f s", horizon);
+    Eigen::VectorXd w;
+    if (horizon < target.duration()) w = horizon_weight(target.samples(), target.sample_rate(), horizon, decay_s);
+    return Stage{target, w, label};
+  };
+}
+
+// Homotopy on the target: proposal k aims at y0 + lambda_k (y* - y0), y0 the first drive's
+// response, lambda_k = lambdas[k - 1] (the last one repeated).
+inline StageFn homotopy_stages(const signal::TimeHistory& target, std::vector<double> lambdas) {
+  return [=](int proposal, const control::IterationStep& first) {
+    const double lambda = lambdas[std::min<std::size_t>(static_cast<std::size_t>(proposal - 1), lambdas.size() - 1)];
+    signal::TimeHistory aim = target;
+    aim.data() = first.response.data() + lambda * (target.data() - first.response.data());
+    char label[48];
+    std::snprintf(label, sizeof label, "lambda %.2f", lambda);
+    return Stage{aim, {}, label};
+  };
+}
+
+}  // namespace rigdrive::bench
