@@ -20,6 +20,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -122,6 +123,33 @@ class StartBetween : public WrappedStrategy {
   signal::TimeHistory known_;
   double alpha_;
   std::optional<signal::BandPass> band_;
+};
+
+// Any strategy's first drive wrong only inside the time window [from_s, to_s] (the rest the known
+// drive), or with `outside` only outside it, the mask's edges raised-cosine ramps of `ramp_s`:
+// whether one event's stretch of the first drive is enough to put the iteration in the basin.
+class StartInWindow : public WrappedStrategy {
+ public:
+  StartInWindow(std::shared_ptr<control::Strategy> inner, signal::TimeHistory known, double from_s, double to_s, bool outside,
+                double ramp_s = 0.1)
+      : WrappedStrategy(std::move(inner)), known_(std::move(known)), mask_(known_.samples()) {
+    const double fs = known_.sample_rate();
+    for (Eigen::Index t = 0; t < mask_.size(); ++t) {
+      const double s = static_cast<double>(t) / fs;
+      const double in = std::min(s - from_s, to_s - s);  // > 0 inside, its distance to the nearer edge
+      const double m = in >= ramp_s ? 1.0 : in <= 0 ? 0.0 : 0.5 * (1.0 - std::cos(M_PI * in / ramp_s));
+      mask_[t] = outside ? 1.0 - m : m;
+    }
+  }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    signal::TimeHistory d = WrappedStrategy::first_drive(desired);
+    d.data() = known_.data() + mask_.asDiagonal() * (d.data() - known_.data());
+    return d;
+  }
+
+ private:
+  signal::TimeHistory known_;
+  Eigen::VectorXd mask_;
 };
 
 // Flight clearance, with the known drive's flight map (a diagnostic upper bound: a rig does not

@@ -63,6 +63,8 @@
 //                                servo loop, 30 Hz on the simulated rigs; 0: no lag); lift_explain=1:
 //                                which nonlinearity keeps it from explaining the target
 //                                (explain_target, a diagnostic on plant variants)
+//     start_window=from,to start_window_out=0   the first drive wrong only inside [from, to] s (the
+//                                known drive elsewhere; out=1: only outside it): one event's basin
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
 //                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -532,6 +534,14 @@ void run_case(const Case& c, const Args& args) {
                                              signal::BandPass{args.num("start_high_hz", 0), args.num("start_low_hz", 0), 0.5});
     } else if (alpha != 1.0) {
       first = std::make_shared<StartBetween>(first, truth, alpha);
+    }
+    if (const auto w = split(args.text("start_window", "")); !w.empty()) {
+      if (w.size() != 2 || !(std::atof(w[0].c_str()) < std::atof(w[1].c_str()))) {
+        std::fprintf(stderr, "bench_composite_iteration: start_window=from,to [s] with from < to\n");
+        std::exit(2);
+      }
+      first = std::make_shared<StartInWindow>(first, truth, std::atof(w[0].c_str()), std::atof(w[1].c_str()),
+                                              args.num("start_window_out", 0) > 0);
     }
     if (args.num("event_iterations", 0) > 0) {
       const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));

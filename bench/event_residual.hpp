@@ -105,10 +105,16 @@ inline void print_event_residual(const std::string& label, const std::vector<Eve
       differ += a != b;
     }
     const double local = (es.array() / as.array()).sqrt().maxCoeff();
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(du.cols());
+    for (Eigen::Index t : rows) mean += du.row(t).transpose();
+    mean /= static_cast<double>(rows.size());
     std::printf("      %6.2f-%6.2f s  error %5.1f %% in %4.1f %% of the time  local max m_i %.3f  flights target/drive/differ %3ld/%3ld/%3ld  rms u-u* [mm]",
                 t0, t1, 100.0 * energy / total, 100.0 * static_cast<double>(rows.size()) / static_cast<double>(e.rows()), local,
                 in_target, in_drive, differ);
-    for (Eigen::Index ch = 0; ch < du.cols(); ++ch) std::printf(" %.2f", 1e3 * std::sqrt(us[ch] / static_cast<double>(rows.size())));
+    for (Eigen::Index ch = 0; ch < du.cols(); ++ch) std::printf(" %.1f", 1e3 * std::sqrt(us[ch] / static_cast<double>(rows.size())));
+    std::printf(" (mean");
+    for (Eigen::Index ch = 0; ch < du.cols(); ++ch) std::printf(" %+.1f", 1e3 * mean[ch]);
+    std::printf(")");
     std::printf("  %s\n", name);
     return energy / total;
   };
@@ -125,6 +131,17 @@ inline void print_event_residual(const std::string& label, const std::vector<Eve
     if (!inside[static_cast<std::size_t>(t)]) rest.push_back(t);
   }
   if (!rest.empty()) describe(rest, "elsewhere", 0.0, static_cast<double>(e.rows()) / fs);
+  // max m_i with the error of the window that holds most of it taken out: what fixing that one
+  // event alone would leave, if the rest stayed as it is.
+  if (!shares.empty()) {
+    const auto top = static_cast<std::size_t>(std::max_element(shares.begin(), shares.end()) - shares.begin());
+    Eigen::MatrixXd rest_e = e;
+    rest_e.middleRows(windows[top].first, windows[top].last - windows[top].first).setZero();
+    const Eigen::VectorXd m = (rest_e.colwise().norm().array() / target.data().colwise().norm().array()).matrix().transpose();
+    std::printf("    %-20s without the error of %.2f-%.2f s (%s): max m_i %.4f, against %.4f with it\n", "",
+                static_cast<double>(windows[top].first) / fs, static_cast<double>(windows[top].last) / fs, windows[top].what.c_str(),
+                m.maxCoeff(), (e.colwise().norm().array() / target.data().colwise().norm().array()).maxCoeff());
+  }
   std::sort(shares.rbegin(), shares.rend());
   double top3 = 0, top5 = 0, all = 0;
   for (std::size_t i = 0; i < shares.size(); ++i) {
