@@ -152,6 +152,46 @@ class StartInWindow : public WrappedStrategy {
   Eigen::VectorXd mask_;
 };
 
+// A floor under the pads where their tires fly: measured, the trailer's basin is one stretch
+// where the steps have pulled the right pad 100-160 mm below the first drive while its tire is in
+// the air, where the target's is on its pad. In flight the pad has no gain, so no tangent pulls
+// it back up. Here every proposal's pad is kept at or above the first drive minus `margin` in
+// the samples where that pad's tire is off under the best drive (a rig would read that from its
+// load cells; here from a private copy of the plant), so that the tire lands again and the pad
+// regains its gain. The target's own flights need the pads somewhat below the first drive, hence
+// the margin.
+class FlightFloor : public WrappedStrategy {
+ public:
+  FlightFloor(std::shared_ptr<control::Strategy> inner, std::unique_ptr<sim::Plant> plant, double margin)
+      : WrappedStrategy(std::move(inner)), plant_(std::move(plant)), margin_(margin) {}
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    first_ = WrappedStrategy::first_drive(desired);
+    return first_;
+  }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    signal::TimeHistory next = WrappedStrategy::propose(desired, best_drive, best_response);
+    const Eigen::MatrixXd off = flight_map(*plant_, best_drive, 0);
+    long raised = 0;
+    for (Eigen::Index ch = 0; ch < next.channels(); ++ch) {
+      for (Eigen::Index t = 0; t < next.samples(); ++t) {
+        const double floor = first_(t, ch) - margin_;
+        if (off(t, ch) > 0 && next(t, ch) < floor) {
+          next(t, ch) = floor;
+          ++raised;
+        }
+      }
+    }
+    std::printf("      flight floor: %ld samples raised to the first drive - %.0f mm\n", raised, 1e3 * margin_);
+    return next;
+  }
+
+ private:
+  std::unique_ptr<sim::Plant> plant_;
+  double margin_;
+  signal::TimeHistory first_;
+};
+
 // Flight clearance, with the known drive's flight map (a diagnostic upper bound: a rig does not
 // know where the target's tires fly): the first drive's pads pulled down by `depth` where the
 // target's tire is off its pad, so that the pad does not hold the tire up where it should fly;

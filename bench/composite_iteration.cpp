@@ -31,6 +31,7 @@
 //                                y0 + lambda_k (y* - y0), homotopy=0.25,0.5,0.75,1 per proposal
 //     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
 //                                road's bumps/potholes and the target's flights (event_residual.hpp)
+//     dump_window=from,to dump_stride=2   the best drive's samples there beside the known and first ones
 //     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_segment_s=0 gn_gain=0
 //                                Gauss-Newton through the forward composite model: LM damping
 //                                (on du or, order 1, its differences),
@@ -65,6 +66,8 @@
 //                                (explain_target, a diagnostic on plant variants)
 //     start_window=from,to start_window_out=0   the first drive wrong only inside [from, to] s (the
 //                                known drive elsewhere; out=1: only outside it): one event's basin
+//     flight_floor=0             > 0 [m]: where a tire flies under the best drive, each proposal's
+//                                pad kept at or above the first drive minus this (FlightFloor)
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
 //                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -543,6 +546,7 @@ void run_case(const Case& c, const Args& args) {
       first = std::make_shared<StartInWindow>(first, truth, std::atof(w[0].c_str()), std::atof(w[1].c_str()),
                                               args.num("start_window_out", 0) > 0);
     }
+    if (args.num("flight_floor", 0) > 0) first = std::make_shared<FlightFloor>(first, c.plant(), args.num("flight_floor", 0));
     if (args.num("event_iterations", 0) > 0) {
       const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));
       const Eigen::VectorXd near = flight_map(rig.plant(), truth, ramp).rowwise().maxCoeff();
@@ -608,6 +612,11 @@ void run_case(const Case& c, const Args& args) {
     print_liftoff_match("best drive", rig.plant(), row.result.best_step().drive, off);
     print_flight_offset("first drive", row.result.steps.front().drive, truth, off);
     print_flight_offset("best drive", row.result.best_step().drive, truth, off);
+    if (const auto w = split(args.text("dump_window", "")); w.size() == 2) {
+      print_window_samples(std::atof(w[0].c_str()), std::atof(w[1].c_str()), static_cast<int>(args.num("dump_stride", 2)), a,
+                           row.result.best_step().response, truth, row.result.steps.front().drive, row.result.best_step().drive,
+                           flight_map(rig.plant(), truth, 0), flight_map(rig.plant(), row.result.best_step().drive, 0));
+    }
     if (!events.empty()) {
       print_event_residual(row.name, events, a, row.result.best_step().response, row.result.best_step().drive, truth, off,
                            liftoff_samples(rig.plant(), row.result.best_step().drive));

@@ -154,4 +154,26 @@ inline void print_event_residual(const std::string& label, const std::vector<Eve
               100 * top3, 100 * top5);
 }
 
+// The samples of one stretch (bench dump_window=from,to), every `stride`-th: per drive channel the
+// known drive u*, the first and the best drive [mm], per response the target and the best drive's
+// response, and per tire whether it is off its pad in the target (T) and under the best drive (D).
+inline void print_window_samples(double from_s, double to_s, int stride, const signal::TimeHistory& target,
+                                 const signal::TimeHistory& response, const signal::TimeHistory& known, const signal::TimeHistory& first,
+                                 const signal::TimeHistory& best, const Eigen::MatrixXd& target_flight, const Eigen::MatrixXd& best_flight) {
+  const double fs = target.sample_rate();
+  std::printf("      %7s", "t [s]");
+  for (Eigen::Index ch = 0; ch < known.channels(); ++ch) std::printf("  u*%-2ld  first%-2ld best%-2ld", static_cast<long>(ch + 1), static_cast<long>(ch + 1), static_cast<long>(ch + 1));
+  for (Eigen::Index ch = 0; ch < target.channels(); ++ch) std::printf("   y*%-2ld    y%-2ld", static_cast<long>(ch + 1), static_cast<long>(ch + 1));
+  std::printf("  off T/D\n");
+  const auto a = static_cast<Eigen::Index>(from_s * fs), b = std::min(target.samples(), static_cast<Eigen::Index>(to_s * fs));
+  for (Eigen::Index t = std::max<Eigen::Index>(0, a); t < b; t += stride) {
+    std::printf("      %7.3f", static_cast<double>(t) / fs);
+    for (Eigen::Index ch = 0; ch < known.channels(); ++ch) std::printf(" %6.1f %6.1f %6.1f", 1e3 * known(t, ch), 1e3 * first(t, ch), 1e3 * best(t, ch));
+    for (Eigen::Index ch = 0; ch < target.channels(); ++ch) std::printf(" %6.1f %6.1f", target(t, ch), response(t, ch));
+    std::printf("  ");
+    for (Eigen::Index ch = 0; ch < target_flight.cols(); ++ch) std::printf("%c%c ", target_flight(t, ch) > 0 ? 'T' : '.', best_flight(t, ch) > 0 ? 'D' : '.');
+    std::printf("\n");
+  }
+}
+
 }  // namespace rigdrive::bench
