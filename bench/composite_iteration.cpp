@@ -26,7 +26,8 @@
 //                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
 //                                (staged_iteration.hpp): the error counted up to T_k only,
 //                                horizon_first_s=horizon_grow_s=target_s/5 (grow 0: a fixed
-//                                horizon, a diagnostic; soft: beyond T_k
+//                                horizon, a diagnostic; horizon_list=T1,T2,..: T_k listed, then the
+//                                whole record; soft: beyond T_k
 //                                weighted by exp(-(t - T_k)/horizon_decay_s), 2 s); or aimed at
 //                                y0 + lambda_k (y* - y0), homotopy=0.25,0.5,0.75,1 per proposal
 //     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
@@ -580,7 +581,9 @@ void run_case(const Case& c, const Args& args) {
           std::fprintf(stderr, "bench_composite_iteration: horizon_grow_s must be >= 0 (0: a fixed horizon) and (soft) horizon_decay_s > 0\n");
           std::exit(2);
         }
-        stages = horizon_stages(a, args.num("horizon_first_s", grow), grow, decay);
+        std::vector<double> listed;
+        for (const auto& h : split(args.text("horizon_list", ""))) listed.push_back(std::atof(h.c_str()));
+        stages = horizon_stages(a, args.num("horizon_first_s", grow), grow, decay, listed);
       }
       row.result = staged_iterate(rig, *first, dynamic_cast<OracleNewton*>(inner.get()), a, o, stages,
                                   [&](const control::IterationStep& st, const Stage& stage, double stage_m) {

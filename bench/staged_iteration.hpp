@@ -133,9 +133,14 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
 
 // Time-horizon continuation: proposal k counts the error up to T_k = first_s + (k - 1) grow_s
 // (at most the record), beyond it weighted by exp(-(t - T_k) / decay_s) (0: not at all).
-inline StageFn horizon_stages(const signal::TimeHistory& target, double first_s, double grow_s, double decay_s) {
+// With `listed` horizons, proposal k's is listed[k - 1] instead, the whole record after the list
+// (event by event: horizons stepped finely through one stretch).
+inline StageFn horizon_stages(const signal::TimeHistory& target, double first_s, double grow_s, double decay_s,
+                              std::vector<double> listed = {}) {
   return [=](int proposal, const control::IterationStep&) {
-    const double horizon = std::min(target.duration(), first_s + (proposal - 1) * grow_s);
+    const auto k = static_cast<std::size_t>(proposal - 1);
+    const double horizon = !listed.empty() ? (k < listed.size() ? std::min(target.duration(), listed[k]) : target.duration())
+                                           : std::min(target.duration(), first_s + (proposal - 1) * grow_s);
     char label[48];
     std::snprintf(label, sizeof label, "T %.1f s", horizon);
     Eigen::VectorXd w;
