@@ -30,6 +30,11 @@
 //                                whole record; soft: beyond T_k
 //                                weighted by exp(-(t - T_k)/horizon_decay_s), 2 s); or aimed at
 //                                y0 + lambda_k (y* - y0), homotopy=0.25,0.5,0.75,1 per proposal
+//                                @event: the same event by event from the measured error alone
+//                                (event_horizon_stages): event_plain=4 whole-record proposals, then
+//                                the worst stretch stepped through, horizons every event_step_s=0.2
+//                                from its start - event_lead_s=0.1 (event_smooth_s=0.25, event_share=0.1
+//                                say where the stretch ends), then again
 //     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
 //                                road's bumps/potholes and the target's flights (event_residual.hpp)
 //     dump_window=from,to dump_stride=2   the best drive's samples there beside the known and first ones
@@ -446,8 +451,8 @@ void run_case(const Case& c, const Args& args) {
     // <strategy>@<remedy>: the strategy run through staged_iterate (staged_iteration.hpp).
     const std::string key = entry.substr(0, entry.find('@'));
     const std::string remedy = entry.find('@') == std::string::npos ? "" : entry.substr(entry.find('@') + 1);
-    if (!remedy.empty() && remedy != "horizon" && remedy != "soft" && remedy != "homotopy") {
-      std::fprintf(stderr, "bench_composite_iteration: unknown remedy '%s' (horizon, soft, homotopy)\n", remedy.c_str());
+    if (!remedy.empty() && remedy != "horizon" && remedy != "soft" && remedy != "homotopy" && remedy != "event") {
+      std::fprintf(stderr, "bench_composite_iteration: unknown remedy '%s' (horizon, soft, homotopy, event)\n", remedy.c_str());
       std::exit(2);
     }
     std::unique_ptr<control::Strategy> s;
@@ -566,7 +571,15 @@ void run_case(const Case& c, const Args& args) {
         std::exit(2);
       }
       StageFn stages;
-      if (remedy == "homotopy") {
+      if (remedy == "event") {
+        const double step_s = args.num("event_step_s", 0.2);
+        if (!(step_s > 0)) {
+          std::fprintf(stderr, "bench_composite_iteration: event_step_s must be > 0\n");
+          std::exit(2);
+        }
+        stages = event_horizon_stages(a, static_cast<int>(args.num("event_plain", 4)), step_s, args.num("event_lead_s", 0.1),
+                                      args.num("event_smooth_s", 0.25), args.num("event_share", 0.1));
+      } else if (remedy == "homotopy") {
         std::vector<double> lambdas;
         for (const auto& l : split(args.text("homotopy", "0.25,0.5,0.75,1"))) lambdas.push_back(std::atof(l.c_str()));
         if (lambdas.empty() || !std::all_of(lambdas.begin(), lambdas.end(), [](double l) { return l > 0 && l <= 1; })) {

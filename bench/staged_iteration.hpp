@@ -23,6 +23,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -37,7 +39,8 @@ struct Stage {
   Eigen::VectorXd weight;
   std::string label;
 };
-using StageFn = std::function<Stage(int proposal, const control::IterationStep& first)>;
+// `current`: the drive the proposal starts from (the stage's best so far).
+using StageFn = std::function<Stage(int proposal, const control::IterationStep& first, const control::IterationStep& current)>;
 
 // 1 up to horizon_s, then exp(-(t - horizon_s) / decay_s); decay_s = 0: 0 beyond.
 inline Eigen::VectorXd horizon_weight(Eigen::Index samples, double fs, double horizon_s, double decay_s) {
@@ -95,10 +98,10 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
   std::string last_label;
   for (int i = 1; i <= opt.max_iterations; ++i) {
     if ((result.best_step().error_ratio.array() <= opt.tau).all()) break;
-    const Stage stage = stage_of(i, result.steps.front());
+    const control::IterationStep& from = result.steps[current];
+    const Stage stage = stage_of(i, result.steps.front(), from);
     if (stage.label != last_label) step = 1.0;
     last_label = stage.label;
-    const control::IterationStep& from = result.steps[current];
     t0 = clock::now();
     signal::TimeHistory asked = stage.target;
     if (oracle) {
@@ -137,7 +140,7 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
 // (event by event: horizons stepped finely through one stretch).
 inline StageFn horizon_stages(const signal::TimeHistory& target, double first_s, double grow_s, double decay_s,
                               std::vector<double> listed = {}) {
-  return [=](int proposal, const control::IterationStep&) {
+  return [=](int proposal, const control::IterationStep&, const control::IterationStep&) {
     const auto k = static_cast<std::size_t>(proposal - 1);
     const double horizon = !listed.empty() ? (k < listed.size() ? std::min(target.duration(), listed[k]) : target.duration())
                                            : std::min(target.duration(), first_s + (proposal - 1) * grow_s);
@@ -152,13 +155,64 @@ inline StageFn horizon_stages(const signal::TimeHistory& target, double first_s,
 // Homotopy on the target: proposal k aims at y0 + lambda_k (y* - y0), y0 the first drive's
 // response, lambda_k = lambdas[k - 1] (the last one repeated).
 inline StageFn homotopy_stages(const signal::TimeHistory& target, std::vector<double> lambdas) {
-  return [=](int proposal, const control::IterationStep& first) {
+  return [=](int proposal, const control::IterationStep& first, const control::IterationStep&) {
     const double lambda = lambdas[std::min<std::size_t>(static_cast<std::size_t>(proposal - 1), lambdas.size() - 1)];
     signal::TimeHistory aim = target;
     aim.data() = first.response.data() + lambda * (target.data() - first.response.data());
     char label[48];
     std::snprintf(label, sizeof label, "lambda %.2f", lambda);
     return Stage{aim, {}, label};
+  };
+}
+
+// The stretch that holds the most error: the per-sample error energy (each channel over its
+// target's mean square) averaged over `smooth_s`, its peak, and from it back and forth to where
+// that average falls below `share` of the peak. Measured from the record alone, as a rig can.
+inline std::pair<double, double> worst_stretch(const signal::TimeHistory& target, const signal::TimeHistory& response, double smooth_s,
+                                               double share) {
+  const double fs = target.sample_rate();
+  const Eigen::MatrixXd e = (target.data() - response.data()) * signal::rms(target).cwiseInverse().asDiagonal();
+  const Eigen::VectorXd energy = e.rowwise().squaredNorm();
+  const Eigen::Index n = energy.size(), half = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(0.5 * smooth_s * fs));
+  Eigen::VectorXd smooth(n);
+  for (Eigen::Index t = 0; t < n; ++t) {
+    const Eigen::Index a = std::max<Eigen::Index>(0, t - half), b = std::min(n, t + half + 1);
+    smooth[t] = energy.segment(a, b - a).mean();
+  }
+  Eigen::Index peak = 0;
+  smooth.maxCoeff(&peak);
+  Eigen::Index from = peak, to = peak;
+  while (from > 0 && smooth[from - 1] >= share * smooth[peak]) --from;
+  while (to + 1 < n && smooth[to + 1] >= share * smooth[peak]) ++to;
+  return {static_cast<double>(from) / fs, static_cast<double>(to + 1) / fs};
+}
+
+// Time-horizon continuation event by event, from the measured error only (a rig can run it):
+// `plain` proposals on the whole record, then the worst stretch of the current drive's error
+// (worst_stretch) is stepped through: horizons from its start - `before_s` in steps of `step_s`
+// to its end + `step_s`, then the whole record again for `plain` proposals, and so on.
+inline StageFn event_horizon_stages(const signal::TimeHistory& target, int plain, double step_s, double before_s, double smooth_s,
+                                    double share) {
+  auto horizons = std::make_shared<std::vector<double>>();
+  auto next = std::make_shared<std::size_t>(0);
+  auto whole_left = std::make_shared<int>(plain);
+  return [=](int, const control::IterationStep&, const control::IterationStep& current) {
+    if (*whole_left <= 0 && *next >= horizons->size()) {  // a new pass: find the stretch
+      const auto [from, to] = worst_stretch(target, current.response, smooth_s, share);
+      horizons->clear();
+      for (double h = std::max(step_s, from - before_s); h < to + step_s; h += step_s) horizons->push_back(h);
+      *next = 0;
+      std::printf("      event horizon: the worst stretch %.2f-%.2f s, %zu horizons\n", from, to, horizons->size());
+    }
+    if (*next < horizons->size()) {
+      const double h = (*horizons)[(*next)++];
+      if (*next == horizons->size()) *whole_left = plain;
+      char label[48];
+      std::snprintf(label, sizeof label, "T %.2f s", h);
+      return Stage{target, horizon_weight(target.samples(), target.sample_rate(), h, 0.0), label};
+    }
+    --*whole_left;
+    return Stage{target, {}, "whole"};
   };
 }
 
