@@ -31,10 +31,11 @@
 //                                weighted by exp(-(t - T_k)/horizon_decay_s), 2 s); or aimed at
 //                                y0 + lambda_k (y* - y0), homotopy=0.25,0.5,0.75,1 per proposal
 //                                @event: the same event by event from the measured error alone
-//                                (event_horizon_stages): event_plain=4 whole-record proposals, then
-//                                the worst stretch stepped through, horizons every event_step_s=0.2
-//                                from its start - event_lead_s=0.1 (event_smooth_s=0.25, event_share=0.1
-//                                say where the stretch ends), then again
+//                                (event_horizon_stages): event_plain=0 whole-record proposals, then
+//                                the worst stretch of the error stepped through, horizons every
+//                                event_step_s=0.4 from its start - event_lead_s=0.1 to its end +
+//                                event_tail_s=1 (event_smooth_s=0.25, event_share=0.1 find its
+//                                ends), then event_between=4 whole-record proposals, and again
 //     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
 //                                road's bumps/potholes and the target's flights (event_residual.hpp)
 //     dump_window=from,to dump_stride=2   the best drive's samples there beside the known and first ones
@@ -572,13 +573,19 @@ void run_case(const Case& c, const Args& args) {
       }
       StageFn stages;
       if (remedy == "event") {
-        const double step_s = args.num("event_step_s", 0.2);
-        if (!(step_s > 0)) {
-          std::fprintf(stderr, "bench_composite_iteration: event_step_s must be > 0\n");
+        EventHorizonOptions eo;
+        eo.plain = static_cast<int>(args.num("event_plain", 0));
+        eo.between = static_cast<int>(args.num("event_between", 4));
+        eo.step_s = args.num("event_step_s", 0.4);
+        eo.lead_s = args.num("event_lead_s", 0.1);
+        eo.tail_s = args.num("event_tail_s", 1.0);
+        eo.smooth_s = args.num("event_smooth_s", 0.25);
+        eo.share = args.num("event_share", 0.1);
+        if (!(eo.step_s > 0) || !(eo.smooth_s > 0) || !(eo.share > 0 && eo.share < 1) || eo.plain < 0) {
+          std::fprintf(stderr, "bench_composite_iteration: @event needs event_step_s, event_smooth_s > 0, event_share in (0, 1), event_plain >= 0\n");
           std::exit(2);
         }
-        stages = event_horizon_stages(a, static_cast<int>(args.num("event_plain", 4)), step_s, args.num("event_lead_s", 0.1),
-                                      args.num("event_smooth_s", 0.25), args.num("event_share", 0.1));
+        stages = event_horizon_stages(a, eo);
       } else if (remedy == "homotopy") {
         std::vector<double> lambdas;
         for (const auto& l : split(args.text("homotopy", "0.25,0.5,0.75,1"))) lambdas.push_back(std::atof(l.c_str()));

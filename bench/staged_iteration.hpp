@@ -189,24 +189,28 @@ inline std::pair<double, double> worst_stretch(const signal::TimeHistory& target
 
 // Time-horizon continuation event by event, from the measured error only (a rig can run it):
 // `plain` proposals on the whole record, then the worst stretch of the current drive's error
-// (worst_stretch) is stepped through: horizons from its start - `before_s` in steps of `step_s`
-// to its end + `step_s`, then the whole record again for `plain` proposals, and so on.
-inline StageFn event_horizon_stages(const signal::TimeHistory& target, int plain, double step_s, double before_s, double smooth_s,
-                                    double share) {
+// (worst_stretch) is stepped through: horizons from its start - `lead_s` in steps of `step_s` to
+// its end + `tail_s` (the flights after an event last on), then `between` proposals on the whole
+// record, then the next pass.
+struct EventHorizonOptions {
+  int plain = 0, between = 4;
+  double step_s = 0.4, lead_s = 0.1, tail_s = 1.0, smooth_s = 0.25, share = 0.1;
+};
+inline StageFn event_horizon_stages(const signal::TimeHistory& target, const EventHorizonOptions& o) {
   auto horizons = std::make_shared<std::vector<double>>();
   auto next = std::make_shared<std::size_t>(0);
-  auto whole_left = std::make_shared<int>(plain);
+  auto whole_left = std::make_shared<int>(o.plain);
   return [=](int, const control::IterationStep&, const control::IterationStep& current) {
     if (*whole_left <= 0 && *next >= horizons->size()) {  // a new pass: find the stretch
-      const auto [from, to] = worst_stretch(target, current.response, smooth_s, share);
+      const auto [from, to] = worst_stretch(target, current.response, o.smooth_s, o.share);
       horizons->clear();
-      for (double h = std::max(step_s, from - before_s); h < to + step_s; h += step_s) horizons->push_back(h);
+      for (double h = std::max(o.step_s, from - o.lead_s); h < to + o.tail_s + 1e-9; h += o.step_s) horizons->push_back(h);
       *next = 0;
       std::printf("      event horizon: the worst stretch %.2f-%.2f s, %zu horizons\n", from, to, horizons->size());
     }
     if (*next < horizons->size()) {
       const double h = (*horizons)[(*next)++];
-      if (*next == horizons->size()) *whole_left = plain;
+      if (*next == horizons->size()) *whole_left = std::max(1, o.between);
       char label[48];
       std::snprintf(label, sizeof label, "T %.2f s", h);
       return Stage{target, horizon_weight(target.samples(), target.sample_rate(), h, 0.0), label};
