@@ -33,7 +33,7 @@
 //                                @event: the same event by event from the measured error alone
 //                                (event_horizon_stages): event_plain=0 whole-record proposals, then
 //                                the worst stretch of the error stepped through, horizons every
-//                                event_step_s=0.4 from its start - event_lead_s=0.1 to its end +
+//                                event_step_s=0.2 from its start - event_lead_s=0.1 to its end +
 //                                event_tail_s=1 (event_smooth_s=0.25, event_share=0.1 find its
 //                                ends), then event_between=4 whole-record proposals, and again
 //     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
@@ -576,7 +576,7 @@ void run_case(const Case& c, const Args& args) {
         EventHorizonOptions eo;
         eo.plain = static_cast<int>(args.num("event_plain", 0));
         eo.between = static_cast<int>(args.num("event_between", 4));
-        eo.step_s = args.num("event_step_s", 0.4);
+        eo.step_s = args.num("event_step_s", 0.2);
         eo.lead_s = args.num("event_lead_s", 0.1);
         eo.tail_s = args.num("event_tail_s", 1.0);
         eo.smooth_s = args.num("event_smooth_s", 0.25);

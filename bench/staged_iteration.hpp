@@ -194,7 +194,7 @@ inline std::pair<double, double> worst_stretch(const signal::TimeHistory& target
 // record, then the next pass.
 struct EventHorizonOptions {
   int plain = 0, between = 4;
-  double step_s = 0.4, lead_s = 0.1, tail_s = 1.0, smooth_s = 0.25, share = 0.1;
+  double step_s = 0.2, lead_s = 0.1, tail_s = 1.0, smooth_s = 0.25, share = 0.1;
 };
 inline StageFn event_horizon_stages(const signal::TimeHistory& target, const EventHorizonOptions& o) {
   auto horizons = std::make_shared<std::vector<double>>();
@@ -206,7 +206,11 @@ inline StageFn event_horizon_stages(const signal::TimeHistory& target, const Eve
       horizons->clear();
       for (double h = std::max(o.step_s, from - o.lead_s); h < to + o.tail_s + 1e-9; h += o.step_s) horizons->push_back(h);
       *next = 0;
-      std::printf("      event horizon: the worst stretch %.2f-%.2f s, %zu horizons\n", from, to, horizons->size());
+      const double fs = target.sample_rate();
+      const Eigen::MatrixXd e = (target.data() - current.response.data()) * signal::rms(target).cwiseInverse().asDiagonal();
+      const auto a = static_cast<Eigen::Index>(from * fs), b = static_cast<Eigen::Index>(to * fs);
+      std::printf("      event horizon: the worst stretch %.2f-%.2f s (%.0f %% of the error energy), %zu horizons\n", from, to,
+                  100.0 * e.middleRows(a, b - a).squaredNorm() / e.squaredNorm(), horizons->size());
     }
     if (*next < horizons->size()) {
       const double h = (*horizons)[(*next)++];
