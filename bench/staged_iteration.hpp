@@ -1,11 +1,12 @@
 #pragma once
 // Two ways out of the trailer's basin that change what each play is asked (issue 16), and the
 // loop that runs them (bench_composite_iteration, strategy keys `<strategy>@horizon`, `@soft`,
-// `@homotopy`):
+// `@event`, `@homotopy`):
 // - time-horizon continuation: the plant is causal, so in a whole-record step the error late in
 //   the record pulls on the early drive. Proposal k counts the error only on [0, T_k] (softly: a
 //   weight decaying beyond T_k), T_k growing per proposal, so the drive is converged from the
-//   start forward and each stretch starts from the right state;
+//   start forward and each stretch starts from the right state; `@event` steps the horizon
+//   finely through the worst stretch of the measured error only (event_horizon_stages);
 // - homotopy on the target: proposal k aims at y0 + lambda_k (y* - y0), y0 the first drive's
 //   response, lambda_k growing to 1, so each step corrects towards a nearby point on a path
 //   instead of jumping to y*.
