@@ -191,8 +191,8 @@ inline std::pair<double, double> worst_stretch(const signal::TimeHistory& target
 // Time-horizon continuation event by event, from the measured error only (a rig can run it):
 // `plain` proposals on the whole record, then the worst stretch of the current drive's error
 // (worst_stretch) is stepped through: horizons from its start - `lead_s` in steps of `step_s` to
-// its end + `tail_s` (the flights after an event last on), then `between` proposals on the whole
-// record, then the next pass.
+// its end + `tail_s` (the flights after an event last on), each tried once more when its play is
+// refused, then `between` proposals on the whole record, then the next pass.
 struct EventHorizonOptions {
   int plain = 0, between = 4;
   double step_s = 0.2, lead_s = 0.1, tail_s = 1.0, smooth_s = 0.25, share = 0.1;
@@ -201,7 +201,8 @@ inline StageFn event_horizon_stages(const signal::TimeHistory& target, const Eve
   auto horizons = std::make_shared<std::vector<double>>();
   auto next = std::make_shared<std::size_t>(0);
   auto whole_left = std::make_shared<int>(o.plain);
-  return [=](int, const control::IterationStep&, const control::IterationStep& current) {
+  auto retried = std::make_shared<bool>(false);
+  return [=](int proposal, const control::IterationStep&, const control::IterationStep& current) {
     if (*whole_left <= 0 && *next >= horizons->size()) {  // a new pass: find the stretch
       const auto [from, to] = worst_stretch(target, current.response, o.smooth_s, o.share);
       horizons->clear();
@@ -213,6 +214,17 @@ inline StageFn event_horizon_stages(const signal::TimeHistory& target, const Eve
       std::printf("      event horizon: the worst stretch %.2f-%.2f s (%.0f %% of the error energy), %zu horizons\n", from, to,
                   100.0 * e.middleRows(a, b - a).squaredNorm() / e.squaredNorm(), horizons->size());
     }
+    // A horizon whose play was refused is tried once more (at the halved step) before the next:
+    // stepping on past a stretch left wrong builds on it.
+    const bool refused = *next > 0 && *next <= horizons->size() && current.iteration != proposal - 1;
+    if (refused && !*retried && (*next < horizons->size() || *whole_left == std::max(1, o.between))) {
+      *retried = true;
+      const double h = (*horizons)[*next - 1];
+      char label[48];
+      std::snprintf(label, sizeof label, "T %.2f s", h);
+      return Stage{target, horizon_weight(target.samples(), target.sample_rate(), h, 0.0), label};
+    }
+    *retried = false;
     if (*next < horizons->size()) {
       const double h = (*horizons)[(*next)++];
       if (*next == horizons->size()) *whole_left = std::max(1, o.between);
