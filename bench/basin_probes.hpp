@@ -20,12 +20,14 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rigdrive::bench {
@@ -34,6 +36,10 @@ namespace rigdrive::bench {
 // the best drive, J v from a finite difference through a private copy of the plant (one offline
 // play per Krylov vector), right-preconditioned by Hinv, GMRES on J Hinv y = e. If this stalls
 // where the model-based Jacobians stall, no better slope will help.
+//
+// With a time weight w (set_time_weight; time_horizon.hpp's remedies) GMRES solves W J Hinv z = W e
+// instead: over its Krylov space it minimizes the weighted residual |W (e - J Hinv z)|, and with w
+// zero beyond a horizon every vector, so the correction, lives on the record up to it.
 class OracleNewton : public control::Strategy {
  public:
   OracleNewton(std::unique_ptr<sim::Plant> plant, control::InverseFn inverse, int krylov, double rel_step, double scale = 1.0)
@@ -42,15 +48,18 @@ class OracleNewton : public control::Strategy {
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inverse_(desired); }
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override {
-    const Eigen::MatrixXd e = desired.data() - best_response.data();
-    auto jvp = [&](const Eigen::MatrixXd& v) {  // J (Hinv v), v response-shaped
+    Eigen::MatrixXd e = desired.data() - best_response.data();
+    if (weight_.size()) e = weight_.asDiagonal() * e;
+    auto jvp = [&](const Eigen::MatrixXd& v) {  // W J (Hinv v), v response-shaped
       signal::TimeHistory dv = best_response;
       dv.data() = v;
       const Eigen::MatrixXd du = inverse_(dv).data();
       const double h = rel_step_ * best_drive.data().norm() / std::max(du.norm(), 1e-300);
       signal::TimeHistory u = best_drive;
       u.data() += h * du;
-      return Eigen::MatrixXd((rig_.play(u).data() - best_response.data()) / h);
+      Eigen::MatrixXd jv = (rig_.play(u).data() - best_response.data()) / h;
+      if (weight_.size()) jv = weight_.asDiagonal() * jv;
+      return jv;
     };
     // GMRES without restart, modified Gram-Schmidt, on vectorized matrices.
     const double beta = e.norm();
@@ -80,6 +89,8 @@ class OracleNewton : public control::Strategy {
     next.data() += scale_ * inverse_(dz).data();
     return next;
   }
+  // Per sample, on the error and on J's answers; empty: none (the plain oracle).
+  void set_time_weight(Eigen::VectorXd w) { weight_ = std::move(w); }
 
  private:
   campaign::OfflineRig rig_;
@@ -87,6 +98,7 @@ class OracleNewton : public control::Strategy {
   int krylov_;
   double rel_step_;
   double scale_;  // < 1: a share of the Newton step, to follow the descent path rather than jump
+  Eigen::VectorXd weight_;
 };
 
 // Any strategy, started from the known drive moved a share `alpha` of the way towards the
@@ -111,6 +123,73 @@ class StartBetween : public WrappedStrategy {
   signal::TimeHistory known_;
   double alpha_;
   std::optional<signal::BandPass> band_;
+};
+
+// Any strategy's first drive wrong only inside the time window [from_s, to_s] (the rest the known
+// drive), or with `outside` only outside it, the mask's edges raised-cosine ramps of `ramp_s`:
+// whether one event's stretch of the first drive is enough to put the iteration in the basin.
+class StartInWindow : public WrappedStrategy {
+ public:
+  StartInWindow(std::shared_ptr<control::Strategy> inner, signal::TimeHistory known, double from_s, double to_s, bool outside,
+                double ramp_s = 0.1)
+      : WrappedStrategy(std::move(inner)), known_(std::move(known)), mask_(known_.samples()) {
+    const double fs = known_.sample_rate();
+    for (Eigen::Index t = 0; t < mask_.size(); ++t) {
+      const double s = static_cast<double>(t) / fs;
+      const double in = std::min(s - from_s, to_s - s);  // > 0 inside, its distance to the nearer edge
+      const double m = in >= ramp_s ? 1.0 : in <= 0 ? 0.0 : 0.5 * (1.0 - std::cos(M_PI * in / ramp_s));
+      mask_[t] = outside ? 1.0 - m : m;
+    }
+  }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    signal::TimeHistory d = WrappedStrategy::first_drive(desired);
+    d.data() = known_.data() + mask_.asDiagonal() * (d.data() - known_.data());
+    return d;
+  }
+
+ private:
+  signal::TimeHistory known_;
+  Eigen::VectorXd mask_;
+};
+
+// A floor under the pads where their tires fly: measured, the trailer's basin is one stretch
+// where the steps have pulled the right pad 100-160 mm below the first drive while its tire is in
+// the air, where the target's is on its pad. In flight the pad has no gain, so no tangent pulls
+// it back up. Here every proposal's pad is kept at or above the first drive minus `margin` in
+// the samples where that pad's tire is off under the best drive (a rig would read that from its
+// load cells; here from a private copy of the plant), so that the tire lands again and the pad
+// regains its gain. The target's own flights need the pads somewhat below the first drive, hence
+// the margin.
+class FlightFloor : public WrappedStrategy {
+ public:
+  FlightFloor(std::shared_ptr<control::Strategy> inner, std::unique_ptr<sim::Plant> plant, double margin)
+      : WrappedStrategy(std::move(inner)), plant_(std::move(plant)), margin_(margin) {}
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    first_ = WrappedStrategy::first_drive(desired);
+    return first_;
+  }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    signal::TimeHistory next = WrappedStrategy::propose(desired, best_drive, best_response);
+    const Eigen::MatrixXd off = flight_map(*plant_, best_drive, 0);
+    long raised = 0;
+    for (Eigen::Index ch = 0; ch < next.channels(); ++ch) {
+      for (Eigen::Index t = 0; t < next.samples(); ++t) {
+        const double floor = first_(t, ch) - margin_;
+        if (off(t, ch) > 0 && next(t, ch) < floor) {
+          next(t, ch) = floor;
+          ++raised;
+        }
+      }
+    }
+    std::printf("      flight floor: %ld samples raised to the first drive - %.0f mm\n", raised, 1e3 * margin_);
+    return next;
+  }
+
+ private:
+  std::unique_ptr<sim::Plant> plant_;
+  double margin_;
+  signal::TimeHistory first_;
 };
 
 // Flight clearance, with the known drive's flight map (a diagnostic upper bound: a rig does not

@@ -23,6 +23,22 @@
 //                                  (0: unswitched, the control); gn-strut-gated: and gated by
 //                                  contact as gn-gated; oracle_krylov=20 oracle_step=1e-4 oracle_scale=1,
 //                                  the share of each Newton step taken)
+//                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
+//                                (staged_iteration.hpp): the error counted up to T_k only,
+//                                horizon_first_s=horizon_grow_s=target_s/5 (grow 0: a fixed
+//                                horizon, a diagnostic; horizon_list=T1,T2,..: T_k listed, then the
+//                                whole record; soft: beyond T_k
+//                                weighted by exp(-(t - T_k)/horizon_decay_s), 2 s); or aimed at
+//                                y0 + lambda_k (y* - y0), homotopy=0.25,0.5,0.75,1 per proposal
+//                                @event: the same event by event from the measured error alone
+//                                (event_horizon_stages): event_plain=0 whole-record proposals, then
+//                                the worst stretch of the error stepped through, horizons every
+//                                event_step_s=0.2 from its start - event_lead_s=0.1 to its end +
+//                                event_tail_s=1 (event_smooth_s=0.25, event_share=0.1 find its
+//                                ends), then event_between=4 whole-record proposals, and again
+//     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
+//                                road's bumps/potholes and the target's flights (event_residual.hpp)
+//     dump_window=from,to dump_stride=2   the best drive's samples there beside the known and first ones
 //     gn_lambda=1e-3 gn_order=0 gn_cg=60 gn_window=-24,0,3 gn_focus=0.5 gn_noise=1 gn_secants=6 gn_svr_secants=0 gn_segment_s=0 gn_gain=0
 //                                Gauss-Newton through the forward composite model: LM damping
 //                                (on du or, order 1, its differences),
@@ -55,6 +71,10 @@
 //                                servo loop, 30 Hz on the simulated rigs; 0: no lag); lift_explain=1:
 //                                which nonlinearity keeps it from explaining the target
 //                                (explain_target, a diagnostic on plant variants)
+//     start_window=from,to start_window_out=0   the first drive wrong only inside [from, to] s (the
+//                                known drive elsewhere; out=1: only outside it): one event's basin
+//     flight_floor=0             > 0 [m]: where a tire flies under the best drive, each proposal's
+//                                pad kept at or above the first drive minus this (FlightFloor)
 //     start=1                    every strategy's first drive moved to known + start x (own - known):
 //                                0 starts at the known drive (the basin test; see StartBetween)
 //     C=1 eps=0.05 points=1000   psi's SVR and its points per record
@@ -64,7 +84,9 @@
 #include "basin_probes.hpp"
 #include "bench_args.hpp"
 #include "contact_map.hpp"
+#include "event_residual.hpp"
 #include "lift_model.hpp"
+#include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
@@ -421,7 +443,19 @@ void run_case(const Case& c, const Args& args) {
   }
 
   std::vector<Row> rows;
-  for (const std::string& key : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
+  // events=1: the best drive's error by the road's event windows (event_residual.hpp).
+  std::vector<EventWindow> events;
+  if (args.num("events", 0) > 0) {
+    events = road_event_windows(road, rig.drive_channels(), off, args.num("event_before_s", 0.2), args.num("event_after_s", 0.6));
+  }
+  for (const std::string& entry : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
+    // <strategy>@<remedy>: the strategy run through staged_iterate (staged_iteration.hpp).
+    const std::string key = entry.substr(0, entry.find('@'));
+    const std::string remedy = entry.find('@') == std::string::npos ? "" : entry.substr(entry.find('@') + 1);
+    if (!remedy.empty() && remedy != "horizon" && remedy != "soft" && remedy != "homotopy" && remedy != "event") {
+      std::fprintf(stderr, "bench_composite_iteration: unknown remedy '%s' (horizon, soft, homotopy, event)\n", remedy.c_str());
+      std::exit(2);
+    }
     std::unique_ptr<control::Strategy> s;
     control::IterationOptions o = it;
     o.gain = gain;
@@ -511,6 +545,15 @@ void run_case(const Case& c, const Args& args) {
     } else if (alpha != 1.0) {
       first = std::make_shared<StartBetween>(first, truth, alpha);
     }
+    if (const auto w = split(args.text("start_window", "")); !w.empty()) {
+      if (w.size() != 2 || !(std::atof(w[0].c_str()) < std::atof(w[1].c_str()))) {
+        std::fprintf(stderr, "bench_composite_iteration: start_window=from,to [s] with from < to\n");
+        std::exit(2);
+      }
+      first = std::make_shared<StartInWindow>(first, truth, std::atof(w[0].c_str()), std::atof(w[1].c_str()),
+                                              args.num("start_window_out", 0) > 0);
+    }
+    if (args.num("flight_floor", 0) > 0) first = std::make_shared<FlightFloor>(first, c.plant(), args.num("flight_floor", 0));
     if (args.num("event_iterations", 0) > 0) {
       const auto ramp = static_cast<Eigen::Index>(std::lround(args.num("flight_ramp_s", 0.02) * fs));
       const Eigen::VectorXd near = flight_map(rig.plant(), truth, ramp).rowwise().maxCoeff();
@@ -521,9 +564,55 @@ void run_case(const Case& c, const Args& args) {
       first = std::make_shared<FlightClearance>(first, flight_map(rig.plant(), truth, ramp), args.num("flight_drop", 0),
                                                 args.num("flight_hold", 0) > 0);
     }
-    Row row{inner->name(), {}, 0, 0, 0, 0};
+    Row row{inner->name() + (remedy.empty() ? "" : "@" + remedy), {}, 0, 0, 0, 0};
     const std::vector<std::string> levels = split(args.text("levels", ""));
-    if (levels.empty()) {
+    if (!remedy.empty()) {
+      if (o.gain) {
+        std::fprintf(stderr, "bench_composite_iteration: %s: a remedy runs full steps, not with the gain schedule\n", entry.c_str());
+        std::exit(2);
+      }
+      StageFn stages;
+      if (remedy == "event") {
+        EventHorizonOptions eo;
+        eo.plain = static_cast<int>(args.num("event_plain", 0));
+        eo.between = static_cast<int>(args.num("event_between", 4));
+        eo.step_s = args.num("event_step_s", 0.2);
+        eo.lead_s = args.num("event_lead_s", 0.1);
+        eo.tail_s = args.num("event_tail_s", 1.0);
+        eo.smooth_s = args.num("event_smooth_s", 0.25);
+        eo.share = args.num("event_share", 0.1);
+        if (!(eo.step_s > 0) || !(eo.smooth_s > 0) || !(eo.share > 0 && eo.share < 1) || eo.plain < 0) {
+          std::fprintf(stderr, "bench_composite_iteration: @event needs event_step_s, event_smooth_s > 0, event_share in (0, 1), event_plain >= 0\n");
+          std::exit(2);
+        }
+        stages = event_horizon_stages(a, eo);
+      } else if (remedy == "homotopy") {
+        std::vector<double> lambdas;
+        for (const auto& l : split(args.text("homotopy", "0.25,0.5,0.75,1"))) lambdas.push_back(std::atof(l.c_str()));
+        if (lambdas.empty() || !std::all_of(lambdas.begin(), lambdas.end(), [](double l) { return l > 0 && l <= 1; })) {
+          std::fprintf(stderr, "bench_composite_iteration: homotopy= needs lambdas in (0, 1]\n");
+          std::exit(2);
+        }
+        stages = homotopy_stages(a, lambdas);
+      } else {
+        const double grow = args.num("horizon_grow_s", a.duration() / 5.0);
+        const double decay = remedy == "soft" ? args.num("horizon_decay_s", 2.0) : 0.0;
+        if (!(grow >= 0) || (remedy == "soft" && !(decay > 0))) {
+          std::fprintf(stderr, "bench_composite_iteration: horizon_grow_s must be >= 0 (0: a fixed horizon) and (soft) horizon_decay_s > 0\n");
+          std::exit(2);
+        }
+        std::vector<double> listed;
+        for (const auto& h : split(args.text("horizon_list", ""))) listed.push_back(std::atof(h.c_str()));
+        stages = horizon_stages(a, args.num("horizon_first_s", grow), grow, decay, listed);
+      }
+      row.result = staged_iterate(rig, *first, dynamic_cast<OracleNewton*>(inner.get()), a, o, stages,
+                                  [&](const control::IterationStep& st, const Stage& stage, double stage_m) {
+                                    std::printf("  %-24s iter %2d  %-12s max m_i %.4f%s (the stage's %.4f)  compute %5.1f s  [%.0f s]\n",
+                                                row.name.c_str(), st.iteration, stage.label.c_str(), st.max_error_ratio(),
+                                                st.accepted ? " " : "*", stage_m, st.seconds_computing, secs());
+                                    std::fflush(stdout);
+                                  });
+    } else if (levels.empty()) {
       row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
         std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
                     st.accepted ? " " : "*", st.seconds_computing, secs());
@@ -546,6 +635,15 @@ void run_case(const Case& c, const Args& args) {
     print_liftoff_match("best drive", rig.plant(), row.result.best_step().drive, off);
     print_flight_offset("first drive", row.result.steps.front().drive, truth, off);
     print_flight_offset("best drive", row.result.best_step().drive, truth, off);
+    if (const auto w = split(args.text("dump_window", "")); w.size() == 2) {
+      print_window_samples(std::atof(w[0].c_str()), std::atof(w[1].c_str()), static_cast<int>(args.num("dump_stride", 2)), a,
+                           row.result.best_step().response, truth, row.result.steps.front().drive, row.result.best_step().drive,
+                           flight_map(rig.plant(), truth, 0), flight_map(rig.plant(), row.result.best_step().drive, 0));
+    }
+    if (!events.empty()) {
+      print_event_residual(row.name, events, a, row.result.best_step().response, row.result.best_step().drive, truth, off,
+                           liftoff_samples(rig.plant(), row.result.best_step().drive));
+    }
     rows.push_back(std::move(row));
   }
 
