@@ -7,6 +7,7 @@
 // by level.
 
 #include "contact_map.hpp"
+#include "short_play.hpp"
 #include "wrapped_strategy.hpp"
 
 #include "rigdrive/campaign/offline_rig.hpp"
@@ -26,6 +27,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -44,21 +46,58 @@ class OracleNewton : public control::Strategy {
  public:
   OracleNewton(std::unique_ptr<sim::Plant> plant, control::InverseFn inverse, int krylov, double rel_step, double scale = 1.0)
       : rig_(std::move(plant)), inverse_(std::move(inverse)), krylov_(krylov), rel_step_(rel_step), scale_(scale) {}
-  std::string name() const override { return "oracle-newton"; }
+  std::string name() const override { return name_; }
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return inverse_(desired); }
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override {
+    // With a short probe and a window set (a stretch stage): J v from short plays of
+    // [window - lead, horizon) as a rig would make them, the error and the answers counted from
+    // the window on, the correction kept there (its start a 0.05 s raised cosine).
+    const bool short_probe = probe_ && window_from_s_ >= 0 && weight_.size();
+    Eigen::VectorXd counted = weight_, mask;
+    Eigen::MatrixXd base;
+    Eigen::Index from = 0, end = best_drive.samples(), first = 0, ramp = 0;
+    const Eigen::VectorXd noise_scale = signal::rms(best_response);
+    auto probe_play = [&](const signal::TimeHistory& u) {
+      Eigen::MatrixXd y = Eigen::MatrixXd::Zero(u.samples(), best_response.channels());
+      y.middleRows(std::max<Eigen::Index>(0, first), end - std::max<Eigen::Index>(0, first)) = short_play(rig_, u, first, end, ramp, &short_seconds_);
+      add_probe_noise(y, noise_scale, probe_->noise, rng_);
+      ++short_plays_;
+      return y;
+    };
+    if (short_probe) {
+      const double fs = best_drive.sample_rate();
+      while (end > 0 && weight_[end - 1] <= 0) --end;
+      from = static_cast<Eigen::Index>(std::lround(window_from_s_ * fs));
+      first = from - static_cast<Eigen::Index>(std::lround(probe_->lead_s * fs));
+      ramp = static_cast<Eigen::Index>(std::lround(probe_->ramp_s * fs));
+      mask = window_mask(best_drive.samples(), from, end, static_cast<Eigen::Index>(std::lround(0.05 * fs)));
+      counted.head(from).setZero();
+      if (!probe_->central) base = probe_play(best_drive);
+    }
     Eigen::MatrixXd e = desired.data() - best_response.data();
-    if (weight_.size()) e = weight_.asDiagonal() * e;
+    if (counted.size()) e = counted.asDiagonal() * e;
     auto jvp = [&](const Eigen::MatrixXd& v) {  // W J (Hinv v), v response-shaped
       signal::TimeHistory dv = best_response;
       dv.data() = v;
-      const Eigen::MatrixXd du = inverse_(dv).data();
-      const double h = rel_step_ * best_drive.data().norm() / std::max(du.norm(), 1e-300);
-      signal::TimeHistory u = best_drive;
-      u.data() += h * du;
-      Eigen::MatrixXd jv = (rig_.play(u).data() - best_response.data()) / h;
-      if (weight_.size()) jv = weight_.asDiagonal() * jv;
+      Eigen::MatrixXd du = inverse_(dv).data();
+      Eigen::MatrixXd jv;
+      if (short_probe) {
+        du = mask.asDiagonal() * du;
+        const double h = probe_->rel_step * best_drive.data().middleRows(from, end - from).norm() / std::max(du.norm(), 1e-300);
+        signal::TimeHistory up = best_drive, down = best_drive;
+        up.data() += h * du;
+        down.data() -= h * du;
+        jv = probe_->central ? Eigen::MatrixXd((probe_play(up) - probe_play(down)) / (2 * h)) : Eigen::MatrixXd((probe_play(up) - base) / h);
+      } else {
+        const double h = rel_step_ * best_drive.data().norm() / std::max(du.norm(), 1e-300);
+        signal::TimeHistory u = best_drive;
+        u.data() += h * du;
+        jv = (rig_.play(u).data() - best_response.data()) / h;
+        ++full_plays_;
+        full_seconds_ += u.duration();
+      }
+      if (counted.size()) jv = counted.asDiagonal() * jv;
       return jv;
     };
     // GMRES without restart, modified Gram-Schmidt, on vectorized matrices.
@@ -81,14 +120,25 @@ class OracleNewton : public control::Strategy {
     const Eigen::VectorXd y = Hh.topLeftCorner(k + 1, k).colPivHouseholderQr().solve(rhs);
     Eigen::MatrixXd z = Eigen::MatrixXd::Zero(e.rows(), e.cols());
     for (int i = 0; i < k; ++i) z += y[i] * V[static_cast<std::size_t>(i)];
-    std::printf("      oracle-newton: %d Krylov vectors, linearized residual %.3g of |e|\n", k,
-                (Hh.topLeftCorner(k + 1, k) * y - rhs).norm() / beta);
+    std::printf("      oracle-newton%s: %d Krylov vectors, linearized residual %.3g of |e|; probes so far: %d short plays (%.0f s), %d full "
+                "plays (%.0f s)\n",
+                short_probe ? " (short plays)" : "", k, (Hh.topLeftCorner(k + 1, k) * y - rhs).norm() / beta, short_plays_, short_seconds_,
+                full_plays_, full_seconds_);
     signal::TimeHistory dz = best_response;
     dz.data() = z;
+    Eigen::MatrixXd dd = inverse_(dz).data();
+    if (short_probe) dd = mask.asDiagonal() * dd;
     signal::TimeHistory next = best_drive;
-    next.data() += scale_ * inverse_(dz).data();
+    next.data() += scale_ * dd;
     return next;
   }
+  // J v from short plays in the stretch stages (set_window_from), as a rig would measure it.
+  void use_short_probe(const ShortProbe& p, std::string name) {
+    probe_ = p;
+    name_ = std::move(name);
+  }
+  // Where the stage's stretch starts [s]; < 0: no stretch (the whole record, plain probes).
+  void set_window_from(double s) { window_from_s_ = s; }
   // Per sample, on the error and on J's answers; empty: none (the plain oracle).
   void set_time_weight(Eigen::VectorXd w) { weight_ = std::move(w); }
 
@@ -99,6 +149,12 @@ class OracleNewton : public control::Strategy {
   double rel_step_;
   double scale_;  // < 1: a share of the Newton step, to follow the descent path rather than jump
   Eigen::VectorXd weight_;
+  std::string name_ = "oracle-newton";
+  std::optional<ShortProbe> probe_;
+  double window_from_s_ = -1;
+  std::mt19937 rng_{16};
+  int short_plays_ = 0, full_plays_ = 0;
+  double short_seconds_ = 0, full_seconds_ = 0;
 };
 
 // Any strategy, started from the known drive moved a share `alpha` of the way towards the

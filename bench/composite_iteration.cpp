@@ -22,7 +22,15 @@
 //                                  strut_ridge=1e-3 (the per-state FIRs' ridge; on H's residual)
 //                                  (0: unswitched, the control); gn-strut-gated: and gated by
 //                                  contact as gn-gated; oracle_krylov=20 oracle_step=1e-4 oracle_scale=1,
-//                                  the share of each Newton step taken)
+//                                  the share of each Newton step taken; oracle-rig: the same, but in
+//                                  @event's stretch stages J v from short plays of the stretch as a
+//                                  rig would make them (short_play.hpp): probe_lead_s=1 of drive
+//                                  before it, ramped in from rest over probe_ramp_s=0.25, a step of
+//                                  probe_step=0.01 of the drive's rms there, probe_central=0,
+//                                  probe_noise=0 (a share of each channel's rms); on the whole
+//                                  record the plain oracle's full plays)
+//     probe_check=1 probe_check_leads=0.5,1,2   short plays of the first drive's worst stretch
+//                                against the full play (response and finite difference there)
 //                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
 //                                (staged_iteration.hpp): the error counted up to T_k only,
 //                                horizon_first_s=horizon_grow_s=target_s/5 (grow 0: a fixed
@@ -386,6 +394,23 @@ void run_case(const Case& c, const Args& args) {
   linear_first.data() = signal::band_pass(linear_first.data(), fs, it.correction_band);
   const double linear_distance = (linear_first.data() - truth.data()).norm();
 
+  // probe_check=1: how well short plays of the first drive's worst stretch reproduce the full
+  // play there (short_play.hpp), at the linear first drive and the known one, along the linear
+  // correction Hinv (y* - y) masked to the stretch.
+  if (args.num("probe_check", 0) > 0) {
+    const signal::TimeHistory y1 = rig.play(linear_first);
+    const auto [from, to] = worst_stretch(a, y1, args.num("event_smooth_s", 0.25), args.num("event_share", 0.1));
+    signal::TimeHistory e1 = a;
+    e1.data() -= y1.data();
+    std::vector<double> leads;
+    for (const auto& l : split(args.text("probe_check_leads", "0.5,1,2"))) leads.push_back(std::atof(l.c_str()));
+    const char* names[] = {"first drive", "known drive"};
+    const signal::TimeHistory* drives[] = {&linear_first, &truth};
+    print_short_play_check(rig, a, names, drives, 2, ident.model.apply(e1).data(), from, to, leads.data(), static_cast<int>(leads.size()),
+                           args.num("probe_ramp_s", 0.25), args.num("probe_step", 0.01));
+    std::printf("  [%.1f s]\n", secs());
+  }
+
   // first_from=lift: the forward model with the tires' liftoff (lift_model.hpp), from the noise run.
   std::shared_ptr<const LiftModel> lift;
   if (const std::string from = args.text("first_from", ""); !from.empty() && from != "pc" && from != "lift") {
@@ -494,10 +519,24 @@ void run_case(const Case& c, const Args& args) {
           args.num("verbose", 0) > 0 ? control::Log{[](const std::string& m) { std::printf("      %s\n", m.c_str()); }} : control::Log{},
           label);
       if (args.num("gn_gain", 0) <= 0) o.gain.reset();
-    } else if (key == "oracle") {
-      s = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
-                                         static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4),
-                                         args.num("oracle_scale", 1.0));
+    } else if (key == "oracle" || key == "oracle-rig") {
+      auto oracle = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                   static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4),
+                                                   args.num("oracle_scale", 1.0));
+      if (key == "oracle-rig") {
+        ShortProbe p;
+        p.lead_s = args.num("probe_lead_s", 1.0);
+        p.ramp_s = args.num("probe_ramp_s", 0.25);
+        p.rel_step = args.num("probe_step", 0.01);
+        p.noise = args.num("probe_noise", 0.0);
+        p.central = args.num("probe_central", 0) > 0;
+        if (!(p.lead_s >= 0) || !(p.ramp_s > 0) || !(p.rel_step > 0) || !(p.noise >= 0)) {
+          std::fprintf(stderr, "bench_composite_iteration: oracle-rig needs probe_lead_s >= 0, probe_ramp_s > 0, probe_step > 0, probe_noise >= 0\n");
+          std::exit(2);
+        }
+        oracle->use_short_probe(p, "oracle-rig");
+      }
+      s = std::move(oracle);
       o.gain.reset();
     } else if (key == "gn-gated") {
       s = std::make_unique<GatedGaussNewton>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, c.plant(),

@@ -39,6 +39,7 @@ struct Stage {
   signal::TimeHistory target;
   Eigen::VectorXd weight;
   std::string label;
+  double window_from_s = -1;  // @event's stretch stages: where the stretch starts (a short probe's window); else -1
 };
 // `current`: the drive the proposal starts from (the stage's best so far).
 using StageFn = std::function<Stage(int proposal, const control::IterationStep& first, const control::IterationStep& current)>;
@@ -107,6 +108,7 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
     signal::TimeHistory asked = stage.target;
     if (oracle) {
       oracle->set_time_weight(stage.weight);
+      oracle->set_window_from(stage.window_from_s);
     } else if (stage.weight.size()) {
       asked.data() = from.response.data() + stage.weight.asDiagonal() * (stage.target.data() - from.response.data());
     }
@@ -130,7 +132,10 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       break;
     }
   }
-  if (oracle) oracle->set_time_weight({});
+  if (oracle) {
+    oracle->set_time_weight({});
+    oracle->set_window_from(-1);
+  }
   result.converged = (result.best_step().error_ratio.array() <= opt.tau).all();
   return result;
 }
@@ -222,7 +227,7 @@ inline StageFn event_horizon_stages(const signal::TimeHistory& target, const Eve
       const double h = (*horizons)[*next - 1];
       char label[48];
       std::snprintf(label, sizeof label, "T %.2f s", h);
-      return Stage{target, horizon_weight(target.samples(), target.sample_rate(), h, 0.0), label};
+      return Stage{target, horizon_weight(target.samples(), target.sample_rate(), h, 0.0), label, horizons->front()};
     }
     *retried = false;
     if (*next < horizons->size()) {
@@ -230,7 +235,7 @@ inline StageFn event_horizon_stages(const signal::TimeHistory& target, const Eve
       if (*next == horizons->size()) *whole_left = std::max(1, o.between);
       char label[48];
       std::snprintf(label, sizeof label, "T %.2f s", h);
-      return Stage{target, horizon_weight(target.samples(), target.sample_rate(), h, 0.0), label};
+      return Stage{target, horizon_weight(target.samples(), target.sample_rate(), h, 0.0), label, horizons->front()};
     }
     --*whole_left;
     return Stage{target, {}, "whole"};
