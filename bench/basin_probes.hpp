@@ -51,8 +51,8 @@ class OracleNewton : public control::Strategy {
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override {
     // With a short probe and a window set (a stretch stage): J v from short plays of
-    // [window - lead, horizon) as a rig would make them, the error and the answers counted from
-    // the window on, the correction kept there (its start a 0.05 s raised cosine).
+    // [window - back - lead, horizon) as a rig would make them, the error and the answers counted
+    // from window - back on, the correction kept there (its start a 0.05 s raised cosine).
     const bool short_probe = probe_ && window_from_s_ >= 0 && weight_.size();
     Eigen::VectorXd counted = weight_, mask;
     Eigen::MatrixXd base;
@@ -68,7 +68,7 @@ class OracleNewton : public control::Strategy {
     if (short_probe) {
       const double fs = best_drive.sample_rate();
       while (end > 0 && weight_[end - 1] <= 0) --end;
-      from = static_cast<Eigen::Index>(std::lround(window_from_s_ * fs));
+      from = std::max<Eigen::Index>(0, static_cast<Eigen::Index>(std::lround((window_from_s_ - probe_->back_s) * fs)));
       first = from - static_cast<Eigen::Index>(std::lround(probe_->lead_s * fs));
       ramp = static_cast<Eigen::Index>(std::lround(probe_->ramp_s * fs));
       mask = window_mask(best_drive.samples(), from, end, static_cast<Eigen::Index>(std::lround(0.05 * fs)));
@@ -102,6 +102,7 @@ class OracleNewton : public control::Strategy {
     };
     // GMRES without restart, modified Gram-Schmidt, on vectorized matrices.
     const double beta = e.norm();
+    if (!(beta > 0)) return best_drive;  // nothing counted: nothing to correct
     std::vector<Eigen::MatrixXd> V{e / beta};
     Eigen::MatrixXd Hh = Eigen::MatrixXd::Zero(krylov_ + 1, krylov_);
     int k = 0;

@@ -24,7 +24,8 @@
 //                                  contact as gn-gated; oracle_krylov=20 oracle_step=1e-4 oracle_scale=1,
 //                                  the share of each Newton step taken; oracle-rig: the same, but in
 //                                  @event's stretch stages J v from short plays of the stretch as a
-//                                  rig would make them (short_play.hpp): probe_lead_s=1 of drive
+//                                  rig would make them (short_play.hpp), the error counted from
+//                                  probe_back_s=0.5 before the first horizon: probe_lead_s=1 of drive
 //                                  before it, ramped in from rest over probe_ramp_s=0.25, a step of
 //                                  probe_step=0.01 of the drive's rms there, probe_central=0,
 //                                  probe_noise=0 (a share of each channel's rms); on the whole
@@ -525,12 +526,13 @@ void run_case(const Case& c, const Args& args) {
                                                    args.num("oracle_scale", 1.0));
       if (key == "oracle-rig") {
         ShortProbe p;
+        p.back_s = args.num("probe_back_s", 0.5);
         p.lead_s = args.num("probe_lead_s", 1.0);
         p.ramp_s = args.num("probe_ramp_s", 0.25);
         p.rel_step = args.num("probe_step", 0.01);
         p.noise = args.num("probe_noise", 0.0);
         p.central = args.num("probe_central", 0) > 0;
-        if (!(p.lead_s >= 0) || !(p.ramp_s > 0) || !(p.rel_step > 0) || !(p.noise >= 0)) {
+        if (!(p.back_s >= 0) || !(p.lead_s >= 0) || !(p.ramp_s > 0) || !(p.rel_step > 0) || !(p.noise >= 0)) {
           std::fprintf(stderr, "bench_composite_iteration: oracle-rig needs probe_lead_s >= 0, probe_ramp_s > 0, probe_step > 0, probe_noise >= 0\n");
           std::exit(2);
         }

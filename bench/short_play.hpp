@@ -45,12 +45,13 @@ inline Eigen::VectorXd window_mask(Eigen::Index samples, Eigen::Index from, Eige
   return m;
 }
 
-// How a rig's probe plays are made: lead-in and ramp [s], the step as a share of the drive's RMS
+// How a rig's probe plays are made: the error counted from `back_s` before the stretch stage's
+// first horizon (that horizon itself would count nothing), lead-in and ramp [s], the step as a share of the drive's RMS
 // on the probed stretch, central differences (two plays per vector instead of one plus a base),
 // and measurement noise on each response sample, as a share of that channel's RMS (0: none, as
 // the offline rig adds none).
 struct ShortProbe {
-  double lead_s = 1.0, ramp_s = 0.25, rel_step = 0.01, noise = 0.0;
+  double back_s = 0.5, lead_s = 1.0, ramp_s = 0.25, rel_step = 0.01, noise = 0.0;
   bool central = false;
 };
 
