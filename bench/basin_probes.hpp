@@ -53,7 +53,7 @@ class OracleNewton : public control::Strategy {
     // With a short probe and a window set (a stretch stage): J v from short plays of
     // [window - back - lead, horizon) as a rig would make them, the error and the answers counted
     // from window - back on, the correction kept there (its start a 0.05 s raised cosine).
-    const bool short_probe = probe_ && window_from_s_ >= 0 && weight_.size();
+    const bool short_probe = in_stretch();
     Eigen::VectorXd counted = weight_, mask;
     Eigen::MatrixXd base;
     Eigen::Index from = 0, end = best_drive.samples(), first = 0, ramp = 0;
@@ -140,6 +140,7 @@ class OracleNewton : public control::Strategy {
   }
   // Where the stage's stretch starts [s]; < 0: no stretch (the whole record, plain probes).
   void set_window_from(double s) { window_from_s_ = s; }
+  bool in_stretch() const { return probe_ && window_from_s_ >= 0 && weight_.size(); }
   // Per sample, on the error and on J's answers; empty: none (the plain oracle).
   void set_time_weight(Eigen::VectorXd w) { weight_ = std::move(w); }
 
@@ -156,6 +157,33 @@ class OracleNewton : public control::Strategy {
   std::mt19937 rng_{16};
   int short_plays_ = 0, full_plays_ = 0;
   double short_seconds_ = 0, full_seconds_ = 0;
+};
+
+// oracle-rig with probe_whole=gn-secant: the short-probe oracle in @event's stretch stages, another
+// strategy on the whole record, so that no full play is spent on probing the tangent. Both see
+// every play (the secants are the plays').
+class StretchOracle : public control::Strategy {
+ public:
+  StretchOracle(std::unique_ptr<OracleNewton> oracle, std::unique_ptr<control::Strategy> whole)
+      : oracle_(std::move(oracle)), whole_(std::move(whole)) {}
+  std::string name() const override { return oracle_->name() + "+" + whole_->name(); }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    oracle_->first_drive(desired);
+    return whole_->first_drive(desired);
+  }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override {
+    oracle_->observe(drive, response);
+    whole_->observe(drive, response);
+  }
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    return oracle_->in_stretch() ? oracle_->propose(desired, best_drive, best_response) : whole_->propose(desired, best_drive, best_response);
+  }
+  OracleNewton& oracle() { return *oracle_; }
+
+ private:
+  std::unique_ptr<OracleNewton> oracle_;
+  std::unique_ptr<control::Strategy> whole_;
 };
 
 // Any strategy, started from the known drive moved a share `alpha` of the way towards the

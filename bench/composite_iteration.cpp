@@ -29,7 +29,8 @@
 //                                  before it, ramped in from rest over probe_ramp_s=0.25, a step of
 //                                  probe_step=0.01 of the drive's rms there, probe_central=0,
 //                                  probe_noise=0 (a share of each channel's rms); on the whole
-//                                  record the plain oracle's full plays)
+//                                  record the plain oracle's full plays, or with
+//                                  probe_whole=gn-secant (gn-linear) that strategy's steps)
 //     probe_check=1 probe_check_leads=0.5,1,2   short plays of the first drive's worst stretch
 //                                against the full play (response and finite difference there)
 //                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
@@ -474,6 +475,29 @@ void run_case(const Case& c, const Args& args) {
   if (args.num("events", 0) > 0) {
     events = road_event_windows(road, rig.drive_channels(), off, args.num("event_before_s", 0.2), args.num("event_after_s", 0.6));
   }
+  // gn, gn-secant, gn-linear (also oracle-rig's whole-record stages with probe_whole=gn-secant).
+  auto make_gn = [&](const std::string& gkey) -> std::unique_ptr<control::Strategy> {
+    // Gauss-Newton through the forward composite model (control/forward_composite.hpp): gn with
+    // the residual SVR on drive lags, gn-secant with the plays' secants instead, gn-linear H alone.
+    control::GaussNewtonOptions g;
+    g.lambda = args.num("gn_lambda", 1e-3);
+    g.cg_iterations = static_cast<int>(args.num("gn_cg", 60));
+    g.damping_order = static_cast<int>(args.num("gn_order", 0));
+    g.secant_segment_s = args.num("gn_segment_s", 0.0);
+    g.residual_model = gkey == "gn";
+    g.secants = gkey == "gn-secant" ? static_cast<int>(args.num("gn_secants", 6)) : static_cast<int>(args.num("gn_svr_secants", 0));
+    control::NonlinearOptions fnl = nl;
+    const auto w = split(args.text("gn_window", "-24,0,3"));
+    fnl.window = {.first_lag = std::atoi(w.at(0).c_str()), .last_lag = std::atoi(w.at(1).c_str()), .stride = std::atoi(w.at(2).c_str())};
+    fnl.residual_focus = args.num("gn_focus", 0.5);
+    control::TrainingSet fd(fnl);
+    if (g.residual_model && args.num("gn_noise", 1) > 0) control::add_forward_record(fd, forward.fir(), n, r, true);
+    const std::string label = gkey == "gn" ? "gauss-newton" : gkey == "gn-secant" ? "gauss-newton-secant" : "gauss-newton-linear";
+    return std::make_unique<control::GaussNewtonForward>(
+        forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, std::move(fd), g,
+        args.num("verbose", 0) > 0 ? control::Log{[](const std::string& m) { std::printf("      %s\n", m.c_str()); }} : control::Log{},
+        label);
+  };
   for (const std::string& entry : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
     // <strategy>@<remedy>: the strategy run through staged_iterate (staged_iteration.hpp).
     const std::string key = entry.substr(0, entry.find('@'));
@@ -499,26 +523,7 @@ void run_case(const Case& c, const Args& args) {
     } else if (key == "oad") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0, control::Log{}, control::AdaptUpdate::model_difference);
     } else if (key == "gn" || key == "gn-secant" || key == "gn-linear") {
-      // Gauss-Newton through the forward composite model (control/forward_composite.hpp): gn with
-      // the residual SVR on drive lags, gn-secant with the plays' secants instead, gn-linear H alone.
-      control::GaussNewtonOptions g;
-      g.lambda = args.num("gn_lambda", 1e-3);
-      g.cg_iterations = static_cast<int>(args.num("gn_cg", 60));
-      g.damping_order = static_cast<int>(args.num("gn_order", 0));
-      g.secant_segment_s = args.num("gn_segment_s", 0.0);
-      g.residual_model = key == "gn";
-      g.secants = key == "gn-secant" ? static_cast<int>(args.num("gn_secants", 6)) : static_cast<int>(args.num("gn_svr_secants", 0));
-      control::NonlinearOptions fnl = nl;
-      const auto w = split(args.text("gn_window", "-24,0,3"));
-      fnl.window = {.first_lag = std::atoi(w.at(0).c_str()), .last_lag = std::atoi(w.at(1).c_str()), .stride = std::atoi(w.at(2).c_str())};
-      fnl.residual_focus = args.num("gn_focus", 0.5);
-      control::TrainingSet fd(fnl);
-      if (g.residual_model && args.num("gn_noise", 1) > 0) control::add_forward_record(fd, forward.fir(), n, r, true);
-      const std::string label = key == "gn" ? "gauss-newton" : key == "gn-secant" ? "gauss-newton-secant" : "gauss-newton-linear";
-      s = std::make_unique<control::GaussNewtonForward>(
-          forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, std::move(fd), g,
-          args.num("verbose", 0) > 0 ? control::Log{[](const std::string& m) { std::printf("      %s\n", m.c_str()); }} : control::Log{},
-          label);
+      s = make_gn(key);
       if (args.num("gn_gain", 0) <= 0) o.gain.reset();
     } else if (key == "oracle" || key == "oracle-rig") {
       auto oracle = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
@@ -538,7 +543,15 @@ void run_case(const Case& c, const Args& args) {
         }
         oracle->use_short_probe(p, "oracle-rig");
       }
-      s = std::move(oracle);
+      if (const std::string whole = args.text("probe_whole", "oracle"); key == "oracle-rig" && whole != "oracle") {
+        if (whole != "gn-secant" && whole != "gn-linear") {
+          std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear\n", whole.c_str());
+          std::exit(2);
+        }
+        s = std::make_unique<StretchOracle>(std::move(oracle), make_gn(whole));
+      } else {
+        s = std::move(oracle);
+      }
       o.gain.reset();
     } else if (key == "gn-gated") {
       s = std::make_unique<GatedGaussNewton>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, c.plant(),
@@ -646,7 +659,9 @@ void run_case(const Case& c, const Args& args) {
         for (const auto& h : split(args.text("horizon_list", ""))) listed.push_back(std::atof(h.c_str()));
         stages = horizon_stages(a, args.num("horizon_first_s", grow), grow, decay, listed);
       }
-      row.result = staged_iterate(rig, *first, dynamic_cast<OracleNewton*>(inner.get()), a, o, stages,
+      OracleNewton* oracle = dynamic_cast<OracleNewton*>(inner.get());
+      if (auto* split_oracle = dynamic_cast<StretchOracle*>(inner.get())) oracle = &split_oracle->oracle();
+      row.result = staged_iterate(rig, *first, oracle, a, o, stages,
                                   [&](const control::IterationStep& st, const Stage& stage, double stage_m) {
                                     std::printf("  %-24s iter %2d  %-12s max m_i %.4f%s (the stage's %.4f)  compute %5.1f s  [%.0f s]\n",
                                                 row.name.c_str(), st.iteration, stage.label.c_str(), st.max_error_ratio(),
