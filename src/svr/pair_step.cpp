@@ -100,6 +100,30 @@ double pair_objective(const PairProblem& p, const double* u) {
   return 0.5 * p.eta * q + p.epsilon * (dual_norm(u, p.d, p.loss_norm) + dual_norm(rest, p.d, p.loss_norm));
 }
 
+double pair_decrease(const PairProblem& p, const double* u) {
+  double quad = 0, lin = 0;
+  std::array<double, 64> v{}, w{};
+  std::vector<double> big_v, big_w;
+  double* rest = v.data();
+  double* rest0 = w.data();
+  if (p.d > 64) {
+    big_v.resize(static_cast<std::size_t>(p.d));
+    big_w.resize(static_cast<std::size_t>(p.d));
+    rest = big_v.data();
+    rest0 = big_w.data();
+  }
+  for (Eigen::Index k = 0; k < p.d; ++k) {
+    const double delta = u[k] - p.start[k];
+    quad += delta * delta;
+    lin += delta * (p.eta * (p.start[k] - p.c[k]));  // eta (start - c) = g_i - g_j
+    rest[k] = p.s[k] - u[k];
+    rest0[k] = p.s[k] - p.start[k];
+  }
+  const double norms = (dual_norm(p.start, p.d, p.loss_norm) - dual_norm(u, p.d, p.loss_norm)) +
+                       (dual_norm(rest0, p.d, p.loss_norm) - dual_norm(rest, p.d, p.loss_norm));
+  return p.epsilon * norms - (0.5 * p.eta * quad + lin);
+}
+
 std::vector<double> solve_pair_by_splitting(const PairProblem& p) {
   const Eigen::Index d = p.d;
   const double lambda = p.epsilon / p.eta;
@@ -173,10 +197,10 @@ double solve_pair(const PairProblem& p, double* u) {
     }
     for (Eigen::Index k = 0; k < d; ++k) x[k] = p.start[k] + lo * (x[k] - p.start[k]);
   }
-  const double at_start = pair_objective(p, p.start), at_x = pair_objective(p, x.data());
-  if (at_x <= at_start) {
+  const double gain = pair_decrease(p, x.data());
+  if (gain >= 0) {
     std::copy(x.begin(), x.end(), u);
-    return at_start - at_x;
+    return gain;
   }
   std::copy(p.start, p.start + d, u);
   return 0.0;

@@ -38,7 +38,13 @@ double solve_pair(const PairProblem& problem, double* u);
 // necessarily the partner's ball.
 std::vector<double> solve_pair_by_splitting(const PairProblem& problem);
 
-// The subproblem's objective (for the descent safeguard and the tests).
+// The subproblem's objective (for the tests).
 double pair_objective(const PairProblem& problem, const double* u);
+
+// pair_objective(start) - pair_objective(u), the descent safeguard's measure, without taking the
+// difference of the two: a pair of nearly equal inputs has eta at the floor kTau, |c| ~ 1e11 and
+// an objective ~1e9 whose rounding (1e-6) exceeds any true decrease, so the difference took a
+// step back and forth as a gain of one rounding unit each time (a cycle the stall guard stopped).
+double pair_decrease(const PairProblem& problem, const double* u);
 
 }  // namespace rigdrive::svr::detail

@@ -107,6 +107,38 @@ TEST(PairStep, NearlyAntiparallelRowsOnTheirBalls) {
 
 // The plane solver (pair_plane.hpp) alone, d = 2: the grid's minimum on random pairs, one with c
 // along s (c2 = 0) and one with s = 0.
+// Two rows with (nearly) equal inputs: eta is floored at kTau = 1e-12 and c = G_i - (g_i - g_j) /
+// eta lies 1e11 away, so pair_objective is ~1e9 and rounds by ~1e-6. The pair of rows 5361 and
+// 4361 of a 6000-point psi training (rows of two plays at the same instant; one on its ball, one
+// just inside) then stepped back and forth, each way judged a gain of one rounding unit, until
+// the stall guard stopped the training. The decrease reported must be the true one, here taken
+// from g_i - g_j directly (the change of F is (g_i - g_j).delta + eta/2 |delta|^2 + eps of the
+// norms' change).
+TEST(PairStep, EqualInputsReportTheTrueDecrease) {
+  std::mt19937 rng(16);
+  std::uniform_real_distribution<double> ang(-3.14159, 3.14159), len(0.0, 1.0), dg(-0.2, 0.2);
+  const double eta = 1e-12, eps = 0.05, C = 1.0;
+  double worst = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    // G_i on or near its ball, G_j as far from zero as the lens allows; g_i - g_j of the pair.
+    const double ai = ang(rng), aj = ang(rng), ni = trial % 2 == 0 ? C : 1.0 - 1e-5 * len(rng), nj = C * len(rng);
+    const double start[2] = {ni * std::cos(ai), ni * std::sin(ai)}, Gj[2] = {nj * std::cos(aj), nj * std::sin(aj)};
+    const double w[2] = {dg(rng), dg(rng)};
+    const double s[2] = {start[0] + Gj[0], start[1] + Gj[1]};
+    const double c[2] = {start[0] - w[0] / eta, start[1] - w[1] / eta};
+    const PairProblem p{c, s, start, 2, eta, eps, C, LossNorm::two};
+    double u[2];
+    const double decrease = solve_pair(p, u);
+    const double du[2] = {u[0] - start[0], u[1] - start[1]};
+    const double change = w[0] * du[0] + w[1] * du[1] + 0.5 * eta * (du[0] * du[0] + du[1] * du[1]) +
+                          eps * (std::hypot(u[0], u[1]) - std::hypot(start[0], start[1]) +
+                                 std::hypot(s[0] - u[0], s[1] - u[1]) - std::hypot(Gj[0], Gj[1]));
+    EXPECT_GE(decrease, 0.0);
+    worst = std::max(worst, std::abs(decrease + change));
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
 TEST(PairPlane, ReachesTheGridMinimum) {
   const double C = 1.5;
   std::mt19937 rng(11);
