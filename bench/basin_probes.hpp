@@ -67,10 +67,7 @@ class OracleNewton : public control::Strategy {
     };
     if (short_probe) {
       const double fs = best_drive.sample_rate();
-      while (end > 0 && weight_[end - 1] <= 0) --end;
-      from = std::max<Eigen::Index>(0, static_cast<Eigen::Index>(std::lround((window_from_s_ - probe_->back_s) * fs)));
-      first = from - static_cast<Eigen::Index>(std::lround(probe_->lead_s * fs));
-      ramp = static_cast<Eigen::Index>(std::lround(probe_->ramp_s * fs));
+      stretch_rows(fs, first, from, end, ramp);
       mask = window_mask(best_drive.samples(), from, end, static_cast<Eigen::Index>(std::lround(0.05 * fs)));
       counted.head(from).setZero();
       if (!probe_->central) base = probe_play(best_drive);
@@ -141,6 +138,19 @@ class OracleNewton : public control::Strategy {
   // Where the stage's stretch starts [s]; < 0: no stretch (the whole record, plain probes).
   void set_window_from(double s) { window_from_s_ = s; }
   bool in_stretch() const { return probe_ && window_from_s_ >= 0 && weight_.size(); }
+  // The stretch stage's short play (in_stretch): from `first` (the lead-in's start, may be < 0)
+  // after a ramp of `ramp` samples, the error counted on [from, end) (end: the horizon).
+  void stretch_rows(double fs, Eigen::Index& first, Eigen::Index& from, Eigen::Index& end, Eigen::Index& ramp) const {
+    end = weight_.size();
+    while (end > 0 && weight_[end - 1] <= 0) --end;
+    from = std::max<Eigen::Index>(0, static_cast<Eigen::Index>(std::lround((window_from_s_ - probe_->back_s) * fs)));
+    first = from - static_cast<Eigen::Index>(std::lround(probe_->lead_s * fs));
+    ramp = static_cast<Eigen::Index>(std::lround(probe_->ramp_s * fs));
+  }
+  const ShortProbe& probe() const { return *probe_; }
+  // The probes' short plays so far and their rig seconds (ramp-in included).
+  int short_plays() const { return short_plays_; }
+  double short_seconds() const { return short_seconds_; }
   // Per sample, on the error and on J's answers; empty: none (the plain oracle).
   void set_time_weight(Eigen::VectorXd w) { weight_ = std::move(w); }
 

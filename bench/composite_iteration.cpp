@@ -12,6 +12,7 @@
 //     symmetric_damping=0 no_stops=0 no_saturation=0   the trailer with those nonlinearities
 //                                removed (trailer_variant; all three: only the liftoff left)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
+//                                  (an entry may carry keys for itself: oracle-rig@event:probe_lead_s=2)
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
 //                                  and oracle: Newton-Krylov with the plant's own Jacobian; both
@@ -30,7 +31,11 @@
 //                                  probe_step=0.01 of the drive's rms there, probe_central=0,
 //                                  probe_noise=0 (a share of each channel's rms); on the whole
 //                                  record the plain oracle's full plays, or with
-//                                  probe_whole=gn-secant (gn-linear) that strategy's steps)
+//                                  probe_whole=gn-secant (gn-linear) that strategy's steps);
+//                                  probe_stage_by_short=1: the stretch stages' proposals judged by
+//                                  short plays of the window too (staged_iterate), a full play only
+//                                  for the drive a stretch pass leaves and the whole-record stages:
+//                                  the table's iterations then count full plays only
 //     probe_check=1 probe_check_leads=0.5,1,2   short plays of the first drive's worst stretch
 //                                against the full play (response and finite difference there)
 //                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
@@ -291,10 +296,13 @@ struct Row {
   control::IterationResult result;
   double first_drift = 0, last_drift = 0;
   double first_distance = 0, best_distance = 0;  // |u - known drive| / |linear first drive - known drive|
+  std::vector<ShortPlayCount> shorts;  // staged rows with an oracle: short plays up to each full play
+  bool by_short = false;               // stretch stages judged by short plays (probe_stage_by_short)
 };
 
 
-void run_case(const Case& c, const Args& args) {
+void run_case(const Case& c, const Args& case_args) {
+  Args args = case_args;  // each strategy entry may override keys for itself (strategies=)
   const auto t0 = std::chrono::steady_clock::now();
   auto secs = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   campaign::OfflineRig rig(c.plant());
@@ -498,7 +506,24 @@ void run_case(const Case& c, const Args& args) {
         args.num("verbose", 0) > 0 ? control::Log{[](const std::string& m) { std::printf("      %s\n", m.c_str()); }} : control::Log{},
         label);
   };
-  for (const std::string& entry : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
+  for (const std::string& asked_entry : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
+    // <strategy>@<remedy>:key=value:...: the keys for this entry alone, so that variants of one
+    // strategy are compared in the same run.
+    args = case_args;
+    std::string suffix;
+    const std::string entry = asked_entry.substr(0, asked_entry.find(':'));
+    for (std::size_t at = asked_entry.find(':'); at != std::string::npos;) {
+      const std::size_t next = asked_entry.find(':', at + 1);
+      const std::string kv = asked_entry.substr(at + 1, next == std::string::npos ? std::string::npos : next - at - 1);
+      const std::size_t eq = kv.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "bench_composite_iteration: '%s' in '%s' is not key=value\n", kv.c_str(), asked_entry.c_str());
+        std::exit(2);
+      }
+      args.kv[kv.substr(0, eq)] = kv.substr(eq + 1);
+      if (kv.substr(0, eq) != "probe_stage_by_short") suffix += "/" + kv;
+      at = next;
+    }
     // <strategy>@<remedy>: the strategy run through staged_iterate (staged_iteration.hpp).
     const std::string key = entry.substr(0, entry.find('@'));
     const std::string remedy = entry.find('@') == std::string::npos ? "" : entry.substr(entry.find('@') + 1);
@@ -618,7 +643,7 @@ void run_case(const Case& c, const Args& args) {
       first = std::make_shared<FlightClearance>(first, flight_map(rig.plant(), truth, ramp), args.num("flight_drop", 0),
                                                 args.num("flight_hold", 0) > 0);
     }
-    Row row{inner->name() + (remedy.empty() ? "" : "@" + remedy), {}, 0, 0, 0, 0};
+    Row row{inner->name() + (remedy.empty() ? "" : "@" + remedy), {}, 0, 0, 0, 0, {}, false};
     const std::vector<std::string> levels = split(args.text("levels", ""));
     if (!remedy.empty()) {
       if (o.gain) {
@@ -661,13 +686,24 @@ void run_case(const Case& c, const Args& args) {
       }
       OracleNewton* oracle = dynamic_cast<OracleNewton*>(inner.get());
       if (auto* split_oracle = dynamic_cast<StretchOracle*>(inner.get())) oracle = &split_oracle->oracle();
-      row.result = staged_iterate(rig, *first, oracle, a, o, stages,
-                                  [&](const control::IterationStep& st, const Stage& stage, double stage_m) {
-                                    std::printf("  %-24s iter %2d  %-12s max m_i %.4f%s (the stage's %.4f)  compute %5.1f s  [%.0f s]\n",
-                                                row.name.c_str(), st.iteration, stage.label.c_str(), st.max_error_ratio(),
-                                                st.accepted ? " " : "*", stage_m, st.seconds_computing, secs());
-                                    std::fflush(stdout);
-                                  });
+      row.by_short = args.num("probe_stage_by_short", 0) > 0 && oracle && key == "oracle-rig" && remedy == "event";
+      if (row.by_short) row.name += "/short";
+      row.name += suffix;
+      row.result = staged_iterate(
+          rig, *first, oracle, a, o, stages,
+          [&](const control::IterationStep& st, const Stage& stage, double stage_m, bool full) {
+            if (full) {
+              std::printf("  %-24s iter %2d  %-12s max m_i %.4f%s (the stage's %.4f)  compute %5.1f s  [%.0f s]\n", row.name.c_str(),
+                          st.iteration, stage.label.c_str(), st.max_error_ratio(), st.accepted ? " " : "*", stage_m, st.seconds_computing,
+                          secs());
+            } else {
+              std::printf("  %-24s short %3d %-12s est. m_i %.4f%s (the stage's %.4f, by short plays)  compute %5.1f s  [%.0f s]\n",
+                          row.name.c_str(), st.iteration, stage.label.c_str(), st.max_error_ratio(), st.accepted ? " " : "*", stage_m,
+                          st.seconds_computing, secs());
+            }
+            std::fflush(stdout);
+          },
+          row.by_short, oracle ? &row.shorts : nullptr);
     } else if (levels.empty()) {
       row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
         std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
@@ -703,7 +739,12 @@ void run_case(const Case& c, const Args& args) {
     rows.push_back(std::move(row));
   }
 
-  std::printf("\n[%s] max m_i per iteration ('*': rejected, the previous drive kept)\n%5s", c.name.c_str(), "iter");
+  const bool any_short = std::any_of(rows.begin(), rows.end(), [](const Row& x) { return x.by_short; });
+  std::printf("\n[%s] max m_i per iteration ('*': rejected, the previous drive kept)%s\n%5s", c.name.c_str(),
+              any_short ? "; an iteration is one full play of the record (/short rows: their stretch stages, judged by short plays, "
+                          "are not iterations)"
+                        : "",
+              "iter");
   for (const auto& row : rows) std::printf(" %24s", row.name.c_str());
   std::printf("\n");
   for (int i = 0; i <= it.max_iterations; ++i) {
@@ -737,6 +778,38 @@ void run_case(const Case& c, const Args& args) {
                 row.result.best_step().max_error_ratio(), row.result.best_step().iteration,
                 compute / static_cast<double>(row.result.steps.size()), 1e3 * row.first_drift, 1e3 * row.last_drift, row.first_distance,
                 row.best_distance);
+  }
+  // The issue's yardstick: the best max m_i among the first drive and the next k full plays.
+  std::printf("\nbest max m_i within k full plays after the first drive (iteration 0..k)\n%-40s", "strategy");
+  const int within[] = {3, 5, 10, 16};
+  for (int k : within) std::printf(" %8d", k);
+  std::printf("\n");
+  for (const auto& row : rows) {
+    std::printf("%-40s", row.name.c_str());
+    for (int k : within) {
+      double best = 0;
+      bool any = false;
+      for (const auto& st : row.result.steps) {
+        if (st.iteration > k) continue;
+        best = any ? std::min(best, st.max_error_ratio()) : st.max_error_ratio();
+        any = true;
+      }
+      if (k <= it.max_iterations && any) {
+        std::printf(" %8.4f", best);
+      } else {
+        std::printf(" %8s", "-");
+      }
+    }
+    std::printf("\n");
+  }
+  for (const auto& row : rows) {
+    if (row.shorts.empty() || row.shorts.back().plays == 0) continue;
+    std::printf("\n%s: short plays so far (probes and stage judgements) and their rig seconds, per full play\n%5s %8s %10s %12s\n",
+                row.name.c_str(), "iter", "short", "rig s", "full rig s");
+    for (std::size_t i = 0; i < row.shorts.size() && i < row.result.steps.size(); ++i) {
+      std::printf("%5d %8d %10.0f %12.0f\n", row.result.steps[i].iteration, row.shorts[i].plays, row.shorts[i].seconds,
+                  static_cast<double>(i + 1) * a.duration());
+    }
   }
 }
 

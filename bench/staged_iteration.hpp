@@ -25,6 +25,7 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <random>
 #include <utility>
 #include <string>
 #include <vector>
@@ -61,16 +62,32 @@ inline Eigen::VectorXd weighted_error_ratio(const Eigen::MatrixXd& target, const
   return (e.colwise().norm().array() / a.colwise().norm().array()).matrix().transpose();
 }
 
-using StagedProgress = std::function<void(const control::IterationStep&, const Stage&, double stage_max_m)>;
+// `full`: the step is a full play (a row of the m_i table); else a stretch stage judged by a
+// short play (probe_stage_by_short), whose m_i is the estimate spliced from short plays.
+using StagedProgress = std::function<void(const control::IterationStep&, const Stage&, double stage_max_m, bool full)>;
+
+// Short plays spent up to a full play: the oracle's probes plus the stages' own, and their rig seconds.
+struct ShortPlayCount {
+  int plays = 0;
+  double seconds = 0;
+};
 
 // control::iterate's loop without the gain schedule (full steps, halved after a rejection, back to
 // 1 when the stage changes), each proposal with its stage. `oracle`: the strategy's own time weight
 // when it has one (the oracle's GMRES then minimizes the weighted residual); any other strategy is
 // asked for best_response + w o (target - best_response). Every step's m_i is against the full
 // target; the result's best is the play with the least max m_i there, whatever its stage.
+//
+// `stage_by_short` (oracle-rig only): a stretch stage is judged by short plays of its window
+// instead of a full play: the current drive's (its response on the window refreshed, since the
+// last stage's horizon was shorter) and the proposal's, each spliced into the last known response
+// on [from, horizon). Only full plays count against opt.max_iterations and are result.steps: the
+// first drive, one play of the drive the stretch pass leaves (the whole record's error is then
+// known again) and the whole-record stages. `shorts`: per result step, the short plays so far.
 inline control::IterationResult staged_iterate(control::Rig& rig, control::Strategy& strategy, OracleNewton* oracle,
                                                const signal::TimeHistory& target, const control::IterationOptions& opt,
-                                               const StageFn& stage_of, const StagedProgress& progress) {
+                                               const StageFn& stage_of, const StagedProgress& progress, bool stage_by_short = false,
+                                               std::vector<ShortPlayCount>* shorts = nullptr) {
   using clock = std::chrono::steady_clock;
   auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
   const double fs = rig.sample_rate();
@@ -80,6 +97,17 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
   };
   control::IterationResult result;
   result.strategy = strategy.name();
+  ShortPlayCount own;  // the stages' own short plays (not the oracle's probes)
+  std::mt19937 rng{61};
+  auto count_shorts = [&] {
+    if (!shorts) return;
+    ShortPlayCount c = own;
+    if (oracle) {
+      c.plays += oracle->short_plays();
+      c.seconds += oracle->short_seconds();
+    }
+    shorts->push_back(c);
+  };
   auto play = [&](signal::TimeHistory drive, int iteration, double step, double computing) {
     control::IterationStep s;
     s.iteration = iteration;
@@ -95,38 +123,92 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
   signal::TimeHistory c0 = strategy.first_drive(target);
   c0.data() = band(c0.data());
   result.steps.push_back(play(std::move(c0), 0, 1.0, since(t0)));
-  std::size_t current = 0;  // the drive the next proposal starts from (the stage's best)
+  count_shorts();
+  // The drive the next proposal starts from (the stage's best). With stage_by_short it may not
+  // have had a full play: its response is then the last known one with short plays spliced in.
+  // `iteration`: the proposal that made it (event_horizon_stages tells a refused proposal by it).
+  control::IterationStep current = result.steps.front();
+  bool current_played = true;
   double step = 1.0;
   std::string last_label;
-  for (int i = 1; i <= opt.max_iterations; ++i) {
+  int full = 0;
+  for (int proposal = 1; full < opt.max_iterations; ++proposal) {
     if ((result.best_step().error_ratio.array() <= opt.tau).all()) break;
-    const control::IterationStep& from = result.steps[current];
-    const Stage stage = stage_of(i, result.steps.front(), from);
+    const Stage stage = stage_of(proposal, result.steps.front(), current);
     if (stage.label != last_label) step = 1.0;
     last_label = stage.label;
-    t0 = clock::now();
-    signal::TimeHistory asked = stage.target;
     if (oracle) {
       oracle->set_time_weight(stage.weight);
       oracle->set_window_from(stage.window_from_s);
-    } else if (stage.weight.size()) {
-      asked.data() = from.response.data() + stage.weight.asDiagonal() * (stage.target.data() - from.response.data());
     }
-    const signal::TimeHistory candidate = strategy.propose(asked, from.drive, from.response);
-    signal::TimeHistory drive = from.drive;
-    drive.data() += step * band(candidate.data() - from.drive.data());
-    control::IterationStep s = play(std::move(drive), i, step, since(t0));
-    const double before = weighted_error_ratio(stage.target.data(), from.response.data(), stage.weight).maxCoeff();
+    const bool by_short = stage_by_short && oracle && oracle->in_stretch();
+    if (!by_short && !current_played) {  // the stretch pass is done: one full play of its drive
+      control::IterationStep s = play(current.drive, ++full, step, 0.0);
+      s.note = "the stretch pass's drive, played in full";
+      const int made_by = current.iteration;
+      current = s;
+      current.iteration = made_by;
+      current_played = true;
+      result.steps.push_back(std::move(s));
+      count_shorts();
+      if (result.steps.back().max_error_ratio() < result.best_step().max_error_ratio()) result.best = result.steps.size() - 1;
+      if (progress) progress(result.steps.back(), Stage{target, {}, "pass played"}, result.steps.back().max_error_ratio(), true);
+      if (full >= opt.max_iterations || (result.best_step().error_ratio.array() <= opt.tau).all()) break;
+    }
+    // by_short: the window's short plays, spliced into `current`'s response on [from, end).
+    Eigen::Index first = 0, from = 0, end = 0, ramp = 0;
+    auto short_response = [&](const signal::TimeHistory& u) {
+      signal::TimeHistory y = current.response;
+      Eigen::MatrixXd part = short_play(rig, u, first, end, ramp, &own.seconds);
+      ++own.plays;
+      add_probe_noise(part, signal::rms(current.response), oracle->probe().noise, rng);
+      const Eigen::Index lo = std::max<Eigen::Index>(0, first);
+      y.data().middleRows(from, end - from) = part.middleRows(from - lo, end - from);
+      return y;
+    };
+    if (by_short) {
+      oracle->stretch_rows(fs, first, from, end, ramp);
+      current.response = short_response(current.drive);
+    }
+    t0 = clock::now();
+    signal::TimeHistory asked = stage.target;
+    if (!oracle && stage.weight.size()) {
+      asked.data() = current.response.data() + stage.weight.asDiagonal() * (stage.target.data() - current.response.data());
+    }
+    const signal::TimeHistory candidate = strategy.propose(asked, current.drive, current.response);
+    signal::TimeHistory drive = current.drive;
+    drive.data() += step * band(candidate.data() - current.drive.data());
+    control::IterationStep s;
+    if (by_short) {
+      s.iteration = proposal;
+      s.step = step;
+      s.response = short_response(drive);
+      s.drive = std::move(drive);
+      s.error_ratio = signal::rms_error_ratio(target, s.response);
+      s.seconds_computing = since(t0);
+    } else {
+      s = play(std::move(drive), ++full, step, since(t0));
+    }
+    const double before = weighted_error_ratio(stage.target.data(), current.response.data(), stage.weight).maxCoeff();
     const double now = weighted_error_ratio(stage.target.data(), s.response.data(), stage.weight).maxCoeff();
     if (now > before) {
       s.accepted = false;
       s.note = "the stage's max m_i grew: kept the previous drive, step halved";
       step /= 2.0;
     }
-    result.steps.push_back(std::move(s));
-    if (result.steps.back().accepted) current = result.steps.size() - 1;
-    if (result.steps.back().max_error_ratio() < result.best_step().max_error_ratio()) result.best = result.steps.size() - 1;
-    if (progress) progress(result.steps.back(), stage, now);
+    if (s.accepted) {
+      current = s;
+      current.iteration = proposal;
+      current_played = !by_short;
+    }
+    if (by_short) {
+      if (progress) progress(s, stage, now, false);
+    } else {
+      result.steps.push_back(std::move(s));
+      count_shorts();
+      if (result.steps.back().max_error_ratio() < result.best_step().max_error_ratio()) result.best = result.steps.size() - 1;
+      if (progress) progress(result.steps.back(), stage, now, true);
+    }
     if (step < opt.min_step) {
       result.stop_reason = "diverging: step fell below the minimum";
       break;
