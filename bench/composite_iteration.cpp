@@ -35,7 +35,9 @@
 //                                  probe_stage_by_short=1: the stretch stages' proposals judged by
 //                                  short plays of the window too (staged_iterate), a full play only
 //                                  for the drive a stretch pass leaves and the whole-record stages:
-//                                  the table's iterations then count full plays only
+//                                  the table's iterations then count full plays only;
+//                                  probe_pass_play=0: that drive not played either, its response
+//                                  estimated by a short play of the last window probe_settle_s=2 longer
 //     probe_check=1 probe_check_leads=0.5,1,2   short plays of the first drive's worst stretch
 //                                against the full play (response and finite difference there)
 //                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
@@ -703,7 +705,7 @@ void run_case(const Case& c, const Args& case_args) {
             }
             std::fflush(stdout);
           },
-          row.by_short, oracle ? &row.shorts : nullptr);
+          ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0)}, oracle ? &row.shorts : nullptr);
     } else if (levels.empty()) {
       row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
         std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),

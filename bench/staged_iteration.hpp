@@ -78,15 +78,22 @@ struct ShortPlayCount {
 // asked for best_response + w o (target - best_response). Every step's m_i is against the full
 // target; the result's best is the play with the least max m_i there, whatever its stage.
 //
-// `stage_by_short` (oracle-rig only): a stretch stage is judged by short plays of its window
+// `by_short.on` (oracle-rig only): a stretch stage is judged by short plays of its window
 // instead of a full play: the current drive's (its response on the window refreshed, since the
 // last stage's horizon was shorter) and the proposal's, each spliced into the last known response
 // on [from, horizon). Only full plays count against opt.max_iterations and are result.steps: the
 // first drive, one play of the drive the stretch pass leaves (the whole record's error is then
-// known again) and the whole-record stages. `shorts`: per result step, the short plays so far.
+// known again) and the whole-record stages. Without `pass_play` that drive is not played: one
+// more short play of the last window, `settle_s` longer (the plant's memory, so that beyond it the
+// drive and so the response are the last full play's), gives its estimated response instead.
+// `shorts`: per result step, the short plays so far.
+struct ShortStages {
+  bool on = false, pass_play = true;
+  double settle_s = 2.0;
+};
 inline control::IterationResult staged_iterate(control::Rig& rig, control::Strategy& strategy, OracleNewton* oracle,
                                                const signal::TimeHistory& target, const control::IterationOptions& opt,
-                                               const StageFn& stage_of, const StagedProgress& progress, bool stage_by_short = false,
+                                               const StageFn& stage_of, const StagedProgress& progress, const ShortStages& by_short_opt = {},
                                                std::vector<ShortPlayCount>* shorts = nullptr) {
   using clock = std::chrono::steady_clock;
   auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
@@ -132,6 +139,7 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
   double step = 1.0;
   std::string last_label;
   int full = 0;
+  Eigen::Index first = 0, from = 0, end = 0, ramp = 0;  // the last stretch stage's short-play window
   for (int proposal = 1; full < opt.max_iterations; ++proposal) {
     if ((result.best_step().error_ratio.array() <= opt.tau).all()) break;
     const Stage stage = stage_of(proposal, result.steps.front(), current);
@@ -141,7 +149,25 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       oracle->set_time_weight(stage.weight);
       oracle->set_window_from(stage.window_from_s);
     }
-    const bool by_short = stage_by_short && oracle && oracle->in_stretch();
+    const bool by_short = by_short_opt.on && oracle && oracle->in_stretch();
+    // by_short: the window's short plays, spliced into `current`'s response on [from, end).
+    auto short_response = [&](const signal::TimeHistory& u) {
+      signal::TimeHistory y = current.response;
+      Eigen::MatrixXd part = short_play(rig, u, first, end, ramp, &own.seconds);
+      ++own.plays;
+      add_probe_noise(part, signal::rms(current.response), oracle->probe().noise, rng);
+      const Eigen::Index lo = std::max<Eigen::Index>(0, first);
+      y.data().middleRows(from, end - from) = part.middleRows(from - lo, end - from);
+      return y;
+    };
+    if (!by_short && !current_played && !by_short_opt.pass_play) {  // the pass is done: its drive estimated
+      end = std::min(current.drive.samples(), end + static_cast<Eigen::Index>(std::lround(by_short_opt.settle_s * fs)));
+      current.response = short_response(current.drive);
+      current.error_ratio = signal::rms_error_ratio(target, current.response);
+      current_played = true;
+      std::printf("      the stretch pass's drive, estimated by a short play to %.2f s: max m_i %.4f\n", static_cast<double>(end) / fs,
+                  current.max_error_ratio());
+    }
     if (!by_short && !current_played) {  // the stretch pass is done: one full play of its drive
       control::IterationStep s = play(current.drive, ++full, step, 0.0);
       s.note = "the stretch pass's drive, played in full";
@@ -155,17 +181,6 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       if (progress) progress(result.steps.back(), Stage{target, {}, "pass played"}, result.steps.back().max_error_ratio(), true);
       if (full >= opt.max_iterations || (result.best_step().error_ratio.array() <= opt.tau).all()) break;
     }
-    // by_short: the window's short plays, spliced into `current`'s response on [from, end).
-    Eigen::Index first = 0, from = 0, end = 0, ramp = 0;
-    auto short_response = [&](const signal::TimeHistory& u) {
-      signal::TimeHistory y = current.response;
-      Eigen::MatrixXd part = short_play(rig, u, first, end, ramp, &own.seconds);
-      ++own.plays;
-      add_probe_noise(part, signal::rms(current.response), oracle->probe().noise, rng);
-      const Eigen::Index lo = std::max<Eigen::Index>(0, first);
-      y.data().middleRows(from, end - from) = part.middleRows(from - lo, end - from);
-      return y;
-    };
     if (by_short) {
       oracle->stretch_rows(fs, first, from, end, ramp);
       current.response = short_response(current.drive);
