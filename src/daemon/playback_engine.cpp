@@ -185,10 +185,9 @@ void PlaybackEngine::handle(const Request& r) noexcept {
       break;
     }
     case RequestKind::reset:
-      if (reset_waits_) break;  // one reset waits at a time: a second is refused
+      if (waiting_reset_) break;  // one reset waits at a time: a second is refused
       if (estop_ticks_left_ > 0 && machine_.state() == PlaybackState::fault) {
-        reset_waits_ = true;  // answered when handled, once the ESTOP frames are out
-        waiting_reset_ = r;
+        waiting_reset_ = r;  // answered when handled, once the ESTOP frames are out
         return;
       }
       ok = machine_.apply(PlaybackEvent::reset);
@@ -231,9 +230,10 @@ void PlaybackEngine::tick() noexcept {
     return r.kind == RequestKind::reset && was_fault && machine_.state() == PlaybackState::idle;
   };
   bool reset = false;
-  if (reset_waits_ && estop_ticks_left_ == 0) {
-    reset_waits_ = false;
-    reset = reset_applied(waiting_reset_);
+  if (waiting_reset_ && estop_ticks_left_ == 0) {
+    const Request waiting = *waiting_reset_;
+    waiting_reset_.reset();
+    reset = reset_applied(waiting);
   }
   // After a reset, further requests wait for the next tick: this one sends the disabled COMMAND.
   Request r;

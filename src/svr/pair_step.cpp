@@ -82,10 +82,8 @@ void skip_drift(const PairProblem& p, double lambda, double scale, const std::ve
   }
 }
 
-}  // namespace
-
-double pair_objective(const PairProblem& p, const double* u) {
-  double q = 0;
+// dual_norm(s - u): the partner's part of the pair's epsilon term.
+double partner_norm(const PairProblem& p, const double* u) {
   std::array<double, 64> v{};
   std::vector<double> big;
   double* rest = v.data();
@@ -93,34 +91,27 @@ double pair_objective(const PairProblem& p, const double* u) {
     big.resize(static_cast<std::size_t>(p.d));
     rest = big.data();
   }
-  for (Eigen::Index k = 0; k < p.d; ++k) {
-    q += (u[k] - p.c[k]) * (u[k] - p.c[k]);
-    rest[k] = p.s[k] - u[k];
-  }
-  return 0.5 * p.eta * q + p.epsilon * (dual_norm(u, p.d, p.loss_norm) + dual_norm(rest, p.d, p.loss_norm));
+  for (Eigen::Index k = 0; k < p.d; ++k) rest[k] = p.s[k] - u[k];
+  return dual_norm(rest, p.d, p.loss_norm);
+}
+
+}  // namespace
+
+double pair_objective(const PairProblem& p, const double* u) {
+  double q = 0;
+  for (Eigen::Index k = 0; k < p.d; ++k) q += (u[k] - p.c[k]) * (u[k] - p.c[k]);
+  return 0.5 * p.eta * q + p.epsilon * (dual_norm(u, p.d, p.loss_norm) + partner_norm(p, u));
 }
 
 double pair_decrease(const PairProblem& p, const double* u) {
   double quad = 0, lin = 0;
-  std::array<double, 64> v{}, w{};
-  std::vector<double> big_v, big_w;
-  double* rest = v.data();
-  double* rest0 = w.data();
-  if (p.d > 64) {
-    big_v.resize(static_cast<std::size_t>(p.d));
-    big_w.resize(static_cast<std::size_t>(p.d));
-    rest = big_v.data();
-    rest0 = big_w.data();
-  }
   for (Eigen::Index k = 0; k < p.d; ++k) {
     const double delta = u[k] - p.start[k];
     quad += delta * delta;
     lin += delta * (p.eta * (p.start[k] - p.c[k]));  // eta (start - c) = g_i - g_j
-    rest[k] = p.s[k] - u[k];
-    rest0[k] = p.s[k] - p.start[k];
   }
   const double norms = (dual_norm(p.start, p.d, p.loss_norm) - dual_norm(u, p.d, p.loss_norm)) +
-                       (dual_norm(rest0, p.d, p.loss_norm) - dual_norm(rest, p.d, p.loss_norm));
+                       (partner_norm(p, p.start) - partner_norm(p, u));
   return p.epsilon * norms - (0.5 * p.eta * quad + lin);
 }
 

@@ -241,7 +241,7 @@ TEST(PlaybackEngine, AResetRightAfterAnEstopWaitsForItsFramesAndArmsCleanly) {
     while (rig.records.pop(r)) after.push_back(r);
   }
   const auto faults = rig.drain_faults();
-  ASSERT_EQ(faults.size(), 1U) << daemon::describe(faults.back());
+  ASSERT_EQ(faults.size(), 1U) << (faults.empty() ? std::string("no fault") : daemon::describe(faults.back()));
   EXPECT_EQ(faults[0].cause, FaultCause::estop);
   EXPECT_EQ(rig.engine.state(), PlaybackState::armed);
   int estop_frames = 0;

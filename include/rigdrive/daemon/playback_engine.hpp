@@ -29,6 +29,7 @@
 #include <atomic>
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -203,8 +204,7 @@ class PlaybackEngine {
   int n_ = 0;
   int m_ = 0;
   int estop_ticks_left_ = 0;
-  bool reset_waits_ = false;  // a reset came while ESTOP frames were still due
-  Request waiting_reset_;
+  std::optional<Request> waiting_reset_;  // a reset that came while ESTOP frames were still due
   bool session_fault_seen_ = false;
   double hold_m_[max_actuators] = {};
   double command_m_[max_actuators] = {};       // this tick's command
