@@ -13,6 +13,10 @@
 //                                removed (trailer_variant; all three: only the liftoff left)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
 //                                  (an entry may carry keys for itself: oracle-rig@event:probe_lead_s=2)
+//                                  (fwls: the step solved per frequency through H, weighted by
+//                                  1 / rms(a_i)^2 and (m_i / max m)^fwls_p, ridge fwls_lambda=1e-3
+//                                  of the bin's gain, or of the band's mean with fwls_global=1;
+//                                  frequency_wls.hpp)
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
 //                                  and oracle: Newton-Krylov with the plant's own Jacobian; both
@@ -53,6 +57,9 @@
 //                                event_step_s=0.2 from its start - event_lead_s=0.1 to its end +
 //                                event_tail_s=1 (event_smooth_s=0.25, event_share=0.1 find its
 //                                ends), then event_between=4 whole-record proposals, and again
+//     channels=0                 1: every m_i on each progress line (the max's channel always)
+//     corners_linear=0 corners_symmetric_damping=0 corners_no_stops=0 corners_no_saturation=0
+//                                the corners rig with its nonlinearities off (linear: all of them)
 //     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
 //                                road's bumps/potholes and the target's flights (event_residual.hpp)
 //     dump_window=from,to dump_stride=2   the best drive's samples there beside the known and first ones
@@ -102,6 +109,7 @@
 #include "bench_args.hpp"
 #include "contact_map.hpp"
 #include "event_residual.hpp"
+#include "frequency_wls.hpp"
 #include "lift_model.hpp"
 #include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
@@ -195,6 +203,42 @@ void print_error_location(const std::string& label, const signal::TimeHistory& d
     sum += parts[b];
   }
   std::printf("; by band <4 / 4-12 / >12 Hz: %.0f / %.0f / %.0f %%\n", 100 * parts[0] / sum, 100 * parts[1] / sum, 100 * parts[2] / sum);
+  // Per channel: m_i, its share above 12 Hz and within 30 ms of a liftoff. One channel far above
+  // the rest is a trade between channels; all of them near the max is not.
+  const Eigen::VectorXd m = signal::rms_error_ratio(desired, response);
+  const Eigen::MatrixXd high = signal::band_pass(e, fs, bands[2]);
+  // Above the correction band's top edge (50 Hz) no drive change acts directly.
+  const Eigen::MatrixXd above = signal::band_pass(e, fs, {50.0, 0.0, 1.0});
+  const Eigen::MatrixXd mid = signal::band_pass(e, fs, {25.0, 50.0, 1.0});
+  std::printf("    %-20s error energy 25-50 Hz %.0f %%, above 50 Hz %.0f %%\n", "", 100 * mid.squaredNorm() / sum,
+              100 * above.squaredNorm() / sum);
+  std::printf("    %-20s per channel m_i (>12 Hz share, near-liftoff share):", "");
+  for (Eigen::Index ch = 0; ch < e.cols(); ++ch) {
+    double near_ch = 0;
+    for (Eigen::Index t = 0; t < e.rows(); ++t) near_ch += near[static_cast<std::size_t>(t)] ? e(t, ch) * e(t, ch) : 0.0;
+    const double all = e.col(ch).squaredNorm();
+    std::printf(" %s %.4f (%.0f/%.0f %%)", desired.info(ch).name.c_str(), m[ch], all > 0 ? 100 * high.col(ch).squaredNorm() / all : 0.0,
+                all > 0 ? 100 * near_ch / all : 0.0);
+  }
+  std::printf("\n");
+}
+
+// The channel holding max m_i in a step, and (all=true) every m_i: does the max move between
+// channels from play to play (a least-squares trade), or stay on one?
+std::string worst_channel(const signal::TimeHistory& desired, const control::IterationStep& st, bool all) {
+  Eigen::Index worst = 0;
+  const double top = st.error_ratio.maxCoeff(&worst);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "  max on %s", desired.info(worst).name.c_str());
+  std::string out = buf;
+  if (all) {
+    out += " m_i";
+    for (Eigen::Index ch = 0; ch < st.error_ratio.size(); ++ch) {
+      std::snprintf(buf, sizeof buf, " %.4f%s", st.error_ratio[ch], st.error_ratio[ch] == top ? "<" : "");
+      out += buf;
+    }
+  }
+  return out;
 }
 
 // Do the best drive's liftoffs fall where the target's do? Samples with a tire off in the target,
@@ -362,7 +406,9 @@ void run_case(const Case& c, const Args& case_args) {
   fo.regularizer = id.regularizer;
   fo.gamma = id.gamma;
   const limits::ForwardModel forward = limits::identify_forward_fir(n, r, fo).model;
-  std::printf("identified Hinv (k = %d..%d) and H (k = 0..%d)  [%.1f s]\n", id.kmin, id.kmax, fo.max_lag, secs());
+  std::printf("identified Hinv (k = %d..%d, gamma %g, rcond %.2g, held-out max drive error ratio %.4f) and H (k = 0..%d)  [%.1f s]\n",
+              id.kmin, id.kmax, ident.fit.gamma, ident.fit.reciprocal_condition,
+              ident.fit.holdout_error_ratio.size() ? ident.fit.holdout_error_ratio.maxCoeff() : 0.0, fo.max_lag, secs());
 
   control::NonlinearOptions nl;
   nl.svr.C = args.num("C", 1.0);
@@ -604,6 +650,13 @@ void run_case(const Case& c, const Args& case_args) {
                                              args.num("strut_ridge", 1e-3), args.num("gn_lambda", 1e-3), static_cast<int>(args.num("gn_cg", 60)),
                                              key == "gn-strut-gated" ? c.plant() : nullptr);
       o.gain.reset();
+    } else if (key == "fwls") {
+      FrequencyWlsOptions fw;
+      fw.lambda = args.num("fwls_lambda", 1e-3);
+      fw.power = args.num("fwls_p", 0.0);
+      fw.global = args.num("fwls_global", 0) > 0;
+      s = std::make_unique<FrequencyWls>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, fw);
+      o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
     } else {
@@ -707,9 +760,10 @@ void run_case(const Case& c, const Args& case_args) {
           },
           ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0)}, oracle ? &row.shorts : nullptr);
     } else if (levels.empty()) {
+      row.name += suffix;
       row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
-        std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
-                    st.accepted ? " " : "*", st.seconds_computing, secs());
+        std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]%s\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
+                    st.accepted ? " " : "*", st.seconds_computing, secs(), worst_channel(a, st, args.num("channels", 0) > 0).c_str());
         std::fflush(stdout);
       });
     } else {
@@ -836,7 +890,19 @@ int main(int argc, char** argv) {
       cases.push_back({name, [p] { return std::make_unique<sim::TrailerAxle>(p); }, rough, args.num("noise_level", 0.04),
                        -100, 200, 1e-3, sysid::RegularizerKind::Band});
     } else if (name == "corners") {
-      cases.push_back({name, [] { return std::make_unique<sim::CornersVehicle>(sim::CornersParams{}); }, corners_road,
+      // corners_linear=1: every nonlinearity off (the tires too); corners_symmetric_damping,
+      // corners_no_stops, corners_no_saturation: one at a time, the tires still lifting.
+      sim::CornersParams p;
+      p.linear = args.num("corners_linear", 0) > 0;
+      if (args.num("corners_symmetric_damping", 0) > 0) {
+        p.suspension.damping_compression = p.suspension.damping_rebound = 0.5 * (p.suspension.damping_compression + p.suspension.damping_rebound);
+      }
+      if (args.num("corners_no_stops", 0) > 0) p.suspension.bump_clearance = p.suspension.rebound_clearance = 10.0;
+      if (args.num("corners_no_saturation", 0) > 0) {
+        p.servo.max_velocity = 1e3;
+        p.servo.stroke_limit = 10.0;
+      }
+      cases.push_back({name, [p] { return std::make_unique<sim::CornersVehicle>(p); }, corners_road,
                        args.num("corners_noise_level", 0.06), -50, 100, 1e-3, sysid::RegularizerKind::Ridge});
     } else if (name == "demo") {
       cases.push_back({name, [] { return std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}); }, campaign::RoadSpec{}, 0.025, -100, 200, 1e-3, sysid::RegularizerKind::Band});

@@ -1,0 +1,104 @@
+#pragma once
+// A whole-record step solved per frequency through the forward FIR H (bench strategy `fwls`):
+//   du(f) = (H(f)^H W H(f) + mu(f) I)^-1 H(f)^H W e(f),   W = diag(w_i)
+// with w_i = (m_i / max m)^p / rms(a_i)^2. Hinv * e answers a different question: fitted as a
+// regression of the drive on the response, it maps an error that no drive can cancel (8
+// responses, 4 actuators, a plant that is not H) by the noise run's statistics, not by m_i.
+// Here the error is weighted by the target's own scale, p > 0 reweights it toward the channels
+// that hold the max (iteratively reweighted least squares on the max), and mu(f) is relative to
+// the bin's own gain (lambda tr(H^H W H) / n) or, with global=1, to the mean over the band, so a
+// per-frequency ridge does not damp the high frequencies where H is small.
+
+#include "rigdrive/control/iteration.hpp"
+#include "rigdrive/signal/fft.hpp"
+#include "rigdrive/signal/metrics.hpp"
+#include "rigdrive/sysid/inverse_fir.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace rigdrive::bench {
+
+struct FrequencyWlsOptions {
+  double lambda = 1e-3;   // ridge relative to the bin's (or the band's mean) weighted gain
+  double power = 0.0;     // p: weights (m_i / max m)^p on top of 1 / rms(a_i)^2
+  bool global = false;    // mu from the band's mean gain instead of the bin's
+  double f_low_hz = 0.5, f_high_hz = 50.0;  // bins outside are left at du = 0
+};
+
+class FrequencyWls : public control::Strategy {
+ public:
+  FrequencyWls(const sysid::InverseFir& forward, control::InverseFn first, FrequencyWlsOptions o, std::string label = "fwls")
+      : h_(forward), first_(std::move(first)), o_(o), label_(std::move(label)) {}
+  std::string name() const override { return label_; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return first_(desired); }
+
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override {
+    const Eigen::MatrixXd e = desired.data() - best_response.data();
+    const Eigen::Index n = e.rows(), m = e.cols(), d = best_drive.channels();
+    const Eigen::VectorXd ratio = signal::rms_error_ratio(desired.data(), best_response.data());
+    Eigen::VectorXd w(m);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const double rms = std::sqrt(desired.data().col(i).squaredNorm() / static_cast<double>(n));
+      w[i] = std::pow(ratio[i] / ratio.maxCoeff(), o_.power) / (rms * rms);
+    }
+    const Eigen::Index nfft = signal::fast_fft_size(n + 2 * (h_.kmax() + 1));
+    const Eigen::Index bins = nfft / 2 + 1;
+    std::vector<Eigen::VectorXcd> ef(static_cast<std::size_t>(m));
+    for (Eigen::Index i = 0; i < m; ++i) ef[static_cast<std::size_t>(i)] = signal::rfft(e.col(i), nfft);
+    // H(f), responses x drives per bin, from the taps at lags 0..K.
+    std::vector<Eigen::MatrixXcd> hf(static_cast<std::size_t>(bins), Eigen::MatrixXcd::Zero(m, d));
+    for (Eigen::Index i = 0; i < m; ++i) {
+      for (Eigen::Index j = 0; j < d; ++j) {
+        Eigen::VectorXd taps = Eigen::VectorXd::Zero(nfft);
+        for (int k = h_.kmin(); k <= h_.kmax(); ++k) taps[(k + nfft) % nfft] = h_.tap(k)(i, j);
+        const Eigen::VectorXcd s = signal::rfft(taps, nfft);
+        for (Eigen::Index b = 0; b < bins; ++b) hf[static_cast<std::size_t>(b)](i, j) = s[b];
+      }
+    }
+    const double fs = desired.sample_rate();
+    auto in_band = [&](Eigen::Index b) {
+      const double f = fs * static_cast<double>(b) / static_cast<double>(nfft);
+      return f >= o_.f_low_hz && f <= o_.f_high_hz;
+    };
+    double mean_gain = 0;
+    long counted = 0;
+    for (Eigen::Index b = 0; b < bins; ++b) {
+      if (!in_band(b)) continue;
+      const Eigen::MatrixXcd& H = hf[static_cast<std::size_t>(b)];
+      mean_gain += (H.adjoint() * w.asDiagonal() * H).trace().real() / static_cast<double>(d);
+      ++counted;
+    }
+    mean_gain /= static_cast<double>(std::max<long>(1, counted));
+    std::vector<Eigen::VectorXcd> uf(static_cast<std::size_t>(d), Eigen::VectorXcd::Zero(bins));
+    for (Eigen::Index b = 0; b < bins; ++b) {
+      if (!in_band(b)) continue;
+      const Eigen::MatrixXcd& H = hf[static_cast<std::size_t>(b)];
+      Eigen::VectorXcd eb(m);
+      for (Eigen::Index i = 0; i < m; ++i) eb[i] = ef[static_cast<std::size_t>(i)][b];
+      Eigen::MatrixXcd A = H.adjoint() * w.asDiagonal() * H;
+      const double mu = o_.lambda * (o_.global ? mean_gain : A.trace().real() / static_cast<double>(d));
+      A.diagonal().array() += mu;
+      const Eigen::VectorXcd x = A.ldlt().solve(H.adjoint() * (w.asDiagonal() * eb));
+      for (Eigen::Index j = 0; j < d; ++j) uf[static_cast<std::size_t>(j)][b] = x[j];
+    }
+    signal::TimeHistory next = best_drive;
+    for (Eigen::Index j = 0; j < d; ++j) next.data().col(j) += signal::irfft(uf[static_cast<std::size_t>(j)], nfft).head(n);
+    return next;
+  }
+
+ private:
+  sysid::InverseFir h_;
+  control::InverseFn first_;
+  FrequencyWlsOptions o_;
+  std::string label_;
+};
+
+}  // namespace rigdrive::bench
