@@ -16,7 +16,9 @@
 //                                  (fwls: the step solved per frequency through H, weighted by
 //                                  1 / rms(a_i)^2 and (m_i / max m)^fwls_p, ridge fwls_lambda=1e-3
 //                                  of the bin's gain, or of the band's mean with fwls_global=1;
-//                                  frequency_wls.hpp)
+//                                  fwls_secant_taps=0 (> 0: H corrected by an FIR fitted to the
+//                                  plays' differences from the best, fwls_secant_ridge=1e-2,
+//                                  fwls_secant_plays=6); frequency_wls.hpp)
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
 //                                  and oracle: Newton-Krylov with the plant's own Jacobian; both
@@ -72,6 +74,7 @@
 //                                gain schedule (0: full steps)
 //     gain=0.7 bands=4,12 segment_s=0.5   the per-channel, per-band iteration gain (control/iteration_gain.hpp)
 //     truth_band=0               1: the known drive band-passed to the correction band (0.5-50 Hz)
+//     band_high_hz=50            the correction band's top edge (the known drive's band stays 50 Hz)
 //     levels=0.6,0.8,1 level_plays=3,2   continuation in level (see continuation()), any strategy
 //     flight_drop=0 flight_hold=0 flight_ramp_s=0.02   flight clearance (FlightClearance, with the
 //                                known drive's flight map: a diagnostic): pads lowered [m] in the
@@ -432,7 +435,7 @@ void run_case(const Case& c, const Args& case_args) {
   control::IterationOptions it;
   it.max_iterations = static_cast<int>(args.num("iterations", 10));
   it.tau = args.num("tau", 0.05);
-  it.correction_band = {.f_low_hz = 0.5, .f_high_hz = 50.0, .transition_hz = 0.5};
+  it.correction_band = {.f_low_hz = 0.5, .f_high_hz = args.num("band_high_hz", 50.0), .transition_hz = 0.5};
   {
     // The floor the correction band leaves: every drive is the first one band-passed plus
     // band-passed corrections, so the known drive itself is reachable only as far as its
@@ -655,6 +658,11 @@ void run_case(const Case& c, const Args& case_args) {
       fw.lambda = args.num("fwls_lambda", 1e-3);
       fw.power = args.num("fwls_p", 0.0);
       fw.global = args.num("fwls_global", 0) > 0;
+      fw.f_high_hz = it.correction_band.f_high_hz;
+      fw.secant_taps = static_cast<int>(args.num("fwls_secant_taps", 0));
+      fw.secant_ridge = args.num("fwls_secant_ridge", 1e-2);
+      fw.secant_plays = static_cast<int>(args.num("fwls_secant_plays", 6));
+      fw.verbose = args.num("verbose", 0) > 0;
       s = std::make_unique<FrequencyWls>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, fw);
       o.gain.reset();
     } else if (key == "oa") {

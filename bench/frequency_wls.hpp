@@ -11,6 +11,7 @@
 
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/signal/fft.hpp"
+#include "rigdrive/signal/filter.hpp"
 #include "rigdrive/signal/metrics.hpp"
 #include "rigdrive/sysid/inverse_fir.hpp"
 
@@ -19,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,6 +32,14 @@ struct FrequencyWlsOptions {
   double power = 0.0;     // p: weights (m_i / max m)^p on top of 1 / rms(a_i)^2
   bool global = false;    // mu from the band's mean gain instead of the bin's
   double f_low_hz = 0.5, f_high_hz = 50.0;  // bins outside are left at du = 0
+  // secant_taps > 0: H corrected before each step by an FIR dH at lags 0..secant_taps-1 fitted
+  // to the plays' differences from the best one, dy - H du = dH du, ridge secant_ridge times
+  // the regressors' mean energy: the local gain along the iteration's own trajectory, which the
+  // noise run sees only on average (flights, stops), with H's time-invariant structure.
+  int secant_taps = 0;
+  double secant_ridge = 1e-2;
+  int secant_plays = 6;  // the last plays kept
+  bool verbose = false;  // print the max m_i the model promises after each step
 };
 
 class FrequencyWls : public control::Strategy {
@@ -38,6 +48,11 @@ class FrequencyWls : public control::Strategy {
       : h_(forward), first_(std::move(first)), o_(o), label_(std::move(label)) {}
   std::string name() const override { return label_; }
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return first_(desired); }
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override {
+    if (o_.secant_taps <= 0) return;
+    plays_.emplace_back(drive.data(), response.data());
+    if (static_cast<int>(plays_.size()) > o_.secant_plays + 1) plays_.erase(plays_.begin());
+  }
 
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override {
@@ -49,6 +64,7 @@ class FrequencyWls : public control::Strategy {
       const double rms = std::sqrt(desired.data().col(i).squaredNorm() / static_cast<double>(n));
       w[i] = std::pow(ratio[i] / ratio.maxCoeff(), o_.power) / (rms * rms);
     }
+    const Eigen::MatrixXd dh = secant_correction(best_drive.data(), best_response.data());
     const Eigen::Index nfft = signal::fast_fft_size(n + 2 * (h_.kmax() + 1));
     const Eigen::Index bins = nfft / 2 + 1;
     std::vector<Eigen::VectorXcd> ef(static_cast<std::size_t>(m));
@@ -59,6 +75,7 @@ class FrequencyWls : public control::Strategy {
       for (Eigen::Index j = 0; j < d; ++j) {
         Eigen::VectorXd taps = Eigen::VectorXd::Zero(nfft);
         for (int k = h_.kmin(); k <= h_.kmax(); ++k) taps[(k + nfft) % nfft] = h_.tap(k)(i, j);
+        for (Eigen::Index k = 0; dh.size() > 0 && k < o_.secant_taps; ++k) taps[k] += dh(j * o_.secant_taps + k, i);
         const Eigen::VectorXcd s = signal::rfft(taps, nfft);
         for (Eigen::Index b = 0; b < bins; ++b) hf[static_cast<std::size_t>(b)](i, j) = s[b];
       }
@@ -91,14 +108,62 @@ class FrequencyWls : public control::Strategy {
     }
     signal::TimeHistory next = best_drive;
     for (Eigen::Index j = 0; j < d; ++j) next.data().col(j) += signal::irfft(uf[static_cast<std::size_t>(j)], nfft).head(n);
+    if (o_.verbose) {
+      // What the model promises: max m_i left after the step if the plant were H (the error
+      // the step cannot reach in the model: above the band, outside H's range, the ridge), and
+      // the same for the band below 50 Hz only.
+      Eigen::MatrixXd left(n, m);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        Eigen::VectorXcd r = ef[static_cast<std::size_t>(i)];
+        for (Eigen::Index b = 0; b < bins; ++b) {
+          for (Eigen::Index j = 0; j < d; ++j) r[b] -= hf[static_cast<std::size_t>(b)](i, j) * uf[static_cast<std::size_t>(j)][b];
+        }
+        left.col(i) = signal::irfft(r, nfft).head(n);
+      }
+      const Eigen::VectorXd promised = signal::rms_error_ratio(desired.data(), desired.data() - left);
+      // Of it, what lies above the band's top edge, where no drive change acts directly.
+      const Eigen::MatrixXd above = signal::band_pass(e, fs, {o_.f_high_hz, 0.0, 1.0});
+      const Eigen::VectorXd above_m = signal::rms_error_ratio(desired.data(), desired.data() - above);
+      std::printf("      fwls: max m_i now %.4f (of the error above %g Hz alone %.4f), in the model after the step %.4f (per channel",
+                  ratio.maxCoeff(), o_.f_high_hz, above_m.maxCoeff(), promised.maxCoeff());
+      for (Eigen::Index i = 0; i < m; ++i) std::printf(" %.4f", promised[i]);
+      std::printf(")\n");
+    }
     return next;
   }
 
  private:
+  // dH (drives x lags rows, responses columns) from the kept plays' differences from the best.
+  Eigen::MatrixXd secant_correction(const Eigen::MatrixXd& u0, const Eigen::MatrixXd& y0) const {
+    const int T = o_.secant_taps;
+    if (T <= 0) return {};
+    const Eigen::Index n = u0.rows(), d = u0.cols(), m = y0.cols(), p = d * T;
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(p, p), B = Eigen::MatrixXd::Zero(p, m);
+    int pairs = 0;
+    for (const auto& [u, y] : plays_) {
+      const Eigen::MatrixXd du = u - u0;
+      if (du.squaredNorm() <= 1e-18 * u0.squaredNorm()) continue;  // the best play itself
+      Eigen::MatrixXd dy = y - y0;
+      Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, p);
+      for (Eigen::Index j = 0; j < d; ++j) {
+        for (int k = 0; k < T; ++k) X.col(j * T + k).tail(n - k) = du.col(j).head(n - k);
+      }
+      dy -= h_.apply(du);  // the forward FIR's taps are responses x drives: apply() is H du
+      G.noalias() += X.transpose() * X;
+      B.noalias() += X.transpose() * dy;
+      ++pairs;
+    }
+    if (pairs == 0) return {};
+    const double ridge = o_.secant_ridge * G.trace() / static_cast<double>(p);
+    G.diagonal().array() += ridge;
+    return G.ldlt().solve(B);
+  }
+
   sysid::InverseFir h_;
   control::InverseFn first_;
   FrequencyWlsOptions o_;
   std::string label_;
+  std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXd>> plays_;  // drive, response
 };
 
 }  // namespace rigdrive::bench
