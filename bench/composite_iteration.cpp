@@ -18,7 +18,10 @@
 //                                  of the bin's gain, or of the band's mean with fwls_global=1;
 //                                  fwls_secant_taps=0 (> 0: H corrected by an FIR fitted to the
 //                                  plays' differences from the best, fwls_secant_ridge=1e-2,
-//                                  fwls_secant_plays=6); frequency_wls.hpp)
+//                                  fwls_secant_plays=6; fwls_first=1: the first drive solved
+//                                  through H from rest too; fwls_bands=12+25: the k-th proposal
+//                                  fits the error up to that edge only, then up to 50 Hz);
+//                                  frequency_wls.hpp)
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
 //                                  and oracle: Newton-Krylov with the plant's own Jacobian; both
@@ -663,6 +666,10 @@ void run_case(const Case& c, const Args& case_args) {
       fw.secant_ridge = args.num("fwls_secant_ridge", 1e-2);
       fw.secant_plays = static_cast<int>(args.num("fwls_secant_plays", 6));
       fw.verbose = args.num("verbose", 0) > 0;
+      fw.first = args.num("fwls_first", 0) > 0;
+      std::string bands_text = args.text("fwls_bands", "");  // '+' too, so that it fits in a strategies= entry
+      std::replace(bands_text.begin(), bands_text.end(), '+', ',');
+      for (const auto& f : split(bands_text)) fw.band_steps.push_back(std::atof(f.c_str()));
       s = std::make_unique<FrequencyWls>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, fw);
       o.gain.reset();
     } else if (key == "oa") {

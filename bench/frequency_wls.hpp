@@ -40,6 +40,11 @@ struct FrequencyWlsOptions {
   double secant_ridge = 1e-2;
   int secant_plays = 6;  // the last plays kept
   bool verbose = false;  // print the max m_i the model promises after each step
+  bool first = false;    // the first drive solved through H too (else Hinv * a)
+  // Continuation in band: the k-th proposal fits the error only up to band_steps[k] Hz (then
+  // f_high_hz), so that the slow motion, which sets where the tires lift and the stops hit,
+  // is right before the high frequencies those events excite are chased.
+  std::vector<double> band_steps;
 };
 
 class FrequencyWls : public control::Strategy {
@@ -47,7 +52,15 @@ class FrequencyWls : public control::Strategy {
   FrequencyWls(const sysid::InverseFir& forward, control::InverseFn first, FrequencyWlsOptions o, std::string label = "fwls")
       : h_(forward), first_(std::move(first)), o_(o), label_(std::move(label)) {}
   std::string name() const override { return label_; }
-  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override { return first_(desired); }
+  // first=true: the first drive is the same solve from rest (du for e = a), not Hinv * a.
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
+    if (!o_.first) return first_(desired);
+    signal::TimeHistory rest = first_(desired);
+    rest.data().setZero();
+    signal::TimeHistory quiet = desired;
+    quiet.data().setZero();
+    return propose(desired, rest, quiet);
+  }
   void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override {
     if (o_.secant_taps <= 0) return;
     plays_.emplace_back(drive.data(), response.data());
@@ -81,9 +94,11 @@ class FrequencyWls : public control::Strategy {
       }
     }
     const double fs = desired.sample_rate();
+    const std::size_t k = proposals_++;
+    const double top = k < o_.band_steps.size() ? o_.band_steps[k] : o_.f_high_hz;
     auto in_band = [&](Eigen::Index b) {
       const double f = fs * static_cast<double>(b) / static_cast<double>(nfft);
-      return f >= o_.f_low_hz && f <= o_.f_high_hz;
+      return f >= o_.f_low_hz && f <= top;
     };
     double mean_gain = 0;
     long counted = 0;
@@ -164,6 +179,7 @@ class FrequencyWls : public control::Strategy {
   FrequencyWlsOptions o_;
   std::string label_;
   std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXd>> plays_;  // drive, response
+  std::size_t proposals_ = 0;
 };
 
 }  // namespace rigdrive::bench
