@@ -45,6 +45,7 @@ struct FrequencyWlsOptions {
   // f_high_hz), so that the slow motion, which sets where the tires lift and the stops hit,
   // is right before the high frequencies those events excite are chased.
   std::vector<double> band_steps;
+  double pad_s = 2.0;  // zeros either side of the record in the solve, beyond H's length
 };
 
 class FrequencyWls : public control::Strategy {
@@ -78,10 +79,20 @@ class FrequencyWls : public control::Strategy {
       w[i] = std::pow(ratio[i] / ratio.maxCoeff(), o_.power) / (rms * rms);
     }
     const Eigen::MatrixXd dh = secant_correction(best_drive.data(), best_response.data());
-    const Eigen::Index nfft = signal::fast_fft_size(n + 2 * (h_.kmax() + 1));
+    const double fs = desired.sample_rate();
+    // The error sits `pad` samples into the buffer: the step's anticipating (acausal) part then
+    // lands in the padding before it instead of wrapping round to the record's end, and what
+    // falls outside the record is dropped (a drive cannot act before the record starts).
+    const Eigen::Index pad = static_cast<Eigen::Index>(std::lround(o_.pad_s * fs)) + h_.kmax() + 1;
+    const Eigen::Index nfft = signal::fast_fft_size(n + 2 * pad);
     const Eigen::Index bins = nfft / 2 + 1;
+    auto spectrum = [&](const Eigen::VectorXd& x) {
+      Eigen::VectorXd buffer = Eigen::VectorXd::Zero(nfft);
+      buffer.segment(pad, n) = x;
+      return Eigen::VectorXcd(signal::rfft(buffer, nfft));
+    };
     std::vector<Eigen::VectorXcd> ef(static_cast<std::size_t>(m));
-    for (Eigen::Index i = 0; i < m; ++i) ef[static_cast<std::size_t>(i)] = signal::rfft(e.col(i), nfft);
+    for (Eigen::Index i = 0; i < m; ++i) ef[static_cast<std::size_t>(i)] = spectrum(e.col(i));
     // H(f), responses x drives per bin, from the taps at lags 0..K.
     std::vector<Eigen::MatrixXcd> hf(static_cast<std::size_t>(bins), Eigen::MatrixXcd::Zero(m, d));
     for (Eigen::Index i = 0; i < m; ++i) {
@@ -89,21 +100,23 @@ class FrequencyWls : public control::Strategy {
         Eigen::VectorXd taps = Eigen::VectorXd::Zero(nfft);
         for (int k = h_.kmin(); k <= h_.kmax(); ++k) taps[(k + nfft) % nfft] = h_.tap(k)(i, j);
         for (Eigen::Index k = 0; dh.size() > 0 && k < o_.secant_taps; ++k) taps[k] += dh(j * o_.secant_taps + k, i);
-        const Eigen::VectorXcd s = signal::rfft(taps, nfft);
-        for (Eigen::Index b = 0; b < bins; ++b) hf[static_cast<std::size_t>(b)](i, j) = s[b];
+        const Eigen::VectorXcd sp = signal::rfft(taps, nfft);
+        for (Eigen::Index b = 0; b < bins; ++b) hf[static_cast<std::size_t>(b)](i, j) = sp[b];
       }
     }
-    const double fs = desired.sample_rate();
     const std::size_t k = proposals_++;
     const double top = k < o_.band_steps.size() ? o_.band_steps[k] : o_.f_high_hz;
-    auto in_band = [&](Eigen::Index b) {
+    // A raised-cosine taper over the band's edges (0.5 Hz wide at the bottom, 2 Hz at the top)
+    // rather than a brick wall, whose slowly decaying ringing would run out of the record.
+    auto taper = [&](Eigen::Index b) {
       const double f = fs * static_cast<double>(b) / static_cast<double>(nfft);
-      return f >= o_.f_low_hz && f <= top;
+      auto edge = [](double x) { return x <= 0 ? 0.0 : x >= 1 ? 1.0 : 0.5 - 0.5 * std::cos(3.141592653589793 * x); };
+      return edge((f - (o_.f_low_hz - 0.25)) / 0.5) * edge(((top + 1.0) - f) / 2.0);
     };
     double mean_gain = 0;
     long counted = 0;
     for (Eigen::Index b = 0; b < bins; ++b) {
-      if (!in_band(b)) continue;
+      if (taper(b) <= 0) continue;
       const Eigen::MatrixXcd& H = hf[static_cast<std::size_t>(b)];
       mean_gain += (H.adjoint() * w.asDiagonal() * H).trace().real() / static_cast<double>(d);
       ++counted;
@@ -111,38 +124,57 @@ class FrequencyWls : public control::Strategy {
     mean_gain /= static_cast<double>(std::max<long>(1, counted));
     std::vector<Eigen::VectorXcd> uf(static_cast<std::size_t>(d), Eigen::VectorXcd::Zero(bins));
     for (Eigen::Index b = 0; b < bins; ++b) {
-      if (!in_band(b)) continue;
+      const double t = taper(b);
+      if (t <= 0) continue;
       const Eigen::MatrixXcd& H = hf[static_cast<std::size_t>(b)];
       Eigen::VectorXcd eb(m);
       for (Eigen::Index i = 0; i < m; ++i) eb[i] = ef[static_cast<std::size_t>(i)][b];
       Eigen::MatrixXcd A = H.adjoint() * w.asDiagonal() * H;
       const double mu = o_.lambda * (o_.global ? mean_gain : A.trace().real() / static_cast<double>(d));
       A.diagonal().array() += mu;
-      const Eigen::VectorXcd x = A.ldlt().solve(H.adjoint() * (w.asDiagonal() * eb));
+      const Eigen::VectorXcd x = t * A.ldlt().solve(H.adjoint() * (w.asDiagonal() * eb));
       for (Eigen::Index j = 0; j < d; ++j) uf[static_cast<std::size_t>(j)][b] = x[j];
     }
     signal::TimeHistory next = best_drive;
-    for (Eigen::Index j = 0; j < d; ++j) next.data().col(j) += signal::irfft(uf[static_cast<std::size_t>(j)], nfft).head(n);
+    double kept = 0, all = 0;
+    for (Eigen::Index j = 0; j < d; ++j) {
+      const Eigen::VectorXd full = signal::irfft(uf[static_cast<std::size_t>(j)], nfft);
+      next.data().col(j) += full.segment(pad, n);
+      kept += full.segment(pad, n).squaredNorm();
+      all += full.squaredNorm();
+    }
     if (o_.verbose) {
-      // What the model promises: max m_i left after the step if the plant were H (the error
-      // the step cannot reach in the model: above the band, outside H's range, the ridge), and
-      // the same for the band below 50 Hz only.
-      Eigen::MatrixXd left(n, m);
-      for (Eigen::Index i = 0; i < m; ++i) {
-        Eigen::VectorXcd r = ef[static_cast<std::size_t>(i)];
-        for (Eigen::Index b = 0; b < bins; ++b) {
-          for (Eigen::Index j = 0; j < d; ++j) r[b] -= hf[static_cast<std::size_t>(b)](i, j) * uf[static_cast<std::size_t>(j)][b];
-        }
-        left.col(i) = signal::irfft(r, nfft).head(n);
-      }
+      // What the model promises: max m_i left if the plant were H (time-domain FIR, the step
+      // as it plays): what the step cannot reach in the model (above the band, outside H's
+      // range, the ridge, what fell outside the record).
+      const Eigen::MatrixXd du = next.data() - best_drive.data();
+      const Eigen::MatrixXd h_time = h_.apply(du);
+      const Eigen::MatrixXd left = e - h_time;
       const Eigen::VectorXd promised = signal::rms_error_ratio(desired.data(), desired.data() - left);
-      // Of it, what lies above the band's top edge, where no drive change acts directly.
+      // The bins' bookkeeping against the FIR: H du of the kept step by the bins (exact for a
+      // causal FIR with this padding; not checked with a secant dH, which h_ lacks).
+      double mismatch = -1;
+      if (dh.size() == 0) {
+        double num = 0;
+        std::vector<Eigen::VectorXcd> dfu(static_cast<std::size_t>(d));
+        for (Eigen::Index j = 0; j < d; ++j) dfu[static_cast<std::size_t>(j)] = spectrum(du.col(j));
+        for (Eigen::Index i = 0; i < m; ++i) {
+          Eigen::VectorXcd y = Eigen::VectorXcd::Zero(bins);
+          for (Eigen::Index b = 0; b < bins; ++b) {
+            for (Eigen::Index j = 0; j < d; ++j) y[b] += hf[static_cast<std::size_t>(b)](i, j) * dfu[static_cast<std::size_t>(j)][b];
+          }
+          num += (signal::irfft(y, nfft).segment(pad, n) - h_time.col(i)).squaredNorm();
+        }
+        mismatch = std::sqrt(num) / std::max(1e-300, h_time.norm());
+      }
+      // Of the error now, what lies above the band's top edge, where no drive change acts directly.
       const Eigen::MatrixXd above = signal::band_pass(e, fs, {o_.f_high_hz, 0.0, 1.0});
       const Eigen::VectorXd above_m = signal::rms_error_ratio(desired.data(), desired.data() - above);
       std::printf("      fwls: max m_i now %.4f (of the error above %g Hz alone %.4f), in the model after the step %.4f (per channel",
                   ratio.maxCoeff(), o_.f_high_hz, above_m.maxCoeff(), promised.maxCoeff());
       for (Eigen::Index i = 0; i < m; ++i) std::printf(" %.4f", promised[i]);
-      std::printf(")\n");
+      std::printf("); step energy outside the record %.1f %%; |H du by bins - by the FIR| / |H du| = %.1e\n",
+                  100 * (1 - kept / std::max(1e-300, all)), mismatch);
     }
     return next;
   }
