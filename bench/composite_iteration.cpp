@@ -20,7 +20,9 @@
 //                                  plays' differences from the best, fwls_secant_ridge=1e-2,
 //                                  fwls_secant_plays=6; fwls_first=1: the first drive solved
 //                                  through H from rest too; fwls_bands=12+25: the k-th proposal
-//                                  fits the error up to that edge only, then up to 50 Hz);
+//                                  fits the error up to that edge only, then up to 50 Hz;
+//                                  fwls_adapt=1: lambda per play by actual / promised decrease,
+//                                  within fwls_lambda_min=1e-3, fwls_lambda_max=10);
 //                                  frequency_wls.hpp)
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
@@ -667,6 +669,9 @@ void run_case(const Case& c, const Args& case_args) {
       fw.secant_plays = static_cast<int>(args.num("fwls_secant_plays", 6));
       fw.verbose = args.num("verbose", 0) > 0;
       fw.first = args.num("fwls_first", 0) > 0;
+      fw.adapt = args.num("fwls_adapt", 0) > 0;
+      fw.lambda_min = args.num("fwls_lambda_min", 1e-3);
+      fw.lambda_max = args.num("fwls_lambda_max", 10.0);
       std::string bands_text = args.text("fwls_bands", "");  // '+' too, so that it fits in a strategies= entry
       std::replace(bands_text.begin(), bands_text.end(), '+', ',');
       for (const auto& f : split(bands_text)) fw.band_steps.push_back(std::atof(f.c_str()));

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <optional>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -46,12 +47,16 @@ struct FrequencyWlsOptions {
   // is right before the high frequencies those events excite are chased.
   std::vector<double> band_steps;
   double pad_s = 2.0;  // zeros either side of the record in the solve, beyond H's length
+  // adapt: lambda set per play by the ratio of the actual to the promised decrease (x4 up below
+  // 0.25, /4 down above 0.75), within [lambda_min, lambda_max].
+  bool adapt = false;
+  double lambda_min = 1e-3, lambda_max = 10.0;
 };
 
 class FrequencyWls : public control::Strategy {
  public:
   FrequencyWls(const sysid::InverseFir& forward, control::InverseFn first, FrequencyWlsOptions o, std::string label = "fwls")
-      : h_(forward), first_(std::move(first)), o_(o), label_(std::move(label)) {}
+      : h_(forward), first_(std::move(first)), o_(o), label_(std::move(label)), lambda_(o.lambda) {}
   std::string name() const override { return label_; }
   // first=true: the first drive is the same solve from rest (du for e = a), not Hinv * a.
   signal::TimeHistory first_drive(const signal::TimeHistory& desired) override {
@@ -63,6 +68,22 @@ class FrequencyWls : public control::Strategy {
     return propose(desired, rest, quiet);
   }
   void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override {
+    if (o_.adapt && last_) {
+      // Levenberg-Marquardt's trust test: the play's actual decrease of the weighted error
+      // against the decrease H promised for the drive as played (the loop may have shortened
+      // the step). Close to the promise: trust H further (less ridge); far off: more ridge.
+      const Eigen::MatrixXd du = drive.data() - last_->drive;
+      const Eigen::MatrixXd promised = last_->error - h_.apply(du);
+      const Eigen::MatrixXd actual = last_->desired - response.data();
+      auto weighted = [&](const Eigen::MatrixXd& x) { return (x.colwise().squaredNorm().transpose().array() * last_->w.array()).sum(); };
+      const double before = weighted(last_->error), predicted = before - weighted(promised), achieved = before - weighted(actual);
+      const double rho = predicted > 0 ? achieved / predicted : -1.0;
+      const double was = lambda_;
+      if (rho > 0.75) lambda_ = std::max(o_.lambda_min, lambda_ / 4);
+      if (rho < 0.25) lambda_ = std::min(o_.lambda_max, lambda_ * 4);
+      if (o_.verbose) std::printf("      fwls: actual / promised decrease %.2f, lambda %.3g -> %.3g\n", rho, was, lambda_);
+      last_.reset();
+    }
     if (o_.secant_taps <= 0) return;
     plays_.emplace_back(drive.data(), response.data());
     if (static_cast<int>(plays_.size()) > o_.secant_plays + 1) plays_.erase(plays_.begin());
@@ -130,11 +151,12 @@ class FrequencyWls : public control::Strategy {
       Eigen::VectorXcd eb(m);
       for (Eigen::Index i = 0; i < m; ++i) eb[i] = ef[static_cast<std::size_t>(i)][b];
       Eigen::MatrixXcd A = H.adjoint() * w.asDiagonal() * H;
-      const double mu = o_.lambda * (o_.global ? mean_gain : A.trace().real() / static_cast<double>(d));
+      const double mu = lambda_ * (o_.global ? mean_gain : A.trace().real() / static_cast<double>(d));
       A.diagonal().array() += mu;
       const Eigen::VectorXcd x = t * A.ldlt().solve(H.adjoint() * (w.asDiagonal() * eb));
       for (Eigen::Index j = 0; j < d; ++j) uf[static_cast<std::size_t>(j)][b] = x[j];
     }
+    if (o_.adapt) last_ = Step{desired.data(), best_drive.data(), e, w};
     signal::TimeHistory next = best_drive;
     double kept = 0, all = 0;
     for (Eigen::Index j = 0; j < d; ++j) {
@@ -212,6 +234,12 @@ class FrequencyWls : public control::Strategy {
   std::string label_;
   std::vector<std::pair<Eigen::MatrixXd, Eigen::MatrixXd>> plays_;  // drive, response
   std::size_t proposals_ = 0;
+  double lambda_ = 0;  // the ridge now (o_.lambda at first; adapted with o_.adapt)
+  struct Step {
+    Eigen::MatrixXd desired, drive, error;
+    Eigen::VectorXd w;
+  };
+  std::optional<Step> last_;  // the last proposal, for the trust test on its play
 };
 
 }  // namespace rigdrive::bench
