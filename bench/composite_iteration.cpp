@@ -13,17 +13,14 @@
 //                                removed (trailer_variant; all three: only the liftoff left)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
 //                                  (an entry may carry keys for itself: oracle-rig@event:probe_lead_s=2)
-//                                  (fwls: the step solved per frequency through H, weighted by
-//                                  1 / rms(a_i)^2 and (m_i / max m)^fwls_p, ridge fwls_lambda=1e-3
-//                                  of the bin's gain, or of the band's mean with fwls_global=1;
-//                                  fwls_secant_taps=0 (> 0: H corrected by an FIR fitted to the
-//                                  plays' differences from the best, fwls_secant_ridge=1e-2,
-//                                  fwls_secant_plays=6; fwls_first=1: the first drive solved
-//                                  through H from rest too; fwls_bands=12+25: the k-th proposal
-//                                  fits the error up to that edge only, then up to 50 Hz;
-//                                  fwls_adapt=1: lambda per play by actual / promised decrease,
-//                                  within fwls_lambda_min=1e-3, fwls_lambda_max=10);
-//                                  frequency_wls.hpp)
+//                                  (fwls: the campaign's "frequency-wls", the step solved per
+//                                  frequency through H (control/frequency_wls.hpp), with its
+//                                  defaults unless fwls_lambda (the ridge's start), fwls_p,
+//                                  fwls_adapt=0/1 (lambda per play by actual / promised decrease,
+//                                  within fwls_lambda_min, fwls_lambda_max;
+//                                  fwls_trust_first=0/1: the test on the first drive's play too), fwls_bands=12+25
+//                                  (the k-th proposal fits the error up to that edge only) are
+//                                  given; verbose=1 prints each trust test)
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
 //                                  and oracle: Newton-Krylov with the plant's own Jacobian; both
@@ -117,7 +114,6 @@
 #include "bench_args.hpp"
 #include "contact_map.hpp"
 #include "event_residual.hpp"
-#include "frequency_wls.hpp"
 #include "lift_model.hpp"
 #include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
@@ -125,6 +121,7 @@
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/forward_composite.hpp"
+#include "rigdrive/control/frequency_wls.hpp"
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/limits/forward_correction.hpp"
 #include "rigdrive/limits/forward_model.hpp"
@@ -659,23 +656,21 @@ void run_case(const Case& c, const Args& case_args) {
                                              key == "gn-strut-gated" ? c.plant() : nullptr);
       o.gain.reset();
     } else if (key == "fwls") {
-      FrequencyWlsOptions fw;
-      fw.lambda = args.num("fwls_lambda", 1e-3);
-      fw.power = args.num("fwls_p", 0.0);
-      fw.global = args.num("fwls_global", 0) > 0;
+      control::FrequencyWlsOptions fw;
+      fw.lambda = args.num("fwls_lambda", fw.lambda);
+      fw.power = args.num("fwls_p", fw.power);
       fw.f_high_hz = it.correction_band.f_high_hz;
-      fw.secant_taps = static_cast<int>(args.num("fwls_secant_taps", 0));
-      fw.secant_ridge = args.num("fwls_secant_ridge", 1e-2);
-      fw.secant_plays = static_cast<int>(args.num("fwls_secant_plays", 6));
-      fw.verbose = args.num("verbose", 0) > 0;
-      fw.first = args.num("fwls_first", 0) > 0;
-      fw.adapt = args.num("fwls_adapt", 0) > 0;
-      fw.lambda_min = args.num("fwls_lambda_min", 1e-3);
-      fw.lambda_max = args.num("fwls_lambda_max", 10.0);
+      fw.adapt = args.num("fwls_adapt", fw.adapt ? 1 : 0) > 0;
+      fw.lambda_min = args.num("fwls_lambda_min", fw.lambda_min);
+      fw.lambda_max = args.num("fwls_lambda_max", fw.lambda_max);
+      fw.trust_first = args.num("fwls_trust_first", fw.trust_first ? 1 : 0) > 0;
       std::string bands_text = args.text("fwls_bands", "");  // '+' too, so that it fits in a strategies= entry
       std::replace(bands_text.begin(), bands_text.end(), '+', ',');
       for (const auto& f : split(bands_text)) fw.band_steps.push_back(std::atof(f.c_str()));
-      s = std::make_unique<FrequencyWls>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, fw);
+      control::Log log;
+      if (args.num("verbose", 0) > 0) log = [](const std::string& line) { std::printf("      fwls: %s\n", line.c_str()); };
+      s = std::make_unique<control::FrequencyWls>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                  fw, log, "fwls");
       o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);

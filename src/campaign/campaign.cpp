@@ -102,7 +102,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
   for (const StrategyKind* kind : kinds) {
     const StrategyInputs inputs{.linear = models.hinv.model, .frf = models.frf, .composite = psi.composite, .d0 = psi.d0,
                                 .forward = models.forward, .forward_solve = models.forward_solve, .desired = desired,
-                                .weights = weights, .log = [&p, key = kind->key](const std::string& s) { p.say("        " + key + ": " + s); }};
+                                .weights = weights, .log = [&p, key = kind->key](const std::string& s) { p.say("        " + key + ": " + s); },
+                                .band = it.correction_band};
     outcome.strategies.push_back(run_strategy(run, *kind, inputs, it, limits, csv, hooks, width));
   }
 

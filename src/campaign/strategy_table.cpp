@@ -2,6 +2,7 @@
 
 #include "rigdrive/campaign/campaign_spec.hpp"
 #include "rigdrive/control/forward_composite.hpp"
+#include "rigdrive/control/frequency_wls.hpp"
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/limits/forward_correction.hpp"
 
@@ -53,6 +54,18 @@ const std::vector<StrategyKind>& strategy_table() {
          return std::make_unique<control::GaussNewtonForward>(
              in.forward->fir(), [&hinv](const signal::TimeHistory& e) { return hinv.apply(e); },
              control::TrainingSet(unused), g, in.log, "gauss-newton-secant");
+       }},
+      // The whole-record step solved per frequency through H, weighted toward the channels that
+      // hold the max, its ridge adapted per play (control/frequency_wls.hpp), from linear
+      // iteration's first drive; its defaults measured in bench_composite_iteration (fwls).
+      {"frequency-wls", false, PsiUse::none, true,
+       [](const StrategyInputs& in) -> S {
+         const sysid::InverseFir& hinv = in.linear;
+         control::FrequencyWlsOptions o;
+         o.f_low_hz = in.band.f_low_hz;
+         o.f_high_hz = in.band.f_high_hz;
+         return std::make_unique<control::FrequencyWls>(
+             in.forward->fir(), [&hinv](const signal::TimeHistory& e) { return hinv.apply(e); }, o, in.log);
        }},
   };
   return table;

@@ -8,6 +8,7 @@
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/limits/drive_solve.hpp"
 #include "rigdrive/limits/forward_model.hpp"
+#include "rigdrive/signal/filter.hpp"
 #include "rigdrive/sysid/inverse_fir.hpp"
 
 #include <functional>
@@ -29,6 +30,7 @@ struct StrategyInputs {
   const signal::TimeHistory& desired;
   const Eigen::VectorXd& weights;  // per drive channel; empty: 1
   control::Log log;                // the strategy's own lines for the progress log
+  signal::BandPass band = {.f_low_hz = 0.5, .f_high_hz = 50.0};  // [iteration]'s correction band
 };
 
 // When psi_0 is trained for a strategy.

@@ -109,7 +109,9 @@ struct TargetStep {
 // Strategy keys: "frf-linear", "linear", "predict-correct", "predict-correct-forward" (its
 // correction's linear part through the forward model, limits/forward_correction.hpp),
 // "observe-adapt", "observe-adapt-diff", "gauss-newton-secant" (damped Gauss-Newton steps through
-// the forward model and the plays' secants, control/forward_composite.hpp). The table of them:
+// the forward model and the plays' secants, control/forward_composite.hpp), "frequency-wls" (the
+// whole-record step solved per frequency through the forward model, control/frequency_wls.hpp).
+// The table of them:
 // src/campaign/strategy_table.cpp.
 struct IterationStep {
   std::vector<std::string> strategies = {"linear", "observe-adapt"};
