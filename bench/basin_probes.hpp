@@ -58,13 +58,7 @@ class OracleNewton : public control::Strategy {
     Eigen::MatrixXd base;
     Eigen::Index from = 0, end = best_drive.samples(), first = 0, ramp = 0;
     const Eigen::VectorXd noise_scale = signal::rms(best_response);
-    auto probe_play = [&](const signal::TimeHistory& u) {
-      Eigen::MatrixXd y = Eigen::MatrixXd::Zero(u.samples(), best_response.channels());
-      y.middleRows(std::max<Eigen::Index>(0, first), end - std::max<Eigen::Index>(0, first)) = short_play(rig_, u, first, end, ramp, &short_seconds_);
-      add_probe_noise(y, noise_scale, probe_->noise, rng_);
-      ++short_plays_;
-      return y;
-    };
+    auto probe_play = [&](const signal::TimeHistory& u) { return probe_short(u, first, end, ramp, noise_scale); };
     if (short_probe) {
       const double fs = best_drive.sample_rate();
       stretch_rows(fs, first, from, end, ramp);
@@ -153,6 +147,21 @@ class OracleNewton : public control::Strategy {
   double short_seconds() const { return short_seconds_; }
   // Per sample, on the error and on J's answers; empty: none (the plain oracle).
   void set_time_weight(Eigen::VectorXd w) { weight_ = std::move(w); }
+
+ protected:
+  // One counted probe: the short play of rows [first, end) (short_play), with the probe's noise;
+  // samples x responses, 0 outside [max(0, first), end).
+  Eigen::MatrixXd probe_short(const signal::TimeHistory& u, Eigen::Index first, Eigen::Index end, Eigen::Index ramp,
+                              const Eigen::VectorXd& noise_scale) {
+    Eigen::MatrixXd y = Eigen::MatrixXd::Zero(u.samples(), noise_scale.size());
+    y.middleRows(std::max<Eigen::Index>(0, first), end - std::max<Eigen::Index>(0, first)) = short_play(rig_, u, first, end, ramp, &short_seconds_);
+    add_probe_noise(y, noise_scale, probe_->noise, rng_);
+    ++short_plays_;
+    return y;
+  }
+  campaign::OfflineRig& plant_rig() { return rig_; }  // the private plant copy (diagnostics; short plays)
+  const Eigen::VectorXd& time_weight() const { return weight_; }
+  double window_from() const { return window_from_s_; }
 
  private:
   campaign::OfflineRig rig_;

@@ -38,6 +38,16 @@
 //                                  the table's iterations then count full plays only;
 //                                  probe_pass_play=0: that drive not played either, its response
 //                                  estimated by a short play of the last window probe_settle_s=2 longer
+//                                  gn-local: as oracle-rig (run as gn-local@event with
+//                                  probe_stage_by_short=1 probe_whole=gn-secant), but the stretch's
+//                                  tangent from H plus an SVR trained on the pass's short plays of the
+//                                  stretch (local_tangent.hpp): local_perturb=4 random short plays per
+//                                  stage of local_step=0.03 of the drive's rms there, local_svr=1 (0: H
+//                                  alone, the control), local_window=gn_window local_C=1 local_eps=0.01
+//                                  local_gamma=0 local_points=3000 local_lambda=gn_lambda local_cg=100,
+//                                  local_time_s=0 (> 0: time as one more input, the kernel's length in
+//                                  time; local_phi_len=0.3 its length in the drive's window),
+//                                  local_check=3 directions of the uncounted tangent check per stage
 //     probe_check=1 probe_check_leads=0.5,1,2   short plays of the first drive's worst stretch
 //                                against the full play (response and finite difference there)
 //                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
@@ -103,6 +113,7 @@
 #include "contact_map.hpp"
 #include "event_residual.hpp"
 #include "lift_model.hpp"
+#include "local_tangent.hpp"
 #include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
 
@@ -552,11 +563,43 @@ void run_case(const Case& c, const Args& case_args) {
     } else if (key == "gn" || key == "gn-secant" || key == "gn-linear") {
       s = make_gn(key);
       if (args.num("gn_gain", 0) <= 0) o.gain.reset();
-    } else if (key == "oracle" || key == "oracle-rig") {
-      auto oracle = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
-                                                   static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4),
-                                                   args.num("oracle_scale", 1.0));
-      if (key == "oracle-rig") {
+    } else if (key == "oracle" || key == "oracle-rig" || key == "gn-local") {
+      std::unique_ptr<OracleNewton> oracle;
+      if (key == "gn-local") {
+        // The stretch's tangent from a composite model trained on its short plays (local_tangent.hpp).
+        LocalTangentOptions lo;
+        lo.perturbations = static_cast<int>(args.num("local_perturb", 4));
+        lo.step = args.num("local_step", 0.03);
+        lo.svr = args.num("local_svr", 1) > 0;
+        const auto w = split(args.text("local_window", args.text("gn_window", "-24,0,3")));
+        lo.window = {.first_lag = std::atoi(w.at(0).c_str()), .last_lag = std::atoi(w.at(1).c_str()), .stride = std::atoi(w.at(2).c_str())};
+        lo.train.C = args.num("local_C", 1.0);
+        lo.train.epsilon = args.num("local_eps", 0.01);
+        lo.train.kernel.gamma = args.num("local_gamma", 0.0);
+        lo.train.smo.tolerance = 1e-2;
+        lo.max_points = static_cast<Eigen::Index>(args.num("local_points", 3000));
+        lo.lambda = args.num("local_lambda", args.num("gn_lambda", 1e-3));
+        lo.cg = static_cast<int>(args.num("local_cg", 100));
+        lo.check = static_cast<int>(args.num("local_check", 3));
+        lo.time_s = args.num("local_time_s", 0.0);
+        lo.phi_len = args.num("local_phi_len", 0.3);
+        if (lo.perturbations < 0 || !(lo.step > 0) || lo.max_points < 1 || lo.cg < 1 || lo.check < 0 || !(lo.time_s >= 0) || !(lo.phi_len > 0) || lo.window.last_lag > 0) {
+          std::fprintf(stderr, "bench_composite_iteration: gn-local needs local_perturb >= 0, local_step > 0, local_points >= 1, local_cg >= 1, "
+                               "local_check >= 0, local_time_s >= 0 and a causal local_window\n");
+          std::exit(2);
+        }
+        if (args.num("probe_stage_by_short", 0) <= 0 || remedy != "event" || args.text("probe_whole", "oracle") == "oracle") {
+          std::fprintf(stderr, "bench_composite_iteration: gn-local runs as gn-local@event with probe_stage_by_short=1 and probe_whole=gn-secant (or gn-linear)\n");
+          std::exit(2);
+        }
+        oracle = std::make_unique<LocalTangentGaussNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                           forward.fir(), lo);
+      } else {
+        oracle = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4),
+                                                args.num("oracle_scale", 1.0));
+      }
+      if (key == "oracle-rig" || key == "gn-local") {
         ShortProbe p;
         p.back_s = args.num("probe_back_s", 0.5);
         p.lead_s = args.num("probe_lead_s", 1.0);
@@ -568,9 +611,9 @@ void run_case(const Case& c, const Args& case_args) {
           std::fprintf(stderr, "bench_composite_iteration: oracle-rig needs probe_lead_s >= 0, probe_ramp_s > 0, probe_step > 0, probe_noise >= 0\n");
           std::exit(2);
         }
-        oracle->use_short_probe(p, "oracle-rig");
+        oracle->use_short_probe(p, key);
       }
-      if (const std::string whole = args.text("probe_whole", "oracle"); key == "oracle-rig" && whole != "oracle") {
+      if (const std::string whole = args.text("probe_whole", "oracle"); key != "oracle" && whole != "oracle") {
         if (whole != "gn-secant" && whole != "gn-linear") {
           std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear\n", whole.c_str());
           std::exit(2);
@@ -688,7 +731,7 @@ void run_case(const Case& c, const Args& case_args) {
       }
       OracleNewton* oracle = dynamic_cast<OracleNewton*>(inner.get());
       if (auto* split_oracle = dynamic_cast<StretchOracle*>(inner.get())) oracle = &split_oracle->oracle();
-      row.by_short = args.num("probe_stage_by_short", 0) > 0 && oracle && key == "oracle-rig" && remedy == "event";
+      row.by_short = args.num("probe_stage_by_short", 0) > 0 && oracle && (key == "oracle-rig" || key == "gn-local") && remedy == "event";
       if (row.by_short) row.name += "/short";
       row.name += suffix;
       row.result = staged_iterate(
@@ -706,6 +749,12 @@ void run_case(const Case& c, const Args& case_args) {
             std::fflush(stdout);
           },
           ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0)}, oracle ? &row.shorts : nullptr);
+      if (const auto* local = dynamic_cast<const LocalTangentGaussNewton*>(oracle); local && local->check_sums().count > 0) {
+        const auto& cs = local->check_sums();
+        std::printf("  %s: tangent check over %d stretch stages, mean |J v - exact| / |exact|: composite %.3f, H alone %.3f, short-play "
+                    "difference %.3f\n",
+                    row.name.c_str(), cs.count, cs.composite / cs.count, cs.linear / cs.count, cs.short_fd / cs.count);
+      }
     } else if (levels.empty()) {
       row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
         std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),
