@@ -47,7 +47,8 @@
 //                                  local_gamma=0 local_points=3000 local_lambda=gn_lambda local_cg=100,
 //                                  local_time_s=0 (> 0: time as one more input, the kernel's length in
 //                                  time; local_phi_len=0.3 its length in the drive's window),
-//                                  local_check=3 directions of the uncounted tangent check per stage
+//                                  local_check=3 directions of the uncounted tangent check per stage,
+//                                  local_check_gn=1 also H plus gn's g trained on the noise run
 //     probe_check=1 probe_check_leads=0.5,1,2   short plays of the first drive's worst stretch
 //                                against the full play (response and finite difference there)
 //                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
@@ -583,6 +584,15 @@ void run_case(const Case& c, const Args& case_args) {
         lo.check = static_cast<int>(args.num("local_check", 3));
         lo.time_s = args.num("local_time_s", 0.0);
         lo.phi_len = args.num("local_phi_len", 0.3);
+        if (args.num("local_check_gn", 0) > 0) {  // gn's g on the noise run, checked beside (as make_gn trains it)
+          control::NonlinearOptions fnl = nl;
+          const auto gw = split(args.text("gn_window", "-24,0,3"));
+          fnl.window = {.first_lag = std::atoi(gw.at(0).c_str()), .last_lag = std::atoi(gw.at(1).c_str()), .stride = std::atoi(gw.at(2).c_str())};
+          fnl.residual_focus = args.num("gn_focus", 0.5);
+          control::TrainingSet fd(fnl);
+          control::add_forward_record(fd, forward.fir(), n, r, true);
+          lo.reference = std::make_shared<const control::NonlinearPart>(fd.train());
+        }
         if (lo.perturbations < 0 || !(lo.step > 0) || lo.max_points < 1 || lo.cg < 1 || lo.check < 0 || !(lo.time_s >= 0) || !(lo.phi_len > 0) || lo.window.last_lag > 0) {
           std::fprintf(stderr, "bench_composite_iteration: gn-local needs local_perturb >= 0, local_step > 0, local_points >= 1, local_cg >= 1, "
                                "local_check >= 0, local_time_s >= 0 and a causal local_window\n");
@@ -752,8 +762,8 @@ void run_case(const Case& c, const Args& case_args) {
       if (const auto* local = dynamic_cast<const LocalTangentGaussNewton*>(oracle); local && local->check_sums().count > 0) {
         const auto& cs = local->check_sums();
         std::printf("  %s: tangent check over %d stretch stages, mean |J v - exact| / |exact|: composite %.3f, H alone %.3f, short-play "
-                    "difference %.3f\n",
-                    row.name.c_str(), cs.count, cs.composite / cs.count, cs.linear / cs.count, cs.short_fd / cs.count);
+                    "difference %.3f, H plus the noise run's g %.3f (0: not checked)\n",
+                    row.name.c_str(), cs.count, cs.composite / cs.count, cs.linear / cs.count, cs.short_fd / cs.count, cs.reference / cs.count);
       }
     } else if (levels.empty()) {
       row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {

@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -48,6 +49,8 @@ struct LocalTangentOptions {
   // alone, which leaves g's gradient in the drive unchanged). 0: the drive's window alone.
   double time_s = 0.0;
   double phi_len = 0.3;  // with time_s: the kernel's length in the drive's window, in each input's std
+  // Also checked, when set: H plus another g (gn's, trained on the noise run: the full-record model).
+  std::shared_ptr<const control::NonlinearPart> reference;
 };
 
 // J du = H du + G(t) phi_du(t): H the forward FIR, G(t) g's gradient in the drive's window at the
@@ -195,7 +198,7 @@ class LocalTangentGaussNewton : public OracleNewton {
   // The tangent check's relative errors of J v on the stretch, summed over every check (composite,
   // H alone, short-play finite difference), and their count.
   struct CheckSums {
-    double composite = 0, linear = 0, short_fd = 0;
+    double composite = 0, linear = 0, short_fd = 0, reference = 0;
     int count = 0;
   };
   const CheckSums& check_sums() const { return sums_; }
@@ -266,7 +269,9 @@ class LocalTangentGaussNewton : public OracleNewton {
     const control::ForwardJacobian H(forward_, u.data().middleRows(lo, end - lo), nullptr);
     const Eigen::MatrixXd y0 = plant_rig().play(u).data();
     const Eigen::MatrixXd ys0 = short_play(plant_rig(), u, lo, end, ramp, nullptr);  // lo: the lead-in's start, clamped at 0
-    double ec = 0, eh = 0, es = 0, eg = 0;
+    double ec = 0, eh = 0, es = 0, eg = 0, er = 0;
+    std::optional<control::ForwardJacobian> R;
+    if (o_.reference) R.emplace(forward_, u.data().middleRows(lo, end - lo), o_.reference.get());
     for (int k = 0; k < o_.check; ++k) {
       const Eigen::MatrixXd v = direction();
       const double h = 1e-6 * u.data().norm() / v.norm();
@@ -280,6 +285,7 @@ class LocalTangentGaussNewton : public OracleNewton {
       const double ref = exact.norm();
       ec += (jc - exact).norm() / ref;
       eg += (jc - jh).norm() / ref;
+      if (R) er += (R->apply(vs).bottomRows(end - from) - exact).norm() / ref;
       eh += (jh - exact).norm() / ref;
       es += (fd - exact).norm() / ref;
     }
@@ -291,6 +297,8 @@ class LocalTangentGaussNewton : public OracleNewton {
     std::printf("      tangent check (%d directions, on the stretch): |J v - exact| / |exact| composite %.3f, H alone %.3f, short-play "
                 "difference at %.0f %% %.3f; |dg/du v| / |exact| %.3f, g's fit error %.3f\n",
                 o_.check, ec / n, eh / n, 100 * o_.step, es / n, eg / n, fit_);
+    if (R) std::printf("      tangent check: H plus the noise run's g (gn's full-record model) %.3f\n", er / n);
+    sums_.reference += er / n;
   }
 
   // The time input at row t of the whole record [s] (scaled in train_local).
