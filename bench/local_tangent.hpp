@@ -149,7 +149,8 @@ class LocalTangentGaussNewton : public OracleNewton {
     const Eigen::VectorXd noise_scale = signal::rms(best_response);
     for (int p = 0; p < o_.perturbations && o_.svr; ++p) {
       signal::TimeHistory up = best_drive;
-      up.data() += direction();
+      last_trained_ = direction();
+      up.data() += last_trained_;
       Eigen::MatrixXd y = best_response.data();
       y.middleRows(lo, len) = probe_short(up, first, end, ramp, noise_scale).middleRows(lo, len);
       records_.push_back({up.data(), y - forward_.apply(up.data())});
@@ -272,8 +273,11 @@ class LocalTangentGaussNewton : public OracleNewton {
     double ec = 0, eh = 0, es = 0, eg = 0, er = 0;
     std::optional<control::ForwardJacobian> R;
     if (o_.reference) R.emplace(forward_, u.data().middleRows(lo, end - lo), o_.reference.get());
-    for (int k = 0; k < o_.check; ++k) {
-      const Eigen::MatrixXd v = direction();
+    double in_sample = -1, in_sample_h = -1;
+    for (int k = 0; k <= o_.check; ++k) {
+      // k == check: the last perturbation trained on (in sample: does g's gradient fit its own data?)
+      if (k == o_.check && last_trained_.rows() != u.samples()) break;
+      const Eigen::MatrixXd v = k < o_.check ? direction() : last_trained_;
       const double h = 1e-6 * u.data().norm() / v.norm();
       signal::TimeHistory ut = u, us = u;
       ut.data() += h * v;
@@ -283,6 +287,11 @@ class LocalTangentGaussNewton : public OracleNewton {
       const Eigen::MatrixXd jc = J.apply(vs).bottomRows(end - from), jh = H.apply(vs).bottomRows(end - from);
       const Eigen::MatrixXd fd = (short_play(plant_rig(), us, lo, end, ramp, nullptr) - ys0).bottomRows(end - from);
       const double ref = exact.norm();
+      if (k == o_.check) {  // against the short-play difference it was trained on
+        in_sample = (jc - fd).norm() / fd.norm();
+        in_sample_h = (jh - fd).norm() / fd.norm();
+        break;
+      }
       ec += (jc - exact).norm() / ref;
       eg += (jc - jh).norm() / ref;
       if (R) er += (R->apply(vs).bottomRows(end - from) - exact).norm() / ref;
@@ -297,6 +306,10 @@ class LocalTangentGaussNewton : public OracleNewton {
     std::printf("      tangent check (%d directions, on the stretch): |J v - exact| / |exact| composite %.3f, H alone %.3f, short-play "
                 "difference at %.0f %% %.3f; |dg/du v| / |exact| %.3f, g's fit error %.3f\n",
                 o_.check, ec / n, eh / n, 100 * o_.step, es / n, eg / n, fit_);
+    if (in_sample >= 0) {
+      std::printf("      in sample, along the last perturbation trained on, against its short-play difference: composite %.3f, H alone %.3f\n",
+                  in_sample, in_sample_h);
+    }
     if (R) std::printf("      tangent check: H plus the noise run's g (gn's full-record model) %.3f\n", er / n);
     sums_.reference += er / n;
   }
@@ -317,6 +330,7 @@ class LocalTangentGaussNewton : public OracleNewton {
   std::mt19937 rng_{29};
   CheckSums sums_;
   double fit_ = 0;
+  Eigen::MatrixXd last_trained_;  // the last perturbation g was trained with (the check's in-sample direction)
   bool adjoint_checked_ = false;  // g's relative error on its training targets (the last training)
 };
 
