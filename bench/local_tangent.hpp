@@ -44,8 +44,8 @@ struct LocalTangentOptions {
   int check = 3;            // directions of the tangent check per stage (0: none); uncounted plays
   // > 0: the sample's time is one more input of g, so that the kernel's length in time is this
   // [s] and g is a function of the drive's window near each instant of the trajectory, not one
-  // function of the window along the whole stretch (the plant's state is more than 25 ms of
-  // drive); the current drive's residual is then subtracted from the targets (a function of time
+  // function of the window along the whole stretch (the plant's state holds more than the
+  // window's few lags of drive); the current drive's residual is then subtracted from the targets (a function of time
   // alone, which leaves g's gradient in the drive unchanged). 0: the drive's window alone.
   double time_s = 0.0;
   double phi_len = 0.3;  // with time_s: the kernel's length in the drive's window, in each input's std
