@@ -169,7 +169,7 @@ class OracleNewton : public control::Strategy {
   double short_seconds_ = 0, full_seconds_ = 0;
 };
 
-// oracle-rig with probe_whole=gn-secant: the short-probe oracle in @event's stretch stages, another
+// oracle-rig with probe_whole=gn-secant or fwls: the short-probe oracle in @event's stretch stages, another
 // strategy on the whole record, so that no full play is spent on probing the tangent. Both see
 // every play (the secants are the plays').
 class StretchOracle : public control::Strategy {

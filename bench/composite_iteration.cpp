@@ -42,7 +42,8 @@
 //                                  probe_step=0.01 of the drive's rms there, probe_central=0,
 //                                  probe_noise=0 (a share of each channel's rms); on the whole
 //                                  record the plain oracle's full plays, or with
-//                                  probe_whole=gn-secant (gn-linear) that strategy's steps);
+//                                  probe_whole=gn-secant (gn-linear, fwls with its fwls_* keys)
+//                                  that strategy's steps);
 //                                  probe_stage_by_short=1: the stretch stages' proposals judged by
 //                                  short plays of the window too (staged_iterate), a full play only
 //                                  for the drive a stretch pass leaves and the whole-record stages:
@@ -562,6 +563,27 @@ void run_case(const Case& c, const Args& case_args) {
         args.num("verbose", 0) > 0 ? control::Log{[](const std::string& m) { std::printf("      %s\n", m.c_str()); }} : control::Log{},
         label);
   };
+  // fwls (also oracle-rig's whole-record stages with probe_whole=fwls): the step solved per
+  // frequency through H (frequency_wls.hpp), its keys fwls_*.
+  auto make_fwls = [&]() -> std::unique_ptr<control::Strategy> {
+    FrequencyWlsOptions fw;
+    fw.lambda = args.num("fwls_lambda", 1e-3);
+    fw.power = args.num("fwls_p", 0.0);
+    fw.global = args.num("fwls_global", 0) > 0;
+    fw.f_high_hz = it.correction_band.f_high_hz;
+    fw.secant_taps = static_cast<int>(args.num("fwls_secant_taps", 0));
+    fw.secant_ridge = args.num("fwls_secant_ridge", 1e-2);
+    fw.secant_plays = static_cast<int>(args.num("fwls_secant_plays", 6));
+    fw.verbose = args.num("verbose", 0) > 0;
+    fw.first = args.num("fwls_first", 0) > 0;
+    fw.adapt = args.num("fwls_adapt", 0) > 0;
+    fw.lambda_min = args.num("fwls_lambda_min", 1e-3);
+    fw.lambda_max = args.num("fwls_lambda_max", 10.0);
+    std::string bands_text = args.text("fwls_bands", "");  // '+' too, so that it fits in a strategies= entry
+    std::replace(bands_text.begin(), bands_text.end(), '+', ',');
+    for (const auto& f : split(bands_text)) fw.band_steps.push_back(std::atof(f.c_str()));
+    return std::make_unique<FrequencyWls>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, fw);
+  };
   for (const std::string& asked_entry : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
     // <strategy>@<remedy>:key=value:...: the keys for this entry alone, so that variants of one
     // strategy are compared in the same run.
@@ -625,11 +647,11 @@ void run_case(const Case& c, const Args& case_args) {
         oracle->use_short_probe(p, "oracle-rig");
       }
       if (const std::string whole = args.text("probe_whole", "oracle"); key == "oracle-rig" && whole != "oracle") {
-        if (whole != "gn-secant" && whole != "gn-linear") {
-          std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear\n", whole.c_str());
+        if (whole != "gn-secant" && whole != "gn-linear" && whole != "fwls") {
+          std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear, fwls\n", whole.c_str());
           std::exit(2);
         }
-        s = std::make_unique<StretchOracle>(std::move(oracle), make_gn(whole));
+        s = std::make_unique<StretchOracle>(std::move(oracle), whole == "fwls" ? make_fwls() : make_gn(whole));
       } else {
         s = std::move(oracle);
       }
@@ -659,23 +681,7 @@ void run_case(const Case& c, const Args& case_args) {
                                              key == "gn-strut-gated" ? c.plant() : nullptr);
       o.gain.reset();
     } else if (key == "fwls") {
-      FrequencyWlsOptions fw;
-      fw.lambda = args.num("fwls_lambda", 1e-3);
-      fw.power = args.num("fwls_p", 0.0);
-      fw.global = args.num("fwls_global", 0) > 0;
-      fw.f_high_hz = it.correction_band.f_high_hz;
-      fw.secant_taps = static_cast<int>(args.num("fwls_secant_taps", 0));
-      fw.secant_ridge = args.num("fwls_secant_ridge", 1e-2);
-      fw.secant_plays = static_cast<int>(args.num("fwls_secant_plays", 6));
-      fw.verbose = args.num("verbose", 0) > 0;
-      fw.first = args.num("fwls_first", 0) > 0;
-      fw.adapt = args.num("fwls_adapt", 0) > 0;
-      fw.lambda_min = args.num("fwls_lambda_min", 1e-3);
-      fw.lambda_max = args.num("fwls_lambda_max", 10.0);
-      std::string bands_text = args.text("fwls_bands", "");  // '+' too, so that it fits in a strategies= entry
-      std::replace(bands_text.begin(), bands_text.end(), '+', ',');
-      for (const auto& f : split(bands_text)) fw.band_steps.push_back(std::atof(f.c_str()));
-      s = std::make_unique<FrequencyWls>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, fw);
+      s = make_fwls();
       o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
