@@ -64,7 +64,10 @@
 //                                the worst stretch of the error stepped through, horizons every
 //                                event_step_s=0.2 from its start - event_lead_s=0.1 to its end +
 //                                event_tail_s=1 (event_smooth_s=0.25, event_share=0.1 find its
-//                                ends), then event_between=4 whole-record proposals, and again
+//                                ends), then event_between=4 whole-record proposals, and again;
+//                                event_min_share=0: a pass stepped only when its stretch holds at
+//                                least that share of the error energy, event_above_tau=0: and only
+//                                while the max m_i is above that many times tau (else event_between more)
 //     channels=0                 1: every m_i on each progress line (the max's channel always)
 //     corners_linear=0 corners_symmetric_damping=0 corners_no_stops=0 corners_no_saturation=0
 //                                the corners rig with its nonlinearities off (linear: all of them)
@@ -741,6 +744,8 @@ void run_case(const Case& c, const Args& case_args) {
         eo.tail_s = args.num("event_tail_s", 1.0);
         eo.smooth_s = args.num("event_smooth_s", 0.25);
         eo.share = args.num("event_share", 0.1);
+        eo.min_share = args.num("event_min_share", 0.0);
+        eo.min_max_m = args.num("event_above_tau", 0.0) * it.tau;
         if (!(eo.step_s > 0) || !(eo.smooth_s > 0) || !(eo.share > 0 && eo.share < 1) || eo.plain < 0) {
           std::fprintf(stderr, "bench_composite_iteration: @event needs event_step_s, event_smooth_s > 0, event_share in (0, 1), event_plain >= 0\n");
           std::exit(2);

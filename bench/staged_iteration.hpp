@@ -294,10 +294,13 @@ inline std::pair<double, double> worst_stretch(const signal::TimeHistory& target
 // `plain` proposals on the whole record, then the worst stretch of the current drive's error
 // (worst_stretch) is stepped through: horizons from its start - `lead_s` in steps of `step_s` to
 // its end + `tail_s` (the flights after an event last on), each tried once more when its play is
-// refused, then `between` proposals on the whole record, then the next pass.
+// refused, then `between` proposals on the whole record, then the next pass. With `min_share` > 0
+// a pass is only stepped when its stretch holds at least that share of the error energy, and with
+// `min_max_m` > 0 only while the max m_i is above it (else `between` more whole-record proposals):
+// the short plays go only to an error that is one event's and still far from the goal.
 struct EventHorizonOptions {
   int plain = 0, between = 4;
-  double step_s = 0.2, lead_s = 0.1, tail_s = 1.0, smooth_s = 0.25, share = 0.1;
+  double step_s = 0.2, lead_s = 0.1, tail_s = 1.0, smooth_s = 0.25, share = 0.1, min_share = 0.0, min_max_m = 0.0;
 };
 inline StageFn event_horizon_stages(const signal::TimeHistory& target, const EventHorizonOptions& o) {
   auto horizons = std::make_shared<std::vector<double>>();
@@ -313,8 +316,15 @@ inline StageFn event_horizon_stages(const signal::TimeHistory& target, const Eve
       const double fs = target.sample_rate();
       const Eigen::MatrixXd e = (target.data() - current.response.data()) * signal::rms(target).cwiseInverse().asDiagonal();
       const auto a = static_cast<Eigen::Index>(from * fs), b = static_cast<Eigen::Index>(to * fs);
-      std::printf("      event horizon: the worst stretch %.2f-%.2f s (%.0f %% of the error energy), %zu horizons\n", from, to,
-                  100.0 * e.middleRows(a, b - a).squaredNorm() / e.squaredNorm(), horizons->size());
+      const double held = e.middleRows(a, b - a).squaredNorm() / e.squaredNorm();
+      const bool share_low = held < o.min_share, near_goal = current.max_error_ratio() <= o.min_max_m;
+      std::printf("      event horizon: the worst stretch %.2f-%.2f s (%.1f %% of the error energy), %zu horizons%s\n", from, to, 100.0 * held,
+                  horizons->size(), share_low ? ": below event_min_share, not stepped" : near_goal ? ": max m_i below event_above_tau x tau, not stepped" : "");
+      if (share_low || near_goal) {
+        horizons->clear();
+        *whole_left = std::max(1, o.between) - 1;
+        return Stage{target, {}, "whole"};
+      }
     }
     // A horizon whose play was refused is tried once more (at the halved step) before the next:
     // stepping on past a stretch left wrong builds on it.
