@@ -746,8 +746,11 @@ void run_case(const Case& c, const Args& case_args) {
         eo.share = args.num("event_share", 0.1);
         eo.min_share = args.num("event_min_share", 0.0);
         eo.min_max_m = args.num("event_above_tau", 0.0) * it.tau;
-        if (!(eo.step_s > 0) || !(eo.smooth_s > 0) || !(eo.share > 0 && eo.share < 1) || eo.plain < 0) {
-          std::fprintf(stderr, "bench_composite_iteration: @event needs event_step_s, event_smooth_s > 0, event_share in (0, 1), event_plain >= 0\n");
+        if (!(eo.step_s > 0) || !(eo.smooth_s > 0) || !(eo.share > 0 && eo.share < 1) || eo.plain < 0 || !(eo.min_share >= 0 && eo.min_share < 1) ||
+            !(eo.min_max_m >= 0)) {
+          std::fprintf(stderr,
+                       "bench_composite_iteration: @event needs event_step_s, event_smooth_s > 0, event_share in (0, 1), event_plain >= 0, "
+                       "event_min_share in [0, 1), event_above_tau >= 0\n");
           std::exit(2);
         }
         stages = event_horizon_stages(a, eo);
