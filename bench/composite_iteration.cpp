@@ -39,13 +39,25 @@
 //                                  probe_step=0.01 of the drive's rms there, probe_central=0,
 //                                  probe_noise=0 (a share of each channel's rms); on the whole
 //                                  record the plain oracle's full plays, or with
-//                                  probe_whole=gn-secant (gn-linear) that strategy's steps);
+//                                  probe_whole=gn-secant (gn-linear, fwls with its fwls_* keys)
+//                                  that strategy's steps);
 //                                  probe_stage_by_short=1: the stretch stages' proposals judged by
 //                                  short plays of the window too (staged_iterate), a full play only
 //                                  for the drive a stretch pass leaves and the whole-record stages:
 //                                  the table's iterations then count full plays only;
 //                                  probe_pass_play=0: that drive not played either, its response
 //                                  estimated by a short play of the last window probe_settle_s=2 longer
+//                                  gn-local: as oracle-rig (run as gn-local@event with
+//                                  probe_stage_by_short=1 probe_whole=gn-secant), but the stretch's
+//                                  tangent from H plus an SVR trained on the pass's short plays of the
+//                                  stretch (local_tangent.hpp): local_perturb=4 random short plays per
+//                                  stage of local_step=0.03 of the drive's rms there, local_svr=1 (0: H
+//                                  alone, the control), local_window=gn_window local_C=1 local_eps=0.01
+//                                  local_gamma=0 local_points=3000 local_lambda=gn_lambda local_cg=100,
+//                                  local_time_s=0 (> 0: time as one more input, the kernel's length in
+//                                  time; local_phi_len=0.3 its length in the drive's window),
+//                                  local_check=3 directions of the uncounted tangent check per stage,
+//                                  local_check_gn=1 also H plus gn's g trained on the noise run
 //     probe_check=1 probe_check_leads=0.5,1,2   short plays of the first drive's worst stretch
 //                                against the full play (response and finite difference there)
 //                                <strategy>@horizon, @soft, @homotopy: the strategy asked in stages
@@ -60,7 +72,10 @@
 //                                the worst stretch of the error stepped through, horizons every
 //                                event_step_s=0.2 from its start - event_lead_s=0.1 to its end +
 //                                event_tail_s=1 (event_smooth_s=0.25, event_share=0.1 find its
-//                                ends), then event_between=4 whole-record proposals, and again
+//                                ends), then event_between=4 whole-record proposals, and again;
+//                                event_min_share=0: a pass stepped only when its stretch holds at
+//                                least that share of the error energy, event_above_tau=0: and only
+//                                while the max m_i is above that many times tau (else event_between more)
 //     channels=0                 1: every m_i on each progress line (the max's channel always)
 //     corners_linear=0 corners_symmetric_damping=0 corners_no_stops=0 corners_no_saturation=0
 //                                the corners rig with its nonlinearities off (linear: all of them)
@@ -115,6 +130,7 @@
 #include "contact_map.hpp"
 #include "event_residual.hpp"
 #include "lift_model.hpp"
+#include "local_tangent.hpp"
 #include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
 
@@ -559,6 +575,25 @@ void run_case(const Case& c, const Args& case_args) {
         args.num("verbose", 0) > 0 ? control::Log{[](const std::string& m) { std::printf("      %s\n", m.c_str()); }} : control::Log{},
         label);
   };
+  // fwls (also oracle-rig's whole-record stages with probe_whole=fwls): the step solved per
+  // frequency through H (control/frequency_wls.hpp), its keys fwls_*.
+  auto make_fwls = [&]() -> std::unique_ptr<control::Strategy> {
+    control::FrequencyWlsOptions fw;
+    fw.lambda = args.num("fwls_lambda", fw.lambda);
+    fw.power = args.num("fwls_p", fw.power);
+    fw.f_high_hz = it.correction_band.f_high_hz;
+    fw.adapt = args.num("fwls_adapt", fw.adapt ? 1 : 0) > 0;
+    fw.lambda_min = args.num("fwls_lambda_min", fw.lambda_min);
+    fw.lambda_max = args.num("fwls_lambda_max", fw.lambda_max);
+    fw.trust_first = args.num("fwls_trust_first", fw.trust_first ? 1 : 0) > 0;
+    std::string bands_text = args.text("fwls_bands", "");  // '+' too, so that it fits in a strategies= entry
+    std::replace(bands_text.begin(), bands_text.end(), '+', ',');
+    for (const auto& f : split(bands_text)) fw.band_steps.push_back(std::atof(f.c_str()));
+    control::Log log;
+    if (args.num("verbose", 0) > 0) log = [](const std::string& line) { std::printf("      fwls: %s\n", line.c_str()); };
+    return std::make_unique<control::FrequencyWls>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                   fw, log, "fwls");
+  };
   for (const std::string& asked_entry : split(args.text("strategies", "linear-full,linear,pc,pcf,oad"))) {
     // <strategy>@<remedy>:key=value:...: the keys for this entry alone, so that variants of one
     // strategy are compared in the same run.
@@ -603,11 +638,52 @@ void run_case(const Case& c, const Args& case_args) {
     } else if (key == "gn" || key == "gn-secant" || key == "gn-linear") {
       s = make_gn(key);
       if (args.num("gn_gain", 0) <= 0) o.gain.reset();
-    } else if (key == "oracle" || key == "oracle-rig") {
-      auto oracle = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
-                                                   static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4),
-                                                   args.num("oracle_scale", 1.0));
-      if (key == "oracle-rig") {
+    } else if (key == "oracle" || key == "oracle-rig" || key == "gn-local") {
+      std::unique_ptr<OracleNewton> oracle;
+      if (key == "gn-local") {
+        // The stretch's tangent from a composite model trained on its short plays (local_tangent.hpp).
+        LocalTangentOptions lo;
+        lo.perturbations = static_cast<int>(args.num("local_perturb", 4));
+        lo.step = args.num("local_step", 0.03);
+        lo.svr = args.num("local_svr", 1) > 0;
+        const auto w = split(args.text("local_window", args.text("gn_window", "-24,0,3")));
+        lo.window = {.first_lag = std::atoi(w.at(0).c_str()), .last_lag = std::atoi(w.at(1).c_str()), .stride = std::atoi(w.at(2).c_str())};
+        lo.train.C = args.num("local_C", 1.0);
+        lo.train.epsilon = args.num("local_eps", 0.01);
+        lo.train.kernel.gamma = args.num("local_gamma", 0.0);
+        lo.train.smo.tolerance = 1e-2;
+        lo.max_points = static_cast<Eigen::Index>(args.num("local_points", 3000));
+        lo.lambda = args.num("local_lambda", args.num("gn_lambda", 1e-3));
+        lo.cg = static_cast<int>(args.num("local_cg", 100));
+        lo.check = static_cast<int>(args.num("local_check", 3));
+        lo.time_s = args.num("local_time_s", 0.0);
+        lo.phi_len = args.num("local_phi_len", 0.3);
+        if (args.num("local_check_gn", 0) > 0) {  // gn's g on the noise run, checked beside (as make_gn trains it)
+          control::NonlinearOptions fnl = nl;
+          const auto gw = split(args.text("gn_window", "-24,0,3"));
+          fnl.window = {.first_lag = std::atoi(gw.at(0).c_str()), .last_lag = std::atoi(gw.at(1).c_str()), .stride = std::atoi(gw.at(2).c_str())};
+          fnl.residual_focus = args.num("gn_focus", 0.5);
+          control::TrainingSet fd(fnl);
+          control::add_forward_record(fd, forward.fir(), n, r, true);
+          lo.reference = std::make_shared<const control::NonlinearPart>(fd.train());
+        }
+        if (lo.perturbations < 0 || !(lo.step > 0) || lo.max_points < 1 || lo.cg < 1 || lo.check < 0 || !(lo.time_s >= 0) || !(lo.phi_len > 0) || lo.window.last_lag > 0) {
+          std::fprintf(stderr, "bench_composite_iteration: gn-local needs local_perturb >= 0, local_step > 0, local_points >= 1, local_cg >= 1, "
+                               "local_check >= 0, local_time_s >= 0 and a causal local_window\n");
+          std::exit(2);
+        }
+        if (args.num("probe_stage_by_short", 0) <= 0 || remedy != "event" || args.text("probe_whole", "oracle") == "oracle") {
+          std::fprintf(stderr, "bench_composite_iteration: gn-local runs as gn-local@event with probe_stage_by_short=1 and probe_whole=gn-secant (or gn-linear)\n");
+          std::exit(2);
+        }
+        oracle = std::make_unique<LocalTangentGaussNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                           forward.fir(), lo);
+      } else {
+        oracle = std::make_unique<OracleNewton>(c.plant(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                static_cast<int>(args.num("oracle_krylov", 20)), args.num("oracle_step", 1e-4),
+                                                args.num("oracle_scale", 1.0));
+      }
+      if (key == "oracle-rig" || key == "gn-local") {
         ShortProbe p;
         p.back_s = args.num("probe_back_s", 0.5);
         p.lead_s = args.num("probe_lead_s", 1.0);
@@ -619,14 +695,14 @@ void run_case(const Case& c, const Args& case_args) {
           std::fprintf(stderr, "bench_composite_iteration: oracle-rig needs probe_lead_s >= 0, probe_ramp_s > 0, probe_step > 0, probe_noise >= 0\n");
           std::exit(2);
         }
-        oracle->use_short_probe(p, "oracle-rig");
+        oracle->use_short_probe(p, key);
       }
-      if (const std::string whole = args.text("probe_whole", "oracle"); key == "oracle-rig" && whole != "oracle") {
-        if (whole != "gn-secant" && whole != "gn-linear") {
-          std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear\n", whole.c_str());
+      if (const std::string whole = args.text("probe_whole", "oracle"); key != "oracle" && whole != "oracle") {
+        if (whole != "gn-secant" && whole != "gn-linear" && whole != "fwls") {
+          std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear, fwls\n", whole.c_str());
           std::exit(2);
         }
-        s = std::make_unique<StretchOracle>(std::move(oracle), make_gn(whole));
+        s = std::make_unique<StretchOracle>(std::move(oracle), whole == "fwls" ? make_fwls() : make_gn(whole));
       } else {
         s = std::move(oracle);
       }
@@ -656,21 +732,7 @@ void run_case(const Case& c, const Args& case_args) {
                                              key == "gn-strut-gated" ? c.plant() : nullptr);
       o.gain.reset();
     } else if (key == "fwls") {
-      control::FrequencyWlsOptions fw;
-      fw.lambda = args.num("fwls_lambda", fw.lambda);
-      fw.power = args.num("fwls_p", fw.power);
-      fw.f_high_hz = it.correction_band.f_high_hz;
-      fw.adapt = args.num("fwls_adapt", fw.adapt ? 1 : 0) > 0;
-      fw.lambda_min = args.num("fwls_lambda_min", fw.lambda_min);
-      fw.lambda_max = args.num("fwls_lambda_max", fw.lambda_max);
-      fw.trust_first = args.num("fwls_trust_first", fw.trust_first ? 1 : 0) > 0;
-      std::string bands_text = args.text("fwls_bands", "");  // '+' too, so that it fits in a strategies= entry
-      std::replace(bands_text.begin(), bands_text.end(), '+', ',');
-      for (const auto& f : split(bands_text)) fw.band_steps.push_back(std::atof(f.c_str()));
-      control::Log log;
-      if (args.num("verbose", 0) > 0) log = [](const std::string& line) { std::printf("      fwls: %s\n", line.c_str()); };
-      s = std::make_unique<control::FrequencyWls>(forward.fir(), [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
-                                                  fw, log, "fwls");
+      s = make_fwls();
       o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
@@ -730,8 +792,13 @@ void run_case(const Case& c, const Args& case_args) {
         eo.tail_s = args.num("event_tail_s", 1.0);
         eo.smooth_s = args.num("event_smooth_s", 0.25);
         eo.share = args.num("event_share", 0.1);
-        if (!(eo.step_s > 0) || !(eo.smooth_s > 0) || !(eo.share > 0 && eo.share < 1) || eo.plain < 0) {
-          std::fprintf(stderr, "bench_composite_iteration: @event needs event_step_s, event_smooth_s > 0, event_share in (0, 1), event_plain >= 0\n");
+        eo.min_share = args.num("event_min_share", 0.0);
+        eo.min_max_m = args.num("event_above_tau", 0.0) * it.tau;
+        if (!(eo.step_s > 0) || !(eo.smooth_s > 0) || !(eo.share > 0 && eo.share < 1) || eo.plain < 0 || !(eo.min_share >= 0 && eo.min_share < 1) ||
+            !(eo.min_max_m >= 0)) {
+          std::fprintf(stderr,
+                       "bench_composite_iteration: @event needs event_step_s, event_smooth_s > 0, event_share in (0, 1), event_plain >= 0, "
+                       "event_min_share in [0, 1), event_above_tau >= 0\n");
           std::exit(2);
         }
         stages = event_horizon_stages(a, eo);
@@ -756,7 +823,7 @@ void run_case(const Case& c, const Args& case_args) {
       }
       OracleNewton* oracle = dynamic_cast<OracleNewton*>(inner.get());
       if (auto* split_oracle = dynamic_cast<StretchOracle*>(inner.get())) oracle = &split_oracle->oracle();
-      row.by_short = args.num("probe_stage_by_short", 0) > 0 && oracle && key == "oracle-rig" && remedy == "event";
+      row.by_short = args.num("probe_stage_by_short", 0) > 0 && oracle && (key == "oracle-rig" || key == "gn-local") && remedy == "event";
       if (row.by_short) row.name += "/short";
       row.name += suffix;
       row.result = staged_iterate(
@@ -774,6 +841,12 @@ void run_case(const Case& c, const Args& case_args) {
             std::fflush(stdout);
           },
           ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0)}, oracle ? &row.shorts : nullptr);
+      if (const auto* local = dynamic_cast<const LocalTangentGaussNewton*>(oracle); local && local->check_sums().count > 0) {
+        const auto& cs = local->check_sums();
+        std::printf("  %s: tangent check over %d stretch stages, mean |J v - exact| / |exact|: composite %.3f, H alone %.3f, short-play "
+                    "difference %.3f, H plus the noise run's g %.3f (0: not checked)\n",
+                    row.name.c_str(), cs.count, cs.composite / cs.count, cs.linear / cs.count, cs.short_fd / cs.count, cs.reference / cs.count);
+      }
     } else if (levels.empty()) {
       row.name += suffix;
       row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
