@@ -79,6 +79,11 @@ signal::TimeHistory FrequencyWls::first_drive(const signal::TimeHistory& desired
 
 void FrequencyWls::observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) {
   if (!o_.adapt || !last_) return;
+  if (drive.data().rows() != last_->drive.rows() || drive.data().cols() != last_->drive.cols() ||
+      response.data().rows() != last_->desired.rows() || response.data().cols() != last_->desired.cols()) {
+    last_.reset();  // not the play of the last proposal (a wrapper's shorter play): no test
+    return;
+  }
   // The play's actual decrease of the weighted error against the decrease H promised for the
   // drive as played (the loop may have shortened the step). Close to the promise: trust H
   // further (less ridge); far off: more ridge.
