@@ -53,6 +53,12 @@
 //                                event_step_s=0.2 from its start - event_lead_s=0.1 to its end +
 //                                event_tail_s=1 (event_smooth_s=0.25, event_share=0.1 find its
 //                                ends), then event_between=4 whole-record proposals, and again
+//                                @march: time-marching (march_stages.hpp): windows of
+//                                march_window_s=1 every march_hop_s (= the window) in time order,
+//                                each iterated on short plays only (march_lead_s=1 of lead-in before
+//                                the drive's changed part, march_back_s=0.5 before the window; the
+//                                error rising over march_overlap_s=0.2 before it), at most
+//                                march_proposals=3 a window (march_stall=0.02), a full play per pass
 //     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
 //                                road's bumps/potholes and the target's flights (event_residual.hpp)
 //     dump_window=from,to dump_stride=2   the best drive's samples there beside the known and first ones
@@ -102,6 +108,7 @@
 #include "bench_args.hpp"
 #include "contact_map.hpp"
 #include "event_residual.hpp"
+#include "march_stages.hpp"
 #include "lift_model.hpp"
 #include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
@@ -529,8 +536,8 @@ void run_case(const Case& c, const Args& case_args) {
     // <strategy>@<remedy>: the strategy run through staged_iterate (staged_iteration.hpp).
     const std::string key = entry.substr(0, entry.find('@'));
     const std::string remedy = entry.find('@') == std::string::npos ? "" : entry.substr(entry.find('@') + 1);
-    if (!remedy.empty() && remedy != "horizon" && remedy != "soft" && remedy != "homotopy" && remedy != "event") {
-      std::fprintf(stderr, "bench_composite_iteration: unknown remedy '%s' (horizon, soft, homotopy, event)\n", remedy.c_str());
+    if (!remedy.empty() && remedy != "horizon" && remedy != "soft" && remedy != "homotopy" && remedy != "event" && remedy != "march") {
+      std::fprintf(stderr, "bench_composite_iteration: unknown remedy '%s' (horizon, soft, homotopy, event, march)\n", remedy.c_str());
       std::exit(2);
     }
     std::unique_ptr<control::Strategy> s;
@@ -667,6 +674,24 @@ void run_case(const Case& c, const Args& case_args) {
           std::exit(2);
         }
         stages = event_horizon_stages(a, eo);
+      } else if (remedy == "march") {
+        MarchOptions mo;
+        mo.window_s = args.num("march_window_s", 1.0);
+        mo.hop_s = args.num("march_hop_s", mo.window_s);
+        mo.overlap_s = args.num("march_overlap_s", 0.2);
+        mo.back_s = args.num("march_back_s", 0.5);
+        mo.lead_s = args.num("march_lead_s", 1.0);
+        mo.ramp_s = args.num("probe_ramp_s", 0.25);
+        mo.stall = args.num("march_stall", 0.02);
+        mo.proposals = static_cast<int>(args.num("march_proposals", 3));
+        mo.tau = it.tau;
+        if (!(mo.window_s > 0) || !(mo.hop_s > 0) || !(mo.overlap_s >= 0 && mo.overlap_s <= mo.back_s) || !(mo.lead_s >= 0) ||
+            !(mo.ramp_s > 0) || mo.proposals < 1) {
+          std::fprintf(stderr, "bench_composite_iteration: @march needs march_window_s, march_hop_s, probe_ramp_s > 0, "
+                               "0 <= march_overlap_s <= march_back_s, march_lead_s >= 0, march_proposals >= 1\n");
+          std::exit(2);
+        }
+        stages = march_stages(a, mo);
       } else if (remedy == "homotopy") {
         std::vector<double> lambdas;
         for (const auto& l : split(args.text("homotopy", "0.25,0.5,0.75,1"))) lambdas.push_back(std::atof(l.c_str()));
@@ -688,7 +713,7 @@ void run_case(const Case& c, const Args& case_args) {
       }
       OracleNewton* oracle = dynamic_cast<OracleNewton*>(inner.get());
       if (auto* split_oracle = dynamic_cast<StretchOracle*>(inner.get())) oracle = &split_oracle->oracle();
-      row.by_short = args.num("probe_stage_by_short", 0) > 0 && oracle && key == "oracle-rig" && remedy == "event";
+      row.by_short = (args.num("probe_stage_by_short", 0) > 0 && oracle && key == "oracle-rig" && remedy == "event") || remedy == "march";
       if (row.by_short) row.name += "/short";
       row.name += suffix;
       row.result = staged_iterate(
@@ -705,7 +730,8 @@ void run_case(const Case& c, const Args& case_args) {
             }
             std::fflush(stdout);
           },
-          ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0)}, oracle ? &row.shorts : nullptr);
+          ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0), args.num("probe_noise", 0.0)},
+          oracle || row.by_short ? &row.shorts : nullptr);
     } else if (levels.empty()) {
       row.result = control::iterate(rig, *first, a, o, [&](const control::IterationStep& st) {
         std::printf("  %-24s iter %2d  max m_i %.4f%s  compute %5.1f s  [%.0f s]\n", row.name.c_str(), st.iteration, st.max_error_ratio(),

@@ -25,12 +25,19 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <random>
 #include <utility>
 #include <string>
 #include <vector>
 
 namespace rigdrive::bench {
+
+// Rows of a short play that judges a stage (with ShortStages::on): played from `first` (may be
+// < 0) after a ramp of `ramp` samples, spliced into the last known response on [from, end).
+struct ShortWindow {
+  Eigen::Index first = 0, from = 0, end = 0, ramp = 0;
+};
 
 // What one proposal is asked: the target it steers to and the per-sample weight of its error
 // (empty: the whole record). A play is kept when its weighted max m_i against that target is no
@@ -41,6 +48,9 @@ struct Stage {
   Eigen::VectorXd weight;
   std::string label;
   double window_from_s = -1;  // @event's stretch stages: where the stretch starts (a short probe's window); else -1
+  std::optional<ShortWindow> short_window{};  // @march: the stage judged by a short play of these rows (any strategy)
+  Eigen::VectorXd correction_mask{};        // per sample, on the proposal's change of the drive; empty: none
+  bool play_only = false;                   // @march's pass end: the current drive played in full, nothing proposed
 };
 // `current`: the drive the proposal starts from (the stage's best so far).
 using StageFn = std::function<Stage(int proposal, const control::IterationStep& first, const control::IterationStep& current)>;
@@ -87,9 +97,12 @@ struct ShortPlayCount {
 // more short play of the last window, `settle_s` longer (the plant's memory, so that beyond it the
 // drive and so the response are the last full play's), gives its estimated response instead.
 // `shorts`: per result step, the short plays so far.
+// `noise`: on each short play's response, as a share of each channel's rms (ShortProbe::noise).
+// A stage with its own short_window (@march) is judged by short plays with any strategy, and its
+// window's response is measured again only when the window moved or the drive changed elsewhere.
 struct ShortStages {
   bool on = false, pass_play = true;
-  double settle_s = 2.0;
+  double settle_s = 2.0, noise = 0.0;
 };
 inline control::IterationResult staged_iterate(control::Rig& rig, control::Strategy& strategy, OracleNewton* oracle,
                                                const signal::TimeHistory& target, const control::IterationOptions& opt,
@@ -136,6 +149,9 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
   // `iteration`: the proposal that made it (event_horizon_stages tells a refused proposal by it).
   control::IterationStep current = result.steps.front();
   bool current_played = true;
+  // @march: the rows on which current.response is a measurement of current.drive (all: a full play).
+  bool measured_all = true;
+  Eigen::Index measured_first = 0, measured_end = 0;
   double step = 1.0;
   std::string last_label;
   int full = 0;
@@ -149,13 +165,17 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       oracle->set_time_weight(stage.weight);
       oracle->set_window_from(stage.window_from_s);
     }
-    const bool by_short = by_short_opt.on && oracle && oracle->in_stretch();
+    if (stage.play_only && current_played) {
+      result.stop_reason = "a pass changed nothing";
+      break;
+    }
+    const bool by_short = by_short_opt.on && ((oracle && oracle->in_stretch()) || stage.short_window.has_value());
     // by_short: the window's short plays, spliced into `current`'s response on [from, end).
     auto short_response = [&](const signal::TimeHistory& u) {
       signal::TimeHistory y = current.response;
       Eigen::MatrixXd part = short_play(rig, u, first, end, ramp, &own.seconds);
       ++own.plays;
-      add_probe_noise(part, signal::rms(current.response), oracle->probe().noise, rng);
+      add_probe_noise(part, signal::rms(current.response), by_short_opt.noise, rng);
       const Eigen::Index lo = std::max<Eigen::Index>(0, first);
       y.data().middleRows(from, end - from) = part.middleRows(from - lo, end - from);
       return y;
@@ -175,13 +195,25 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       current = s;
       current.iteration = made_by;
       current_played = true;
+      measured_all = true;
       result.steps.push_back(std::move(s));
       count_shorts();
       if (result.steps.back().max_error_ratio() < result.best_step().max_error_ratio()) result.best = result.steps.size() - 1;
       if (progress) progress(result.steps.back(), Stage{target, {}, "pass played"}, result.steps.back().max_error_ratio(), true);
       if (full >= opt.max_iterations || (result.best_step().error_ratio.array() <= opt.tau).all()) break;
     }
-    if (by_short) {
+    if (stage.play_only) continue;
+    if (by_short && stage.short_window) {
+      first = stage.short_window->first;
+      from = stage.short_window->from;
+      end = stage.short_window->end;
+      ramp = stage.short_window->ramp;
+      if (!measured_all && (measured_first != first || measured_end != end)) {
+        current.response = short_response(current.drive);
+        measured_first = first;
+        measured_end = end;
+      }
+    } else if (by_short) {
       oracle->stretch_rows(fs, first, from, end, ramp);
       current.response = short_response(current.drive);
     }
@@ -192,7 +224,11 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
     }
     const signal::TimeHistory candidate = strategy.propose(asked, current.drive, current.response);
     signal::TimeHistory drive = current.drive;
-    drive.data() += step * band(candidate.data() - current.drive.data());
+    if (stage.correction_mask.size()) {
+      drive.data() += step * (stage.correction_mask.asDiagonal() * band(candidate.data() - current.drive.data()));
+    } else {
+      drive.data() += step * band(candidate.data() - current.drive.data());
+    }
     control::IterationStep s;
     if (by_short) {
       s.iteration = proposal;
@@ -215,6 +251,9 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       current = s;
       current.iteration = proposal;
       current_played = !by_short;
+      measured_all = !by_short;
+      measured_first = first;
+      measured_end = end;
     }
     if (by_short) {
       if (progress) progress(s, stage, now, false);
