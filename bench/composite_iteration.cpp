@@ -31,7 +31,7 @@
 //                                  probe_step=0.01 of the drive's rms there, probe_central=0,
 //                                  probe_noise=0 (a share of each channel's rms); on the whole
 //                                  record the plain oracle's full plays, or with
-//                                  probe_whole=gn-secant (gn-linear) that strategy's steps);
+//                                  probe_whole=gn-secant (gn-linear, linear-full) that strategy's steps);
 //                                  probe_stage_by_short=1: the stretch stages' proposals judged by
 //                                  short plays of the window too (staged_iterate), a full play only
 //                                  for the drive a stretch pass leaves and the whole-record stages:
@@ -58,7 +58,10 @@
 //                                each iterated on short plays only (march_lead_s=1 of lead-in before
 //                                the drive's changed part, march_back_s=0.5 before the window; the
 //                                error rising over march_overlap_s=0.2 before it), at most
-//                                march_proposals=3 a window (march_stall=0.02), a full play per pass
+//                                march_proposals=3 a window (march_stall=0.02), a full play per pass;
+//                                oracle-rig@march: the paired cheap step (probe_whole=gn-secant,
+//                                gn-linear, linear-full), then up to march_escalate=2 Newton-Krylov
+//                                proposals in a window it leaves above march_escalate_above=0.1
 //     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
 //                                road's bumps/potholes and the target's flights (event_residual.hpp)
 //     dump_window=from,to dump_stride=2   the best drive's samples there beside the known and first ones
@@ -578,11 +581,18 @@ void run_case(const Case& c, const Args& case_args) {
         oracle->use_short_probe(p, "oracle-rig");
       }
       if (const std::string whole = args.text("probe_whole", "oracle"); key == "oracle-rig" && whole != "oracle") {
-        if (whole != "gn-secant" && whole != "gn-linear") {
-          std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear\n", whole.c_str());
+        if (whole != "gn-secant" && whole != "gn-linear" && whole != "linear-full") {
+          std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear, linear-full\n", whole.c_str());
           std::exit(2);
         }
-        s = std::make_unique<StretchOracle>(std::move(oracle), make_gn(whole));
+        std::unique_ptr<control::Strategy> cheap;
+        if (whole == "linear-full") {
+          cheap = std::make_unique<control::LinearIteration>([&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                             Eigen::VectorXd{}, "linear-full");
+        } else {
+          cheap = make_gn(whole);
+        }
+        s = std::make_unique<StretchOracle>(std::move(oracle), std::move(cheap));
       } else {
         s = std::move(oracle);
       }
@@ -685,6 +695,8 @@ void run_case(const Case& c, const Args& case_args) {
         mo.stall = args.num("march_stall", 0.02);
         mo.proposals = static_cast<int>(args.num("march_proposals", 3));
         mo.tau = it.tau;
+        mo.escalate = key == "oracle-rig" ? static_cast<int>(args.num("march_escalate", 2)) : 0;
+        mo.escalate_above = args.num("march_escalate_above", 0.1);
         if (!(mo.window_s > 0) || !(mo.hop_s > 0) || !(mo.overlap_s >= 0 && mo.overlap_s <= mo.back_s) || !(mo.lead_s >= 0) ||
             !(mo.ramp_s > 0) || mo.proposals < 1) {
           std::fprintf(stderr, "bench_composite_iteration: @march needs march_window_s, march_hop_s, probe_ramp_s > 0, "

@@ -27,16 +27,20 @@ namespace rigdrive::bench {
 // window's m_i is <= tau, or a proposal after the first (whose before is measured only with it)
 // was accepted but took less than `stall` off it, or two
 // were refused. A window whose m_i is already <= tau (from the last full play) is skipped.
+// `escalate` > 0 (oracle-rig@march): where the cheap step leaves a window above `escalate_above`,
+// up to that many Newton-Krylov proposals there (Stage::window_from_s set: J v from short plays),
+// ended by the same rules; the cheap step is the one the oracle is paired with (probe_whole).
 struct MarchOptions {
   double window_s = 1.0, hop_s = 1.0, overlap_s = 0.2, back_s = 0.5, lead_s = 1.0, ramp_s = 0.25, stall = 0.02, tau = 0.005;
-  int proposals = 3;
+  int proposals = 3, escalate = 0;
+  double escalate_above = 0.1;
 };
 
 inline StageFn march_stages(const signal::TimeHistory& target, const MarchOptions& o) {
   struct State {
     int window = -1, in_window = 0, refused = 0, pass = 0;
     double m_last = 0;
-    bool pass_end = false;
+    bool pass_end = false, expensive = false;
   };
   auto st = std::make_shared<State>();
   const double fs = target.sample_rate();
@@ -64,8 +68,15 @@ inline StageFn march_stages(const signal::TimeHistory& target, const MarchOption
       const double m = window_m(s.window, current);
       const bool accepted = current.iteration == proposal - 1;
       if (!accepted) ++s.refused;
-      next = m <= o.tau || s.in_window >= o.proposals || s.refused >= 2 || (accepted && s.in_window >= 2 && m > (1.0 - o.stall) * s.m_last);
+      next = m <= o.tau || s.in_window >= (s.expensive ? o.escalate : o.proposals) || s.refused >= 2 ||
+             (accepted && s.in_window >= 2 && m > (1.0 - o.stall) * s.m_last);
       s.m_last = m;
+      if (next && !s.expensive && o.escalate > 0 && m > o.escalate_above) {  // the cheap step stalled here
+        next = false;
+        s.expensive = true;
+        s.in_window = 0;
+        s.refused = 0;
+      }
     }
     if (next) {
       do {
@@ -80,12 +91,14 @@ inline StageFn march_stages(const signal::TimeHistory& target, const MarchOption
       }
       s.in_window = 0;
       s.refused = 0;
+      s.expensive = false;
     }
     ++s.in_window;
     const Eigen::Index a = s.window * hop, b = std::min(n, a + len);
     char label[48];
-    std::snprintf(label, sizeof label, "W %.1f s", static_cast<double>(a) / fs);
+    std::snprintf(label, sizeof label, "W %.1f s%s", static_cast<double>(a) / fs, s.expensive ? " NK" : "");
     Stage stage{target, weight(s.window), label};
+    if (s.expensive) stage.window_from_s = static_cast<double>(a) / fs;
     const Eigen::Index from = std::max<Eigen::Index>(0, a - back);
     stage.short_window = ShortWindow{from - lead, from, b, ramp};
     stage.correction_mask = window_mask(n, a - back, b, std::max<Eigen::Index>(1, back));

@@ -219,7 +219,7 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
     }
     t0 = clock::now();
     signal::TimeHistory asked = stage.target;
-    if (!oracle && stage.weight.size()) {
+    if ((!oracle || (stage.short_window && !oracle->in_stretch())) && stage.weight.size()) {
       asked.data() = current.response.data() + stage.weight.asDiagonal() * (stage.target.data() - current.response.data());
     }
     const signal::TimeHistory candidate = strategy.propose(asked, current.drive, current.response);
