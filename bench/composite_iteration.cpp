@@ -62,6 +62,8 @@
 //                                oracle-rig@march: the paired cheap step (probe_whole=gn-secant,
 //                                gn-linear, linear-full), then up to march_escalate=2 Newton-Krylov
 //                                proposals in a window it leaves above march_escalate_above=0.1
+//                                (march_escalate_step_s > 0: instead one per horizon, the window's
+//                                end stepped from its start by this much)
 //     events=0 event_before_s=0.2 event_after_s=0.6   1: the best drive's error split by the
 //                                road's bumps/potholes and the target's flights (event_residual.hpp)
 //     dump_window=from,to dump_stride=2   the best drive's samples there beside the known and first ones
@@ -697,6 +699,7 @@ void run_case(const Case& c, const Args& case_args) {
         mo.tau = it.tau;
         mo.escalate = key == "oracle-rig" ? static_cast<int>(args.num("march_escalate", 2)) : 0;
         mo.escalate_above = args.num("march_escalate_above", 0.1);
+        mo.escalate_step_s = args.num("march_escalate_step_s", 0.0);
         if (!(mo.window_s > 0) || !(mo.hop_s > 0) || !(mo.overlap_s >= 0 && mo.overlap_s <= mo.back_s) || !(mo.lead_s >= 0) ||
             !(mo.ramp_s > 0) || mo.proposals < 1) {
           std::fprintf(stderr, "bench_composite_iteration: @march needs march_window_s, march_hop_s, probe_ramp_s > 0, "

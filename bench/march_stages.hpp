@@ -30,10 +30,12 @@ namespace rigdrive::bench {
 // `escalate` > 0 (oracle-rig@march): where the cheap step leaves a window above `escalate_above`,
 // up to that many Newton-Krylov proposals there (Stage::window_from_s set: J v from short plays),
 // ended by the same rules; the cheap step is the one the oracle is paired with (probe_whole).
+// `escalate_step_s` > 0: those proposals step the window's end from its start by this much each
+// (as @event's horizons step through an event), one a horizon, until the window's end.
 struct MarchOptions {
   double window_s = 1.0, hop_s = 1.0, overlap_s = 0.2, back_s = 0.5, lead_s = 1.0, ramp_s = 0.25, stall = 0.02, tau = 0.005;
   int proposals = 3, escalate = 0;
-  double escalate_above = 0.1;
+  double escalate_above = 0.1, escalate_step_s = 0.0;
 };
 
 inline StageFn march_stages(const signal::TimeHistory& target, const MarchOptions& o) {
@@ -49,6 +51,8 @@ inline StageFn march_stages(const signal::TimeHistory& target, const MarchOption
   const Eigen::Index hop = std::max<Eigen::Index>(1, samples(o.hop_s)), len = std::max<Eigen::Index>(1, samples(o.window_s));
   const Eigen::Index overlap = samples(o.overlap_s), back = samples(o.back_s), lead = samples(o.lead_s), ramp = samples(o.ramp_s);
   const int count = static_cast<int>((n - 1) / hop) + 1;
+  const Eigen::Index grow = samples(o.escalate_step_s);
+  const int horizons = grow > 0 ? static_cast<int>((len + grow - 1) / grow) : 0;
   const auto weight = [=](int k) {
     const Eigen::Index a = k * hop;
     return window_mask(n, a - overlap, std::min(n, a + len), std::max<Eigen::Index>(1, overlap));
@@ -68,8 +72,12 @@ inline StageFn march_stages(const signal::TimeHistory& target, const MarchOption
       const double m = window_m(s.window, current);
       const bool accepted = current.iteration == proposal - 1;
       if (!accepted) ++s.refused;
-      next = m <= o.tau || s.in_window >= (s.expensive ? o.escalate : o.proposals) || s.refused >= 2 ||
-             (accepted && s.in_window >= 2 && m > (1.0 - o.stall) * s.m_last);
+      if (s.expensive && horizons > 0) {  // stepping the horizon: each horizon's own m_i is not the window's
+        next = s.in_window >= horizons || s.refused >= 2;
+      } else {
+        next = m <= o.tau || s.in_window >= (s.expensive ? o.escalate : o.proposals) || s.refused >= 2 ||
+               (accepted && s.in_window >= 2 && m > (1.0 - o.stall) * s.m_last);
+      }
       s.m_last = m;
       if (next && !s.expensive && o.escalate > 0 && m > o.escalate_above) {  // the cheap step stalled here
         next = false;
@@ -94,10 +102,11 @@ inline StageFn march_stages(const signal::TimeHistory& target, const MarchOption
       s.expensive = false;
     }
     ++s.in_window;
-    const Eigen::Index a = s.window * hop, b = std::min(n, a + len);
+    const Eigen::Index a = s.window * hop;
+    const Eigen::Index b = std::min(n, s.expensive && horizons > 0 ? a + std::min<Eigen::Index>(len, s.in_window * grow) : a + len);
     char label[48];
-    std::snprintf(label, sizeof label, "W %.1f s%s", static_cast<double>(a) / fs, s.expensive ? " NK" : "");
-    Stage stage{target, weight(s.window), label};
+    std::snprintf(label, sizeof label, "W %.1f s%s %.1f", static_cast<double>(a) / fs, s.expensive ? " NK to" : " to", static_cast<double>(b) / fs);
+    Stage stage{target, window_mask(n, a - overlap, b, std::max<Eigen::Index>(1, overlap)), label};
     if (s.expensive) stage.window_from_s = static_cast<double>(a) / fs;
     const Eigen::Index from = std::max<Eigen::Index>(0, a - back);
     stage.short_window = ShortWindow{from - lead, from, b, ramp};
