@@ -225,7 +225,8 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
     const signal::TimeHistory candidate = strategy.propose(asked, current.drive, current.response);
     signal::TimeHistory drive = current.drive;
     if (stage.correction_mask.size()) {
-      drive.data() += step * (stage.correction_mask.asDiagonal() * band(candidate.data() - current.drive.data()));
+      // band-passed again after the mask, whose edges would leave content below the band (drift)
+      drive.data() += step * band(stage.correction_mask.asDiagonal() * band(candidate.data() - current.drive.data()));
     } else {
       drive.data() += step * band(candidate.data() - current.drive.data());
     }
