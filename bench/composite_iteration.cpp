@@ -42,8 +42,8 @@
 //                                  probe_step=0.01 of the drive's rms there, probe_central=0,
 //                                  probe_noise=0 (a share of each channel's rms); on the whole
 //                                  record the plain oracle's full plays, or with
-//                                  probe_whole=gn-secant (gn-linear, fwls with its fwls_* keys)
-//                                  that strategy's steps);
+//                                  probe_whole=gn-secant (gn-linear, linear-full, fwls with its
+//                                  fwls_* keys) that strategy's steps);
 //                                  probe_stage_by_short=1: the stretch stages' proposals judged by
 //                                  short plays of the window too (staged_iterate), a full play only
 //                                  for the drive a stretch pass leaves and the whole-record stages:
@@ -79,6 +79,17 @@
 //                                event_min_share=0: a pass stepped only when its stretch holds at
 //                                least that share of the error energy, event_above_tau=0: and only
 //                                while the max m_i is above that many times tau (else event_between more)
+//                                @march: time-marching (march_stages.hpp): windows of
+//                                march_window_s=1 every march_hop_s (= the window) in time order,
+//                                each iterated on short plays only (march_lead_s=1 of lead-in before
+//                                the drive's changed part, march_back_s=0.5 before the window; the
+//                                error rising over march_overlap_s=0.2 before it), at most
+//                                march_proposals=3 a window (march_stall=0.02), a full play per pass;
+//                                oracle-rig@march: the paired cheap step (probe_whole=gn-secant,
+//                                gn-linear, linear-full), then up to march_escalate=2 Newton-Krylov
+//                                proposals in a window it leaves above march_escalate_above=0.1
+//                                (march_escalate_step_s > 0: instead one per horizon, the window's
+//                                end stepped from its start by this much)
 //     channels=0                 1: every m_i on each progress line (the max's channel always)
 //     corners_linear=0 corners_symmetric_damping=0 corners_no_stops=0 corners_no_saturation=0
 //                                the corners rig with its nonlinearities off (linear: all of them)
@@ -135,6 +146,7 @@
 #include "frequency_wls.hpp"
 #include "lift_model.hpp"
 #include "local_tangent.hpp"
+#include "march_stages.hpp"
 #include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
 
@@ -620,8 +632,8 @@ void run_case(const Case& c, const Args& case_args) {
     // <strategy>@<remedy>: the strategy run through staged_iterate (staged_iteration.hpp).
     const std::string key = entry.substr(0, entry.find('@'));
     const std::string remedy = entry.find('@') == std::string::npos ? "" : entry.substr(entry.find('@') + 1);
-    if (!remedy.empty() && remedy != "horizon" && remedy != "soft" && remedy != "homotopy" && remedy != "event") {
-      std::fprintf(stderr, "bench_composite_iteration: unknown remedy '%s' (horizon, soft, homotopy, event)\n", remedy.c_str());
+    if (!remedy.empty() && remedy != "horizon" && remedy != "soft" && remedy != "homotopy" && remedy != "event" && remedy != "march") {
+      std::fprintf(stderr, "bench_composite_iteration: unknown remedy '%s' (horizon, soft, homotopy, event, march)\n", remedy.c_str());
       std::exit(2);
     }
     std::unique_ptr<control::Strategy> s;
@@ -703,11 +715,18 @@ void run_case(const Case& c, const Args& case_args) {
         oracle->use_short_probe(p, key);
       }
       if (const std::string whole = args.text("probe_whole", "oracle"); key != "oracle" && whole != "oracle") {
-        if (whole != "gn-secant" && whole != "gn-linear" && whole != "fwls") {
-          std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear, fwls\n", whole.c_str());
+        if (whole != "gn-secant" && whole != "gn-linear" && whole != "linear-full" && whole != "fwls") {
+          std::fprintf(stderr, "bench_composite_iteration: probe_whole=%s is none of oracle, gn-secant, gn-linear, linear-full, fwls\n", whole.c_str());
           std::exit(2);
         }
-        s = std::make_unique<StretchOracle>(std::move(oracle), whole == "fwls" ? make_fwls() : make_gn(whole));
+        std::unique_ptr<control::Strategy> cheap;
+        if (whole == "linear-full") {
+          cheap = std::make_unique<control::LinearIteration>([&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                             Eigen::VectorXd{}, "linear-full");
+        } else {
+          cheap = whole == "fwls" ? make_fwls() : make_gn(whole);
+        }
+        s = std::make_unique<StretchOracle>(std::move(oracle), std::move(cheap));
       } else {
         s = std::move(oracle);
       }
@@ -807,6 +826,27 @@ void run_case(const Case& c, const Args& case_args) {
           std::exit(2);
         }
         stages = event_horizon_stages(a, eo);
+      } else if (remedy == "march") {
+        MarchOptions mo;
+        mo.window_s = args.num("march_window_s", 1.0);
+        mo.hop_s = args.num("march_hop_s", mo.window_s);
+        mo.overlap_s = args.num("march_overlap_s", 0.2);
+        mo.back_s = args.num("march_back_s", 0.5);
+        mo.lead_s = args.num("march_lead_s", 1.0);
+        mo.ramp_s = args.num("probe_ramp_s", 0.25);
+        mo.stall = args.num("march_stall", 0.02);
+        mo.proposals = static_cast<int>(args.num("march_proposals", 3));
+        mo.tau = it.tau;
+        mo.escalate = key == "oracle-rig" ? static_cast<int>(args.num("march_escalate", 2)) : 0;
+        mo.escalate_above = args.num("march_escalate_above", 0.1);
+        mo.escalate_step_s = args.num("march_escalate_step_s", 0.0);
+        if (!(mo.window_s > 0) || !(mo.hop_s > 0) || !(mo.overlap_s >= 0 && mo.overlap_s <= mo.back_s) || !(mo.lead_s >= 0) ||
+            !(mo.ramp_s > 0) || mo.proposals < 1) {
+          std::fprintf(stderr, "bench_composite_iteration: @march needs march_window_s, march_hop_s, probe_ramp_s > 0, "
+                               "0 <= march_overlap_s <= march_back_s, march_lead_s >= 0, march_proposals >= 1\n");
+          std::exit(2);
+        }
+        stages = march_stages(a, mo);
       } else if (remedy == "homotopy") {
         std::vector<double> lambdas;
         for (const auto& l : split(args.text("homotopy", "0.25,0.5,0.75,1"))) lambdas.push_back(std::atof(l.c_str()));
@@ -828,7 +868,8 @@ void run_case(const Case& c, const Args& case_args) {
       }
       OracleNewton* oracle = dynamic_cast<OracleNewton*>(inner.get());
       if (auto* split_oracle = dynamic_cast<StretchOracle*>(inner.get())) oracle = &split_oracle->oracle();
-      row.by_short = args.num("probe_stage_by_short", 0) > 0 && oracle && (key == "oracle-rig" || key == "gn-local") && remedy == "event";
+      row.by_short = (args.num("probe_stage_by_short", 0) > 0 && oracle && (key == "oracle-rig" || key == "gn-local") && remedy == "event") ||
+                     remedy == "march";
       if (row.by_short) row.name += "/short";
       row.name += suffix;
       row.result = staged_iterate(
@@ -845,7 +886,8 @@ void run_case(const Case& c, const Args& case_args) {
             }
             std::fflush(stdout);
           },
-          ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0)}, oracle ? &row.shorts : nullptr);
+          ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0), args.num("probe_noise", 0.0)},
+          oracle || row.by_short ? &row.shorts : nullptr);
       if (const auto* local = dynamic_cast<const LocalTangentGaussNewton*>(oracle); local && local->check_sums().count > 0) {
         const auto& cs = local->check_sums();
         std::printf("  %s: tangent check over %d stretch stages, mean |J v - exact| / |exact|: composite %.3f, H alone %.3f, short-play "
