@@ -58,7 +58,7 @@ class OracleNewton : public control::Strategy {
     Eigen::MatrixXd base;
     Eigen::Index from = 0, end = best_drive.samples(), first = 0, ramp = 0;
     const Eigen::VectorXd noise_scale = signal::rms(best_response);
-    auto probe_play = [&](const signal::TimeHistory& u) { return probe_short(u, first, end, ramp, noise_scale); };
+    auto probe_play = [&](const signal::TimeHistory& u) { return probe_short(u, first, from, end, ramp, noise_scale); };
     if (short_probe) {
       const double fs = best_drive.sample_rate();
       stretch_rows(fs, first, from, end, ramp);
@@ -149,12 +149,12 @@ class OracleNewton : public control::Strategy {
   void set_time_weight(Eigen::VectorXd w) { weight_ = std::move(w); }
 
  protected:
-  // One counted probe: the short play of rows [first, end) (short_play), with the probe's noise;
+  // One counted probe: the short play of rows [first, end), the stretch from `from` (short_play), with the probe's noise;
   // samples x responses, 0 outside [max(0, first), end).
-  Eigen::MatrixXd probe_short(const signal::TimeHistory& u, Eigen::Index first, Eigen::Index end, Eigen::Index ramp,
+  Eigen::MatrixXd probe_short(const signal::TimeHistory& u, Eigen::Index first, Eigen::Index from, Eigen::Index end, Eigen::Index ramp,
                               const Eigen::VectorXd& noise_scale) {
     Eigen::MatrixXd y = Eigen::MatrixXd::Zero(u.samples(), noise_scale.size());
-    y.middleRows(std::max<Eigen::Index>(0, first), end - std::max<Eigen::Index>(0, first)) = short_play(rig_, u, first, end, ramp, &short_seconds_);
+    y.middleRows(std::max<Eigen::Index>(0, first), end - std::max<Eigen::Index>(0, first)) = short_play(rig_, u, first, from, end, ramp, &short_seconds_);
     add_probe_noise(y, noise_scale, probe_->noise, rng_);
     ++short_plays_;
     return y;

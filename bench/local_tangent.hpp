@@ -152,7 +152,7 @@ class LocalTangentGaussNewton : public OracleNewton {
       last_trained_ = direction();
       up.data() += last_trained_;
       Eigen::MatrixXd y = best_response.data();
-      y.middleRows(lo, len) = probe_short(up, first, end, ramp, noise_scale).middleRows(lo, len);
+      y.middleRows(lo, len) = probe_short(up, first, from, end, ramp, noise_scale).middleRows(lo, len);
       records_.push_back({up.data(), y - forward_.apply(up.data())});
     }
     std::optional<control::NonlinearPart> g;
@@ -269,7 +269,7 @@ class LocalTangentGaussNewton : public OracleNewton {
              Eigen::Index ramp, Direction& direction) {
     const control::ForwardJacobian H(forward_, u.data().middleRows(lo, end - lo), nullptr);
     const Eigen::MatrixXd y0 = plant_rig().play(u).data();
-    const Eigen::MatrixXd ys0 = short_play(plant_rig(), u, lo, end, ramp, nullptr);  // lo: the lead-in's start, clamped at 0
+    const Eigen::MatrixXd ys0 = short_play(plant_rig(), u, lo, from, end, ramp, nullptr);  // lo: the lead-in's start, clamped at 0
     double ec = 0, eh = 0, es = 0, eg = 0, er = 0;
     std::optional<control::ForwardJacobian> R;
     if (o_.reference) R.emplace(forward_, u.data().middleRows(lo, end - lo), o_.reference.get());
@@ -285,7 +285,7 @@ class LocalTangentGaussNewton : public OracleNewton {
       const Eigen::MatrixXd exact = ((plant_rig().play(ut).data() - y0) / h).middleRows(from, end - from);
       const Eigen::MatrixXd vs = v.middleRows(lo, end - lo);
       const Eigen::MatrixXd jc = J.apply(vs).bottomRows(end - from), jh = H.apply(vs).bottomRows(end - from);
-      const Eigen::MatrixXd fd = (short_play(plant_rig(), us, lo, end, ramp, nullptr) - ys0).bottomRows(end - from);
+      const Eigen::MatrixXd fd = (short_play(plant_rig(), us, lo, from, end, ramp, nullptr) - ys0).bottomRows(end - from);
       const double ref = exact.norm();
       if (k == o_.check) {  // against the short-play difference it was trained on
         in_sample = (jc - fd).norm() / fd.norm();

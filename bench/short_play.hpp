@@ -6,6 +6,7 @@
 // of rig time instead of a whole record per Krylov vector.
 
 #include "rigdrive/control/rig.hpp"
+#include "rigdrive/control/short_play.hpp"
 #include "rigdrive/signal/metrics.hpp"
 #include "rigdrive/signal/time_history.hpp"
 
@@ -19,20 +20,17 @@
 
 namespace rigdrive::bench {
 
-// Samples [first, last) of the record played from rest after a ramp of `ramp` samples; the
-// response on [first, last) (the ramp's samples dropped). `seconds` counts the rig time, ramp included.
-inline Eigen::MatrixXd short_play(control::Rig& rig, const signal::TimeHistory& drive, Eigen::Index first, Eigen::Index last,
-                                  Eigen::Index ramp, double* seconds) {
-  first = std::max<Eigen::Index>(0, first);
-  last = std::min(drive.samples(), last);
-  signal::TimeHistory d = drive.segment(0, ramp + last - first);
-  for (Eigen::Index k = 0; k < ramp; ++k) {
-    const double s = 0.5 * (1.0 - std::cos(std::numbers::pi * static_cast<double>(k) / static_cast<double>(ramp)));
-    d.data().row(k) = s * drive.data().row(first);
-  }
-  d.data().bottomRows(last - first) = drive.data().middleRows(first, last - first);
-  if (seconds) *seconds += d.duration();
-  return rig.play(d).data().bottomRows(last - first);
+// The library's short play (control/short_play.hpp) in the bench's rows: the lead-in from `first`
+// (before the record: clamped at 0, the lead-in shortened) up to the stretch [from, last) (last
+// clamped at the record's end); the response on [max(0, first), last). `seconds` counts the rig
+// time, ramp included.
+inline Eigen::MatrixXd short_play(control::Rig& rig, const signal::TimeHistory& drive, Eigen::Index first, Eigen::Index from,
+                                  Eigen::Index last, Eigen::Index ramp, double* seconds) {
+  const Eigen::Index lo = std::max<Eigen::Index>(0, first);
+  const control::ShortPlay p =
+      control::short_play(rig, drive, {.first = from, .last = std::min(drive.samples(), last), .lead_in = from - lo, .ramp = ramp});
+  if (seconds) *seconds += p.seconds;
+  return p.response.data();
 }
 
 // Raised-cosine mask: 0 before `from`, rising over `edge` samples to 1, 1 up to `to`, 0 after.
@@ -91,8 +89,8 @@ inline void print_short_play_check(control::Rig& rig, const signal::TimeHistory&
     for (int l = 0; l < lead_count; ++l) {
       const Eigen::Index first = a - static_cast<Eigen::Index>(std::lround(leads[l] * fs));
       double secs = 0;
-      const Eigen::MatrixXd ys = short_play(rig, d, first, b, ramp, &secs);
-      const Eigen::MatrixXd ysp = short_play(rig, dp, first, b, ramp, &secs);
+      const Eigen::MatrixXd ys = short_play(rig, d, first, a, b, ramp, &secs);
+      const Eigen::MatrixXd ysp = short_play(rig, dp, first, a, b, ramp, &secs);
       const Eigen::MatrixXd js = ((ysp - ys) / step).bottomRows(b - a);
       std::printf("    lead-in %.1f s (%.2f s a play): response max m_i on the stretch %.4f; its difference vs the full play's %.3f, vs the "
                   "1e-6 tangent %.3f\n",

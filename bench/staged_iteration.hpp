@@ -173,7 +173,7 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
     // by_short: the window's short plays, spliced into `current`'s response on [from, end).
     auto short_response = [&](const signal::TimeHistory& u) {
       signal::TimeHistory y = current.response;
-      Eigen::MatrixXd part = short_play(rig, u, first, end, ramp, &own.seconds);
+      Eigen::MatrixXd part = short_play(rig, u, first, from, end, ramp, &own.seconds);
       ++own.plays;
       add_probe_noise(part, signal::rms(current.response), by_short_opt.noise, rng);
       const Eigen::Index lo = std::max<Eigen::Index>(0, first);
