@@ -103,7 +103,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     const StrategyInputs inputs{.linear = models.hinv.model, .frf = models.frf, .composite = psi.composite, .d0 = psi.d0,
                                 .forward = models.forward, .forward_solve = models.forward_solve, .desired = desired,
                                 .weights = weights, .log = [&p, key = kind->key](const std::string& s) { p.say("        " + key + ": " + s); },
-                                .band = it.correction_band};
+                                .band = it.correction_band, .frequency_wls = spec.frequency_wls};
     outcome.strategies.push_back(run_strategy(run, *kind, inputs, it, limits, csv, hooks, width));
   }
 

@@ -5,6 +5,8 @@
 #include "../config/section.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace rigdrive::campaign {
@@ -276,6 +278,50 @@ void read_forward(Section& s, ForwardStep& f) {
   s.integer("difference_order", 0, 2, f.difference_order);
 }
 
+// A positive number that is also finite: inf would pass positive() and then fill the solve with inf.
+bool finite_positive(Section& s, const std::string& key, double& out, Zero zero = Zero::refused) {
+  double v = out;
+  if (!s.positive(key, v, zero)) return false;
+  if (!std::isfinite(v)) s.fail(key, "must be finite");
+  out = v;
+  return true;
+}
+
+// [frequency_wls]: the ridge's start and its bounds, the weights' power and the band steps. The
+// steps are frequencies the first proposals stop at, so they rise and lie inside the band those
+// proposals correct, [iteration]'s.
+void read_frequency_wls(Section& s, const IterationStep& it, control::FrequencyWlsOptions& o) {
+  const bool lambda_given = finite_positive(s, "lambda", o.lambda);
+  finite_positive(s, "power", o.power, Zero::allowed);
+  s.boolean("adapt", o.adapt);
+  s.boolean("trust_first", o.trust_first);
+  const bool min_given = finite_positive(s, "lambda_min", o.lambda_min);
+  finite_positive(s, "lambda_max", o.lambda_max);
+  s.numbers("band_steps_hz", o.band_steps);
+  s.refuse_unknown();
+  auto num = [](double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", x);
+    return std::string(text);
+  };
+  if (o.lambda_max < o.lambda_min) {
+    s.fail("lambda_max", "must be >= lambda_min (" + num(o.lambda_min) + (min_given ? "" : ", the default") + ")");
+  }
+  if (o.lambda < o.lambda_min || o.lambda > o.lambda_max) {
+    const std::string where = lambda_given ? "lambda" : o.lambda < o.lambda_min ? "lambda_min" : "lambda_max";
+    s.fail(where, "lambda (" + num(o.lambda) + (lambda_given ? "" : ", the default") + ") must be within [lambda_min, lambda_max] = [" +
+                      num(o.lambda_min) + ", " + num(o.lambda_max) + "]");
+  }
+  for (std::size_t k = 0; k < o.band_steps.size(); ++k) {
+    const double f = o.band_steps[k];
+    if (!(f > it.band_low_hz && f < it.band_high_hz)) {
+      s.fail("band_steps_hz", "each step must lie inside iteration's band (" + num(it.band_low_hz) + ", " + num(it.band_high_hz) +
+                                  ") Hz, not " + num(f));
+    }
+    if (k > 0 && !(f > o.band_steps[k - 1])) s.fail("band_steps_hz", "the steps must rise: " + num(f) + " after " + num(o.band_steps[k - 1]));
+  }
+}
+
 void read_limits(Section& s, const fs::path& base_dir, RigKind rig, LimitsStep& limits) {
   const bool policy_given = s.choice("policy", limit_policies(), limits.policy);
   std::string rig_config;
@@ -338,6 +384,7 @@ CampaignSpec read(const config::TomlFile& file, const fs::path& base_dir) {
     }
 
     root.table("forward", [&](Section& s) { read_forward(s, c.forward); });
+    root.table("frequency_wls", [&](Section& s) { read_frequency_wls(s, c.iteration, c.frequency_wls); });
     root.table("limits", [&](Section& s) { read_limits(s, base_dir, c.rig.kind, c.limits); });
     root.table("lcm", [&](Section& s) { s.text("url", c.lcm_url); });
   });

@@ -57,11 +57,12 @@ const std::vector<StrategyKind>& strategy_table() {
        }},
       // The whole-record step solved per frequency through H, weighted toward the channels that
       // hold the max, its ridge adapted per play (control/frequency_wls.hpp), from linear
-      // iteration's first drive; its defaults measured in bench_composite_iteration (fwls).
+      // iteration's first drive; its defaults measured in bench_composite_iteration (fwls), its
+      // options those of the campaign file's [frequency_wls].
       {"frequency-wls", false, PsiUse::none, true,
        [](const StrategyInputs& in) -> S {
          const sysid::InverseFir& hinv = in.linear;
-         control::FrequencyWlsOptions o;
+         control::FrequencyWlsOptions o = in.frequency_wls;
          o.f_low_hz = in.band.f_low_hz;
          o.f_high_hz = in.band.f_high_hz;
          return std::make_unique<control::FrequencyWls>(

@@ -4,6 +4,7 @@
 // (the strategy it makes), so that a name the reader takes always makes its own strategy.
 
 #include "rigdrive/control/composite.hpp"
+#include "rigdrive/control/frequency_wls.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/control/strategies.hpp"
 #include "rigdrive/limits/drive_solve.hpp"
@@ -31,6 +32,7 @@ struct StrategyInputs {
   const Eigen::VectorXd& weights;  // per drive channel; empty: 1
   control::Log log;                // the strategy's own lines for the progress log
   signal::BandPass band = {.f_low_hz = 0.5, .f_high_hz = 50.0};  // [iteration]'s correction band
+  control::FrequencyWlsOptions frequency_wls = {};  // [frequency_wls]; its band is `band`
 };
 
 // When psi_0 is trained for a strategy.

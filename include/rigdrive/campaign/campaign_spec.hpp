@@ -27,6 +27,9 @@
 //                     its drive solve, for "predict-correct-forward" and limits.policy =
 //                     "optimize": taps (its last lag K), gamma (a number or "auto"), lambda,
 //                     difference_order; identified from the same noise play as Hinv
+//   [frequency_wls]   strategy "frequency-wls"'s options (control/frequency_wls.hpp): lambda,
+//                     power, adapt, trust_first, lambda_min, lambda_max, band_steps_hz; read,
+//                     like [forward] and [nonlinear], whether or not the strategy is listed
 //   [limits]          what an iteration's drive beyond an actuator's limits becomes:
 //                     policy = "optimize" (default: the limit-respecting drive whose predicted
 //                     response is nearest the computed drive's, limits/constrain.hpp, through
@@ -39,6 +42,7 @@
 
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/config/config_file_error.hpp"
+#include "rigdrive/control/frequency_wls.hpp"
 #include "rigdrive/control/iteration_gain.hpp"
 #include "rigdrive/control/regressor.hpp"
 #include "rigdrive/fmu/player_setup.hpp"
@@ -160,6 +164,9 @@ struct CampaignSpec {
   TargetStep target;
   IterationStep iteration;
   ForwardStep forward;
+  // Strategy "frequency-wls"'s options, defaults the class's. Its band (f_low_hz, f_high_hz) is
+  // [iteration]'s, set where the strategy is made; pad_s is not a key.
+  control::FrequencyWlsOptions frequency_wls;
   LimitsStep limits;
   std::string lcm_url;
 };
