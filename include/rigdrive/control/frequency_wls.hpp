@@ -78,7 +78,7 @@ class FrequencyWls : public Strategy {
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override;
 
-  const FrequencyWlsOptions& options() const { return o_; }  // as made (the campaign checks its own reach it)
+  const FrequencyWlsOptions& options() const { return o_; }  // as made, band included
   double lambda() const { return lambda_; }  // the ridge the next proposal uses
   // The last trust test's actual / promised decrease (nothing before the first proposal's play).
   std::optional<double> last_ratio() const { return ratio_; }
