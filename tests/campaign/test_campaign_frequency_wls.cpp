@@ -1,14 +1,11 @@
-// Strategy "frequency-wls"'s [frequency_wls] table: read strictly, each key carried into the
-// strategy the campaign makes, and a start lambda other than the default changing the plays
-// after the first.
-
-#include "campaign/strategy_table.hpp"
+// Strategy "frequency-wls"'s [frequency_wls] table: read strictly, and a start lambda other than
+// the default changing the plays after the first (that the table carries each key into the
+// strategy: test_strategy_table.cpp).
 
 #include "campaign_test_support.hpp"
 
 #include "rigdrive/campaign/campaign_spec.hpp"
 #include "rigdrive/control/frequency_wls.hpp"
-#include "rigdrive/signal/excitation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -102,45 +99,6 @@ TEST(CampaignSpecFrequencyWls, TheExampleCampaignFileDocumentsTheKeys) {
   for (const char* key : {"lambda", "power", "adapt", "trust_first", "lambda_min", "lambda_max", "band_steps_hz"}) {
     EXPECT_NE(text.find(std::string("\n# ") + key + " = "), std::string::npos) << key;
   }
-}
-
-// The table makes frequency-wls with the inputs' options, its band the campaign's correction band.
-TEST(StrategyTable, FrequencyWlsTakesTheCampaignsOptions) {
-  const double fs = 204.8;
-  const sysid::InverseFir hinv(0, {Eigen::MatrixXd::Identity(2, 2)}, fs);
-  const std::optional<limits::ForwardModel> forward = limits::ForwardModel({Eigen::MatrixXd::Identity(2, 2)}, fs);
-  const control::CompositeInverse composite(hinv);
-  const control::TrainingSet d0(control::NonlinearOptions{});
-  const limits::DriveSolveOptions solve;
-  signal::ExcitationSpec s;
-  s.channels = 2;
-  s.duration_s = 4.0;
-  const signal::TimeHistory desired = signal::generate_excitation(s);
-  const Eigen::VectorXd weights;
-  control::FrequencyWlsOptions o;
-  o.lambda = 0.3;
-  o.power = 1.5;
-  o.adapt = false;
-  o.trust_first = false;
-  o.lambda_min = 0.02;
-  o.lambda_max = 2.0;
-  o.band_steps = {4.0, 9.0};
-  const campaign::StrategyInputs inputs{.linear = hinv, .frf = hinv, .composite = composite, .d0 = d0, .forward = forward,
-                                        .forward_solve = solve, .desired = desired, .weights = weights, .log = {},
-                                        .band = {.f_low_hz = 1.0, .f_high_hz = 30.0}, .frequency_wls = o};
-  const auto made = campaign::strategy_kind("frequency-wls").make(inputs);
-  const auto* fwls = dynamic_cast<const control::FrequencyWls*>(made.get());
-  ASSERT_NE(fwls, nullptr);
-  const control::FrequencyWlsOptions& got = fwls->options();
-  EXPECT_EQ(fwls->lambda(), 0.3);
-  EXPECT_EQ(got.power, 1.5);
-  EXPECT_FALSE(got.adapt);
-  EXPECT_FALSE(got.trust_first);
-  EXPECT_EQ(got.lambda_min, 0.02);
-  EXPECT_EQ(got.lambda_max, 2.0);
-  EXPECT_EQ(got.band_steps, (std::vector<double>{4.0, 9.0}));
-  EXPECT_EQ(got.f_low_hz, 1.0);
-  EXPECT_EQ(got.f_high_hz, 30.0);
 }
 
 // Through the whole campaign: the same first play (linear iteration's first drive), the start
