@@ -5,7 +5,6 @@
 #include "../config/section.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -278,25 +277,16 @@ void read_forward(Section& s, ForwardStep& f) {
   s.integer("difference_order", 0, 2, f.difference_order);
 }
 
-// A positive number that is also finite: inf would pass positive() and then fill the solve with inf.
-bool finite_positive(Section& s, const std::string& key, double& out, Zero zero = Zero::refused) {
-  double v = out;
-  if (!s.positive(key, v, zero)) return false;
-  if (!std::isfinite(v)) s.fail(key, "must be finite");
-  out = v;
-  return true;
-}
-
 // [frequency_wls]: the ridge's start and its bounds, the weights' power and the band steps. The
 // steps are frequencies the first proposals stop at, so they rise and lie inside the band those
 // proposals correct, [iteration]'s.
 void read_frequency_wls(Section& s, const IterationStep& it, control::FrequencyWlsOptions& o) {
-  const bool lambda_given = finite_positive(s, "lambda", o.lambda);
-  finite_positive(s, "power", o.power, Zero::allowed);
+  const bool lambda_given = s.positive_finite("lambda", o.lambda);
+  s.positive_finite("power", o.power, Zero::allowed);
   s.boolean("adapt", o.adapt);
   s.boolean("trust_first", o.trust_first);
-  const bool min_given = finite_positive(s, "lambda_min", o.lambda_min);
-  finite_positive(s, "lambda_max", o.lambda_max);
+  const bool min_given = s.positive_finite("lambda_min", o.lambda_min);
+  s.positive_finite("lambda_max", o.lambda_max);
   s.numbers("band_steps_hz", o.band_steps);
   s.refuse_unknown();
   auto num = [](double x) {

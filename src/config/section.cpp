@@ -75,6 +75,14 @@ bool Section::positive(const std::string& key, double& out, Zero zero) {
   return true;
 }
 
+bool Section::positive_finite(const std::string& key, double& out, Zero zero) {
+  double v = out;
+  if (!positive(key, v, zero)) return false;
+  if (!std::isfinite(v)) fail(key, "must be finite");
+  out = v;
+  return true;
+}
+
 bool Section::positive_at_most(const std::string& key, double max, double& out, Zero zero) {
   double v = out;
   if (!positive(key, v, zero)) return false;

@@ -53,6 +53,7 @@ class Section {
   bool number(const std::string& key, double& out);
   bool finite(const std::string& key, double& out);  // a number, but not inf or nan
   bool positive(const std::string& key, double& out, Zero zero = Zero::refused);
+  bool positive_finite(const std::string& key, double& out, Zero zero = Zero::refused);  // and not inf
   // A positive number of at most `max` (a time that must fit the clocks it becomes, a rate a rig
   // can run at): 1e300 is refused here, naming the key.
   bool positive_at_most(const std::string& key, double max, double& out, Zero zero = Zero::refused);
