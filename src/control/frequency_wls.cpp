@@ -7,10 +7,25 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 #include <utility>
 
 namespace rigdrive::control {
+
+namespace {
+
+// Each response channel's weight in the step's least squares: (m_i / max m)^p / rms(a_i)^2, the
+// error in the target's own scale, leaning toward the channels that hold the max.
+Eigen::VectorXd error_weights(const Eigen::MatrixXd& desired, const Eigen::VectorXd& ratio, double power) {
+  const Eigen::VectorXd rms = signal::rms(desired);
+  const double worst = std::max(ratio.maxCoeff(), 1e-300);
+  Eigen::VectorXd w(rms.size());
+  for (Eigen::Index i = 0; i < w.size(); ++i) w[i] = rms[i] > 0 ? std::pow(ratio[i] / worst, power) / (rms[i] * rms[i]) : 0.0;
+  return w;
+}
+
+}  // namespace
 
 ForwardSpectrum::ForwardSpectrum(const sysid::InverseFir& forward, Eigen::Index nfft) : nfft_(nfft) {
   if (forward.kmin() < 0) throw std::invalid_argument("ForwardSpectrum: H must be causal (lags from 0)");
@@ -67,11 +82,7 @@ signal::TimeHistory FrequencyWls::first_drive(const signal::TimeHistory& desired
   signal::TimeHistory c0 = first_(desired);
   if (o_.adapt && o_.trust_first) {
     // From rest every m_i is 1: the weights are the targets' scales alone.
-    Eigen::VectorXd w(desired.channels());
-    for (Eigen::Index i = 0; i < w.size(); ++i) {
-      const double ms = desired.data().col(i).squaredNorm() / static_cast<double>(desired.samples());
-      w[i] = ms > 0 ? 1.0 / ms : 0.0;
-    }
+    const Eigen::VectorXd w = error_weights(desired.data(), Eigen::VectorXd::Ones(desired.channels()), o_.power);
     last_ = Step{desired.data(), Eigen::MatrixXd::Zero(c0.samples(), c0.channels()), desired.data(), w};
   }
   return c0;
@@ -109,13 +120,7 @@ signal::TimeHistory FrequencyWls::propose(const signal::TimeHistory& desired, co
                                           const signal::TimeHistory& best_response) {
   const Eigen::MatrixXd e = desired.data() - best_response.data();
   const Eigen::Index n = e.rows(), m = e.cols(), d = best_drive.channels();
-  const Eigen::VectorXd ratio = signal::rms_error_ratio(desired.data(), best_response.data());
-  const double worst = std::max(ratio.maxCoeff(), 1e-300);
-  Eigen::VectorXd w(m);
-  for (Eigen::Index i = 0; i < m; ++i) {
-    const double rms = std::sqrt(desired.data().col(i).squaredNorm() / static_cast<double>(n));
-    w[i] = rms > 0 ? std::pow(ratio[i] / worst, o_.power) / (rms * rms) : 0.0;
-  }
+  const Eigen::VectorXd w = error_weights(desired.data(), signal::rms_error_ratio(desired.data(), best_response.data()), o_.power);
   const double fs = desired.sample_rate();
   // The error sits `pad` samples into the buffer: the step's anticipating (acausal) part lands in
   // the padding before it instead of wrapping round to the record's end, and what falls outside
@@ -130,7 +135,7 @@ signal::TimeHistory FrequencyWls::propose(const signal::TimeHistory& desired, co
   // rather than a brick wall, whose slowly decaying ringing would run out of the record.
   auto taper = [&](Eigen::Index b) {
     const double f = fs * static_cast<double>(b) / static_cast<double>(nfft);
-    auto edge = [](double x) { return x <= 0 ? 0.0 : x >= 1 ? 1.0 : 0.5 - 0.5 * std::cos(3.141592653589793 * x); };
+    auto edge = [](double x) { return x <= 0 ? 0.0 : x >= 1 ? 1.0 : 0.5 - 0.5 * std::cos(std::numbers::pi * x); };
     return edge((f - (o_.f_low_hz - 0.25)) / 0.5) * edge(((top + 1.0) - f) / 2.0);
   };
   std::vector<Eigen::VectorXcd> uf(static_cast<std::size_t>(d), Eigen::VectorXcd::Zero(hf.bins()));
