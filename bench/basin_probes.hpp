@@ -143,8 +143,7 @@ class OracleNewton : public control::Strategy {
   }
   const ShortProbe& probe() const { return *probe_; }
   // The probes' short plays so far and their rig seconds (ramp-in included).
-  int short_plays() const { return short_plays_; }
-  double short_seconds() const { return short_seconds_; }
+  control::ShortPlayCount short_plays() const override { return {short_plays_, short_seconds_}; }
   // Per sample, on the error and on J's answers; empty: none (the plain oracle).
   void set_time_weight(Eigen::VectorXd w) { weight_ = std::move(w); }
 

@@ -151,6 +151,7 @@
 #include "rigdrive/control/forward_composite.hpp"
 #include "rigdrive/control/frequency_wls.hpp"
 #include "rigdrive/control/strategies.hpp"
+#include "rigdrive/control/stretch_newton.hpp"
 #include "rigdrive/limits/forward_correction.hpp"
 #include "rigdrive/limits/forward_model.hpp"
 #include "rigdrive/signal/excitation.hpp"
@@ -753,6 +754,30 @@ void run_case(const Case& c, const Args& case_args) {
     } else if (key == "fwls") {
       s = make_fwls();
       o.gain.reset();
+    } else if (key == "stretch-newton") {
+      // The campaign's "stretch-newton" (control/stretch_newton.hpp): the stretch passes on short
+      // plays of this rig, fwls on the whole record, through control::iterate; its defaults unless
+      // the @event / probe keys are given.
+      control::StretchNewtonOptions sn;
+      sn.tau = it.tau;
+      sn.above_tau = args.num("event_above_tau", sn.above_tau);
+      sn.between = static_cast<int>(args.num("event_between", sn.between));
+      sn.horizon_step_s = args.num("event_step_s", sn.horizon_step_s);
+      sn.horizon_lead_s = args.num("event_lead_s", sn.horizon_lead_s);
+      sn.horizon_tail_s = args.num("event_tail_s", sn.horizon_tail_s);
+      sn.smooth_s = args.num("event_smooth_s", sn.smooth_s);
+      sn.share = args.num("event_share", sn.share);
+      sn.back_s = args.num("probe_back_s", sn.back_s);
+      sn.lead_in_s = args.num("probe_lead_s", sn.lead_in_s);
+      sn.ramp_s = args.num("probe_ramp_s", sn.ramp_s);
+      sn.settle_s = args.num("probe_settle_s", sn.settle_s);
+      sn.krylov = static_cast<int>(args.num("oracle_krylov", sn.krylov));
+      sn.probe_step = args.num("probe_step", sn.probe_step);
+      control::Log log;
+      if (args.num("verbose", 0) > 0) log = [](const std::string& line) { std::printf("      stretch-newton: %s\n", line.c_str()); };
+      s = std::make_unique<control::StretchNewton>(rig, [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, make_fwls(),
+                                                   it.correction_band, sn, log);
+      o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);
     } else {
@@ -903,6 +928,14 @@ void run_case(const Case& c, const Args& case_args) {
                     st.iteration, level, st.max_error_ratio(), st.accepted ? " " : "*", stage_m, st.seconds_computing, secs());
         std::fflush(stdout);
       });
+    }
+    if (row.shorts.empty()) {  // a strategy through control::iterate that makes its own short plays (stretch-newton)
+      control::ShortPlayCount so_far;
+      for (const auto& st : row.result.steps) {
+        so_far.plays += st.short_plays.plays;
+        so_far.seconds += st.short_plays.seconds;
+        row.shorts.push_back(so_far);
+      }
     }
     row.first_drift = drift(row.result.steps.front().drive, 0.3);
     row.last_drift = drift(row.result.steps.back().drive, 0.3);

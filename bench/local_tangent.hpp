@@ -183,7 +183,7 @@ class LocalTangentGaussNewton : public OracleNewton {
     std::printf("      local tangent%s: %lld points from %zu short plays, %lld support vectors (%.2f s); %d CG, residual %.2g; probes so far "
                 "%d short plays (%.0f s); %.2f s\n",
                 o_.svr ? "" : " (H alone)", static_cast<long long>(points), records_.size(), static_cast<long long>(svs), train_s,
-                cg.iterations, cg.relative_residual, short_plays(), short_seconds(), solve_s);
+                cg.iterations, cg.relative_residual, short_plays().plays, short_plays().seconds, solve_s);
     if (o_.check > 0) check(best_drive, J, lo, from, end, ramp, direction);
     if (!adjoint_checked_ && g) {  // once: J^T is J's adjoint (<J x, y> = <x, J^T y>), random x and y
       adjoint_checked_ = true;

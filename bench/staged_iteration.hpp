@@ -77,10 +77,7 @@ inline Eigen::VectorXd weighted_error_ratio(const Eigen::MatrixXd& target, const
 using StagedProgress = std::function<void(const control::IterationStep&, const Stage&, double stage_max_m, bool full)>;
 
 // Short plays spent up to a full play: the oracle's probes plus the stages' own, and their rig seconds.
-struct ShortPlayCount {
-  int plays = 0;
-  double seconds = 0;
-};
+using ShortPlayCount = control::ShortPlayCount;
 
 // control::iterate's loop without the gain schedule (full steps, halved after a rejection, back to
 // 1 when the stage changes), each proposal with its stage. `oracle`: the strategy's own time weight
@@ -123,8 +120,8 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
     if (!shorts) return;
     ShortPlayCount c = own;
     if (oracle) {
-      c.plays += oracle->short_plays();
-      c.seconds += oracle->short_seconds();
+      c.plays += oracle->short_plays().plays;
+      c.seconds += oracle->short_plays().seconds;
     }
     shorts->push_back(c);
   };

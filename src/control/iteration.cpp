@@ -148,6 +148,7 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
   using clock = std::chrono::steady_clock;
   double observed_seconds = 0.0;
   auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
+  ShortPlayCount shorts_before;  // the strategy's short plays up to the last play
 
   auto play = [&](signal::TimeHistory drive, int iteration, double step, double computing) {
     check_shape(drive, rig.drive_channels(), desired.samples(), fs, "the drive");
@@ -173,6 +174,9 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
     s.damage_ratio = signal::damage_ratio(desired.data(), s.response.data(), {opt.damage_exponent}).row(0).transpose();
     s.damage_exponent = opt.damage_exponent;
     s.seconds_computing = computing;
+    const ShortPlayCount shorts = strategy.short_plays();
+    s.short_plays = {shorts.plays - shorts_before.plays, shorts.seconds - shorts_before.seconds};
+    shorts_before = shorts;
     const auto t = clock::now();
     strategy.observe(s.drive, s.response);
     observed_seconds = since(t);

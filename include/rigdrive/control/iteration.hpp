@@ -36,6 +36,13 @@
 
 namespace rigdrive::control {
 
+// Plays of part of the record that a strategy makes itself between two of the loop's plays
+// (short plays of a stretch, short_play.hpp), counted so that their rig time is shown.
+struct ShortPlayCount {
+  int plays = 0;
+  double seconds = 0;  // rig time, ramps included
+};
+
 class Strategy {
  public:
   virtual ~Strategy() = default;
@@ -46,6 +53,8 @@ class Strategy {
   // The drive it would play next, given the best drive so far and its response.
   virtual signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                                       const signal::TimeHistory& best_response) = 0;
+  // Its short plays so far (most strategies make none).
+  virtual ShortPlayCount short_plays() const { return {}; }
 };
 
 // Maps a response (error) to a drive (correction): Hinv *, as the FIR or the FRF baseline.
@@ -113,6 +122,7 @@ struct IterationStep {
   double step = 1.0;            // s the drive was made with (with a gain schedule: the largest gain)
   bool accepted = true;         // false: its error grew, the best drive was kept
   double seconds_computing = 0.0;  // the strategy's time for this drive (first_drive/propose + observe of the last play)
+  ShortPlayCount short_plays;      // the short plays the strategy made for this drive (rig time, not computation)
   std::string note;
   double max_error_ratio() const { return error_ratio.size() ? error_ratio.maxCoeff() : 0.0; }
 };

@@ -1,0 +1,87 @@
+#pragma once
+// Stretch passes on short plays (issue 16, campaign strategy "stretch-newton"): where a
+// whole-record step stalls because the error sits at a few events (a tire's flight, a bump stop)
+// that no linear model of the rig represents, step through the worst of them with the rig's own
+// tangent, measured by short plays of that stretch alone.
+//
+// propose(), while max m_i > above_tau x tau, runs one pass before the whole-record step:
+//   1. the worst stretch of the best play's error (worst_stretch.hpp);
+//   2. horizons from just before it to `horizon_tail_s` after it, every `horizon_step_s`: for each,
+//      a Newton step on the error counted from `back_s` before the stretch up to the horizon,
+//      GMRES right-preconditioned by Hinv, J v measured by forward differences of short plays
+//      (short_play.hpp: the stretch with a lead-in, ramped in from the hold position); kept when
+//      the short play of the corrected drive lowers max m_i up to the horizon, else tried once
+//      at half the step. The plant is causal, so fixing the stretch from its start forward lets
+//      each horizon start from the right state; the whole record's error pulls on it no more.
+//   3. one more short play, `settle_s` past the last horizon, estimates the pass's response;
+// then the whole-record strategy's step starts from the pass's drive and that estimate, and the
+// loop plays the result in full. `between` whole-record steps follow a pass before the next one.
+// Every short play goes through the rig the strategy was given, with that rig's checks: a short
+// play the rig refuses ends the pass where it stands. Below the trigger the strategy is the
+// whole-record one, play for play, and no short play is made.
+
+#include "rigdrive/control/iteration.hpp"
+#include "rigdrive/control/rig.hpp"
+#include "rigdrive/control/strategies.hpp"
+#include "rigdrive/signal/filter.hpp"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+
+namespace rigdrive::control {
+
+struct StretchNewtonOptions {
+  // The trigger: a pass only while the best play's max m_i > above_tau x tau (the loop's tau);
+  // near the goal, short plays buy little that a whole-record step does not.
+  double tau = 0.05;
+  double above_tau = 5.0;
+  int between = 2;  // whole-record steps after a pass (its own included) before the next pass
+  // The stretch: the error energy smoothed over smooth_s, down to `share` of its peak.
+  double smooth_s = 0.25, share = 0.1;
+  // Horizons from the stretch's start - horizon_lead_s to its end + horizon_tail_s.
+  double horizon_step_s = 0.2, horizon_lead_s = 0.1, horizon_tail_s = 1.0;
+  // The short plays: the error counted from back_s before the first horizon, lead_in_s of drive
+  // before that, ramped in over ramp_s; the correction's start tapered over taper_s.
+  double back_s = 0.5, lead_in_s = 1.0, ramp_s = 0.25, taper_s = 0.05;
+  double settle_s = 2.0;  // the pass's closing short play runs this far past the last horizon
+  int krylov = 30;           // J v measurements (short plays) per horizon, at most
+  double probe_step = 0.03;  // each J v's drive step, a share of the drive's norm on the stretch
+};
+
+// Throws std::invalid_argument naming the first option out of range.
+void validate(const StretchNewtonOptions& o);
+
+class StretchNewton : public Strategy {
+ public:
+  // `rig`: where the short plays go (the loop's own rig, or one that journals and checks them);
+  // `inverse`: Hinv *, the preconditioner; `whole`: the whole-record step (first drive too);
+  // `band`: the loop's correction band, every change of the drive kept inside it.
+  StretchNewton(Rig& rig, InverseFn inverse, std::unique_ptr<Strategy> whole, signal::BandPass band, StretchNewtonOptions o = {},
+                Log log = {}, std::string label = "stretch-newton");
+  std::string name() const override { return label_; }
+  signal::TimeHistory first_drive(const signal::TimeHistory& desired) override;
+  // Full plays only: the pass's short plays are its own.
+  void observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) override;
+  signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
+                              const signal::TimeHistory& best_response) override;
+  ShortPlayCount short_plays() const override { return count_; }
+  int passes() const { return passes_; }
+
+ private:
+  void run_pass(const signal::TimeHistory& desired, signal::TimeHistory& drive, signal::TimeHistory& response);
+
+  Rig& rig_;
+  InverseFn inverse_;
+  std::unique_ptr<Strategy> whole_;
+  signal::BandPass band_;
+  StretchNewtonOptions o_;
+  Log log_;
+  std::string label_;
+  int whole_left_ = 0;  // whole-record steps before the next pass may run
+  int passes_ = 0;
+  ShortPlayCount count_;
+};
+
+}  // namespace rigdrive::control
