@@ -1,6 +1,7 @@
 #include "rigdrive/campaign/campaign.hpp"
 
 #include "campaign_steps.hpp"
+#include "short_play_rig.hpp"
 
 #include "rigdrive/campaign/daemon_rig.hpp"
 #include "rigdrive/campaign/fmu_rig.hpp"
@@ -95,6 +96,7 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     weights = Eigen::Map<const Eigen::VectorXd>(spec.iteration.weights.data(), static_cast<Eigen::Index>(spec.iteration.weights.size()));
   }
   IterationCsv csv(run.file("iterations.csv"), desired);
+  ShortPlayRig short_rig(rig, [&limits](const signal::TimeHistory& d) { return limits.refusal(d); });
   // The progress lines' strategy column, wide enough for the longest name.
   int width = 18;
   for (const auto* k : kinds) width = std::max(width, static_cast<int>(k->key.size()));
@@ -103,7 +105,8 @@ CampaignOutcome run_campaign(const CampaignSpec& spec, control::Rig& real_rig, s
     const StrategyInputs inputs{.linear = models.hinv.model, .frf = models.frf, .composite = psi.composite, .d0 = psi.d0,
                                 .forward = models.forward, .forward_solve = models.forward_solve, .desired = desired,
                                 .weights = weights, .log = [&p, key = kind->key](const std::string& s) { p.say("        " + key + ": " + s); },
-                                .band = it.correction_band, .frequency_wls = spec.frequency_wls};
+                                .band = it.correction_band, .frequency_wls = spec.frequency_wls, .short_rig = &short_rig,
+                                .stretch_newton = spec.stretch_newton};
     outcome.strategies.push_back(run_strategy(run, *kind, inputs, it, limits, csv, hooks, width));
   }
 

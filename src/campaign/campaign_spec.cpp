@@ -312,6 +312,28 @@ void read_frequency_wls(Section& s, const IterationStep& it, control::FrequencyW
   }
 }
 
+// [stretch_newton]: the trigger, the horizons and the short plays (control/stretch_newton.hpp);
+// the class's own check names what is out of range beyond the keys' types.
+void read_stretch_newton(Section& s, control::StretchNewtonOptions& o) {
+  s.positive_finite("above_tau", o.above_tau, Zero::allowed);
+  s.integer("between", 1, 1000, o.between);
+  s.integer("krylov", 1, 1000, o.krylov);
+  s.positive_finite("probe_step", o.probe_step);
+  s.positive_finite("lead_in_s", o.lead_in_s, Zero::allowed);
+  s.positive_finite("back_s", o.back_s, Zero::allowed);
+  s.positive_finite("ramp_s", o.ramp_s);
+  s.positive_finite("settle_s", o.settle_s, Zero::allowed);
+  s.positive_finite("horizon_step_s", o.horizon_step_s);
+  s.positive_finite("horizon_lead_s", o.horizon_lead_s, Zero::allowed);
+  s.positive_finite("horizon_tail_s", o.horizon_tail_s, Zero::allowed);
+  s.positive_finite("smooth_s", o.smooth_s);
+  s.positive_finite("share", o.share);
+  s.positive_finite("taper_s", o.taper_s, Zero::allowed);
+  s.refuse_unknown();
+  if (!(o.probe_step < 1)) s.fail("probe_step", "must be below 1 (a share of the drive on the stretch)");
+  if (!(o.share < 1)) s.fail("share", "must be below 1 (a share of the error's peak)");
+}
+
 void read_limits(Section& s, const fs::path& base_dir, RigKind rig, LimitsStep& limits) {
   const bool policy_given = s.choice("policy", limit_policies(), limits.policy);
   std::string rig_config;
@@ -375,6 +397,8 @@ CampaignSpec read(const config::TomlFile& file, const fs::path& base_dir) {
 
     root.table("forward", [&](Section& s) { read_forward(s, c.forward); });
     root.table("frequency_wls", [&](Section& s) { read_frequency_wls(s, c.iteration, c.frequency_wls); });
+    root.table("stretch_newton", [&](Section& s) { read_stretch_newton(s, c.stretch_newton); });
+    c.stretch_newton.tau = c.iteration.tau;
     root.table("limits", [&](Section& s) { read_limits(s, base_dir, c.rig.kind, c.limits); });
     root.table("lcm", [&](Section& s) { s.text("url", c.lcm_url); });
   });

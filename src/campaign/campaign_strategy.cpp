@@ -35,18 +35,19 @@ StrategyOutcome run_strategy(CampaignRun& run, const StrategyKind& kind, const S
                it.gain ? format("gain %g per channel, band and %g s segment", it.gain->initial, it.gain->segment_s).c_str() : "full steps",
                limits.describe().c_str()));
   rig.label_next(key + "-0");
-  bool replayed = rig.replaying();
   StrategyOutcome so;
   so.key = key;
   try {
     so.result = control::iterate(rig, *strategy, inputs.desired, it, [&](const control::IterationStep& s) {
-      p.say(format("        %-*s iteration %2d: m_i = %s  D(b=%g) = %s  (computed in %.1f s)%s%s", width, strategy->name().c_str(),
+      // The full play is the last play before this line; the strategy's short plays came before it.
+      const std::string shorts =
+          s.short_plays.plays > 0 ? format(", %d short plays, %.0f s of rig time", s.short_plays.plays, s.short_plays.seconds) : "";
+      p.say(format("        %-*s iteration %2d: m_i = %s  D(b=%g) = %s  (computed in %.1f s%s)%s%s", width, strategy->name().c_str(),
                    s.iteration, m_text(s.error_ratio).c_str(), it.damage_exponent, m_text(s.damage_ratio).c_str(), s.seconds_computing,
-                   s.accepted ? "" : ("  (" + s.note + ")").c_str(), replayed ? "  [journal]" : ""));
+                   shorts.c_str(), s.accepted ? "" : ("  (" + s.note + ")").c_str(), rig.last_replayed() ? "  [journal]" : ""));
       csv.add(key, s);
       if (hooks.on_iteration) hooks.on_iteration(key, s);
       rig.label_next(key + "-" + std::to_string(s.iteration + 1));
-      replayed = rig.replaying();
     });
   } catch (const control::DriveRefused& e) {
     // The first drive: there is no drive to stop at.

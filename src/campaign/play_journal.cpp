@@ -137,6 +137,7 @@ signal::TimeHistory JournaledRig::play(const signal::TimeHistory& drive_in) {
     }
     ++next_;
     ++replayed_;
+    last_replayed_ = true;
     signal::TimeHistory response = io::read_rpc3((directory_ / e.response_file).string()).history;
     if (!signal::same_rate(response, drive)) {
       throw JournalMismatch(e.response_file + ": recorded at " +
@@ -159,6 +160,7 @@ signal::TimeHistory JournaledRig::play(const signal::TimeHistory& drive_in) {
   entries_.push_back(e);
   next_ = entries_.size();
   ++played_;
+  last_replayed_ = false;
   return response;
 }
 

@@ -161,14 +161,15 @@ std::string iteration_table(const std::vector<ReportRun>& runs, double tau, int 
 
 IterationCsv::IterationCsv(const std::string& path, const signal::TimeHistory& desired) : out_(path) {
   if (!out_) throw std::runtime_error(path + ": cannot write the iterations file");
-  out_ << "strategy,iteration,accepted,step";
+  out_ << "strategy,iteration,accepted,step,short_plays,short_play_s";
   for (Eigen::Index c = 0; c < desired.channels(); ++c) out_ << ",m_" << desired.info(c).name;
   for (Eigen::Index c = 0; c < desired.channels(); ++c) out_ << ",damage_" << desired.info(c).name;
   out_ << "\n";
 }
 
 void IterationCsv::add(const std::string& strategy_key, const control::IterationStep& s) {
-  out_ << strategy_key << "," << s.iteration << "," << (s.accepted ? 1 : 0) << "," << s.step;
+  out_ << strategy_key << "," << s.iteration << "," << (s.accepted ? 1 : 0) << "," << s.step << "," << s.short_plays.plays << ","
+       << s.short_plays.seconds;
   for (Eigen::Index c = 0; c < s.error_ratio.size(); ++c) out_ << "," << s.error_ratio[c];
   for (Eigen::Index c = 0; c < s.damage_ratio.size(); ++c) out_ << "," << s.damage_ratio[c];
   out_ << "\n" << std::flush;

@@ -4,6 +4,7 @@
 #include "rigdrive/control/forward_composite.hpp"
 #include "rigdrive/control/frequency_wls.hpp"
 #include "rigdrive/control/strategies.hpp"
+#include "rigdrive/control/stretch_newton.hpp"
 #include "rigdrive/limits/forward_correction.hpp"
 
 #include <stdexcept>
@@ -67,6 +68,21 @@ const std::vector<StrategyKind>& strategy_table() {
          o.f_high_hz = in.band.f_high_hz;
          return std::make_unique<control::FrequencyWls>(
              in.forward->fir(), [&hinv](const signal::TimeHistory& e) { return hinv.apply(e); }, o, in.log);
+       }},
+      // frequency-wls's steps, and while max m_i is far above tau a pass through the error's worst
+      // stretch before each third of them, its Newton steps measured on short plays of the stretch
+      // (control/stretch_newton.hpp); the one setting of bench_composite_iteration that met the
+      // trailer's criteria, its options those of the campaign file's [stretch_newton].
+      {"stretch-newton", false, PsiUse::none, true,
+       [](const StrategyInputs& in) -> S {
+         if (!in.short_rig) throw std::logic_error("stretch-newton needs the rig its short plays go to");
+         const sysid::InverseFir& hinv = in.linear;
+         const auto inverse = [&hinv](const signal::TimeHistory& e) { return hinv.apply(e); };
+         control::FrequencyWlsOptions o = in.frequency_wls;
+         o.f_low_hz = in.band.f_low_hz;
+         o.f_high_hz = in.band.f_high_hz;
+         auto whole = std::make_unique<control::FrequencyWls>(in.forward->fir(), inverse, o, in.log);
+         return std::make_unique<control::StretchNewton>(*in.short_rig, inverse, std::move(whole), in.band, in.stretch_newton, in.log);
        }},
   };
   return table;

@@ -6,7 +6,9 @@
 #include "rigdrive/control/composite.hpp"
 #include "rigdrive/control/frequency_wls.hpp"
 #include "rigdrive/control/iteration.hpp"
+#include "rigdrive/control/rig.hpp"
 #include "rigdrive/control/strategies.hpp"
+#include "rigdrive/control/stretch_newton.hpp"
 #include "rigdrive/limits/drive_solve.hpp"
 #include "rigdrive/limits/forward_model.hpp"
 #include "rigdrive/signal/filter.hpp"
@@ -33,6 +35,10 @@ struct StrategyInputs {
   control::Log log;                // the strategy's own lines for the progress log
   signal::BandPass band = {.f_low_hz = 0.5, .f_high_hz = 50.0};  // [iteration]'s correction band
   control::FrequencyWlsOptions frequency_wls = {};  // [frequency_wls]; its band is `band`
+  // Where a strategy's own short plays go (stretch-newton's): the campaign's rig, journaled and
+  // checked as every play is. nullptr: such a strategy cannot be made.
+  control::Rig* short_rig = nullptr;
+  control::StretchNewtonOptions stretch_newton = {};  // [stretch_newton]; its tau is [iteration]'s
 };
 
 // When psi_0 is trained for a strategy.

@@ -30,6 +30,9 @@
 //   [frequency_wls]   strategy "frequency-wls"'s options (control/frequency_wls.hpp): lambda,
 //                     power, adapt, trust_first, lambda_min, lambda_max, band_steps_hz; read,
 //                     like [forward] and [nonlinear], whether or not the strategy is listed
+//   [stretch_newton]  strategy "stretch-newton"'s options (control/stretch_newton.hpp): above_tau,
+//                     between, krylov, probe_step, lead_in_s, back_s, ramp_s, settle_s,
+//                     horizon_step_s, horizon_lead_s, horizon_tail_s, smooth_s, share, taper_s
 //   [limits]          what an iteration's drive beyond an actuator's limits becomes:
 //                     policy = "optimize" (default: the limit-respecting drive whose predicted
 //                     response is nearest the computed drive's, limits/constrain.hpp, through
@@ -44,6 +47,7 @@
 #include "rigdrive/config/config_file_error.hpp"
 #include "rigdrive/control/frequency_wls.hpp"
 #include "rigdrive/control/iteration_gain.hpp"
+#include "rigdrive/control/stretch_newton.hpp"
 #include "rigdrive/control/regressor.hpp"
 #include "rigdrive/fmu/player_setup.hpp"
 #include "rigdrive/signal/excitation.hpp"
@@ -114,7 +118,9 @@ struct TargetStep {
 // correction's linear part through the forward model, limits/forward_correction.hpp),
 // "observe-adapt", "observe-adapt-diff", "gauss-newton-secant" (damped Gauss-Newton steps through
 // the forward model and the plays' secants, control/forward_composite.hpp), "frequency-wls" (the
-// whole-record step solved per frequency through the forward model, control/frequency_wls.hpp).
+// whole-record step solved per frequency through the forward model, control/frequency_wls.hpp),
+// "stretch-newton" (frequency-wls's steps, with passes through the error's worst stretch on short
+// plays of it while max m_i is far above tau, control/stretch_newton.hpp).
 // The table of them:
 // src/campaign/strategy_table.cpp.
 struct IterationStep {
@@ -167,6 +173,8 @@ struct CampaignSpec {
   // Strategy "frequency-wls"'s options, defaults the class's. Its band (f_low_hz, f_high_hz) is
   // [iteration]'s, set where the strategy is made; pad_s is not a key.
   control::FrequencyWlsOptions frequency_wls;
+  // Strategy "stretch-newton"'s options, defaults the class's; its tau is [iteration]'s.
+  control::StretchNewtonOptions stretch_newton;
   LimitsStep limits;
   std::string lcm_url;
 };

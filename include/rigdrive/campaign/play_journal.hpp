@@ -46,6 +46,7 @@ class JournaledRig final : public control::Rig {
 
   // The label of the next play (shown in the journal and the file names).
   void label_next(std::string label) { next_label_ = std::move(label); }
+  const std::string& next_label() const { return next_label_; }
   signal::TimeHistory play(const signal::TimeHistory& drive) override;
 
   Eigen::Index drive_channels() const override { return rig_.drive_channels(); }
@@ -58,6 +59,8 @@ class JournaledRig final : public control::Rig {
   int played() const { return played_; }
   // True while the next play would still be answered from the journal.
   bool replaying() const { return next_ < entries_.size(); }
+  // Whether the last play was answered from the journal.
+  bool last_replayed() const { return last_replayed_; }
 
  private:
   control::Rig& rig_;
@@ -67,6 +70,7 @@ class JournaledRig final : public control::Rig {
   std::string next_label_ = "play";
   int replayed_ = 0;
   int played_ = 0;
+  bool last_replayed_ = false;
 };
 
 // The history with every sample rounded to float32 (what a float RPC III file holds).

@@ -37,8 +37,9 @@ void write_report(const std::string& path, const ReportInput& input);
 // strategy's best and why it stopped; as printed at the end of a campaign.
 std::string iteration_table(const std::vector<ReportRun>& runs, double tau, int max_iterations);
 
-// iterations.csv: one line per iteration and strategy with m_i and the damage ratio of each
-// response channel, written as each iteration ends (a stopped campaign keeps what it played).
+// iterations.csv: one line per iteration and strategy with the short plays the strategy made for
+// it and their rig seconds (stretch-newton's; else 0), m_i and the damage ratio of each response
+// channel, written as each iteration ends (a stopped campaign keeps what it played).
 class IterationCsv {
  public:
   // The header names the channels of `desired`.
