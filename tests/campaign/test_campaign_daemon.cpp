@@ -6,6 +6,7 @@
 
 #include "rigdrive/campaign/campaign.hpp"
 #include "rigdrive/campaign/daemon_rig.hpp"
+#include "rigdrive/campaign/play_journal.hpp"
 #include "rigdrive/campaign/road_target.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/rig/rig_config_file.hpp"
@@ -80,6 +81,39 @@ TEST(CampaignOnTheDaemon, PlaysEveryDriveThroughRigdrivedAndConverges) {
   int recordings = 0;
   for (const auto& e : fs::directory_iterator(dir / "recordings")) recordings += e.path().extension() == ".rsp";
   EXPECT_EQ(recordings, 4) << "the daemon keeps its own recording of every play";
+}
+
+TEST(CampaignOnTheDaemon, StretchNewtonsShortPlaysArePlayedByRigdrivedAndJournaled) {
+  // A short play is an ordinary drive (the stretch with its lead-in, ramped in from the hold
+  // position): the daemon arms, checks, plays and records it as any other. Few horizons and
+  // Krylov vectors keep the number of short plays small.
+  const fs::path dir = fresh_dir("stretch-daemon-" + std::to_string(::getpid()));
+  daemon::Daemon d(daemon_options(dir));
+  d.start();
+  const std::string text = "[campaign]\nname = \"stretch-on-the-rig\"\n[rig]\nkind = \"daemon\"\nsocket = \"" +
+                           (dir / "control.sock").string() +
+                           "\"\n[excitation]\nduration_s = 12.0\nend_level = 0.01\nf_high_hz = 25.0\n[identification]\nkmin = -20\nkmax = 60\n"
+                           "[target.road]\nduration_s = 4.0\n[iteration]\nstrategies = [\"stretch-newton\"]\nmax_iterations = 1\n"
+                           "band_high_hz = 25.0\ntau = 0.001\n[stretch_newton]\nkrylov = 1\nhorizon_step_s = 2.0\nhorizon_tail_s = 0.2\n"
+                           "lead_in_s = 0.5\nsettle_s = 0.5\n";
+  const auto [spec, rig] = prepare_campaign_in(dir, text);
+  std::ostringstream log;
+  const auto outcome = campaign::run_campaign(spec, *rig, log);
+  ASSERT_EQ(outcome.strategies.size(), 1u) << log.str();
+  const auto& steps = outcome.strategies[0].result.steps;
+  ASSERT_EQ(steps.size(), 2u) << log.str();
+  const int shorts = steps[1].short_plays.plays;
+  EXPECT_GT(shorts, 0) << log.str();
+  EXPECT_LT(steps[1].max_error_ratio(), steps[0].max_error_ratio()) << log.str();
+  // noise, road target, first drive, the short plays, the full play: all by the daemon.
+  EXPECT_EQ(outcome.plays_played, 4 + shorts) << log.str();
+  int recordings = 0;
+  for (const auto& e : fs::directory_iterator(dir / "recordings")) recordings += e.path().extension() == ".rsp";
+  EXPECT_EQ(recordings, 4 + shorts) << "the daemon keeps its own recording of every play, short ones too";
+  int journaled_short = 0;
+  for (const auto& e : campaign::read_journal(spec.directory)) journaled_short += e.label.find(".short-") != std::string::npos;
+  EXPECT_EQ(journaled_short, shorts);
+  expect_every_best_drive_within(outcome, log.str());
 }
 
 TEST(CampaignOnTheDaemon, ADriveOverALimitIsRefusedByTheDaemonAndNothingPlays) {

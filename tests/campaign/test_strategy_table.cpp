@@ -34,10 +34,20 @@ struct IdentityModels {
     return signal::generate_excitation(s);
   }();
   Eigen::VectorXd weights;
+  // Where stretch-newton's short plays would go: a rig that answers with its drive.
+  struct EchoRig final : control::Rig {
+    signal::TimeHistory play(const signal::TimeHistory& drive) override { return drive; }
+    Eigen::Index drive_channels() const override { return 2; }
+    Eigen::Index response_channels() const override { return 2; }
+    double sample_rate() const override { return 204.8; }
+    std::string describe() const override { return "echo"; }
+  };
+  mutable EchoRig short_rig;
   campaign::StrategyInputs inputs(signal::BandPass band = {.f_low_hz = 0.5, .f_high_hz = 50.0},
                                   control::FrequencyWlsOptions frequency_wls = {}) const {
     return {.linear = hinv, .frf = hinv, .composite = composite, .d0 = d0, .forward = forward, .forward_solve = solve,
-            .desired = desired, .weights = weights, .log = {}, .band = band, .frequency_wls = frequency_wls};
+            .desired = desired, .weights = weights, .log = {}, .band = band, .frequency_wls = frequency_wls,
+            .short_rig = &short_rig};
   }
 };
 
