@@ -9,6 +9,8 @@
 //     cases=trailer,corners,demo   trailer: the paper's 2x2 rig on the rough road;
 //                                  corners: 4 actuators, 8 responses on a rough road;
 //                                  demo: the demo's mild road (the no-regression case)
+//     road_seed=11               every case's road drawn with this seed (RoadSpec::seed): other
+//                                seeds give roads the settings were not chosen on
 //     symmetric_damping=0 no_stops=0 no_saturation=0   the trailer with those nonlinearities
 //                                removed (trailer_variant; all three: only the liftoff left)
 //     iterations=10 tau=0.05 noise_s=180 target_s=60 strategies=linear-full,linear,pc,pcf,oad
@@ -409,8 +411,8 @@ void run_case(const Case& c, const Args& case_args) {
   const std::vector<bool> off = liftoff_samples(rig.plant(), truth);
   long off_count = 0;
   for (bool b : off) off_count += b ? 1 : 0;
-  std::printf("target: the plant's answer to %.0f s of road (roughness %g, %d bumps of %g m); tires off in %.1f %% of the samples\n",
-              a.duration(), road.roughness_level, road.bumps, road.bump_height, 100.0 * static_cast<double>(off_count) / static_cast<double>(off.size()));
+  std::printf("target: the plant's answer to %.0f s of road (roughness %g, %d bumps of %g m, seed %llu); tires off in %.1f %% of the samples\n",
+              a.duration(), road.roughness_level, road.bumps, road.bump_height, static_cast<unsigned long long>(road.seed), 100.0 * static_cast<double>(off_count) / static_cast<double>(off.size()));
   for (Eigen::Index ch = 0; ch < a.channels(); ++ch) {
     std::vector<double> in, out;
     for (Eigen::Index t = 0; t < a.samples(); ++t) (off[static_cast<std::size_t>(t)] ? in : out).push_back(a(t, ch));
@@ -1013,6 +1015,9 @@ int main(int argc, char** argv) {
   campaign::RoadSpec corners_road = rough;
   corners_road.roughness_level = args.num("corners_roughness", 0.09);
   corners_road.bump_height = args.num("corners_bump_height", 0.15);
+  campaign::RoadSpec demo_road;
+  const auto road_seed = static_cast<std::uint64_t>(args.num("road_seed", static_cast<double>(demo_road.seed)));
+  rough.seed = corners_road.seed = demo_road.seed = road_seed;
   for (const auto& name : split(args.text("cases", "trailer,corners,demo"))) {
     if (name == "trailer") {
       const sim::TrailerParams p = trailer_variant(args.num("symmetric_damping", 0) > 0, args.num("no_stops", 0) > 0,
@@ -1035,7 +1040,7 @@ int main(int argc, char** argv) {
       cases.push_back({name, [p] { return std::make_unique<sim::CornersVehicle>(p); }, corners_road,
                        args.num("corners_noise_level", 0.06), -50, 100, 1e-3, sysid::RegularizerKind::Ridge});
     } else if (name == "demo") {
-      cases.push_back({name, [] { return std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}); }, campaign::RoadSpec{}, 0.025, -100, 200, 1e-3, sysid::RegularizerKind::Band});
+      cases.push_back({name, [] { return std::make_unique<sim::TrailerAxle>(sim::TrailerParams{}); }, demo_road, 0.025, -100, 200, 1e-3, sysid::RegularizerKind::Band});
     } else {
       std::fprintf(stderr, "bench_composite_iteration: unknown case '%s' (trailer, corners, demo)\n", name.c_str());
       return 2;
