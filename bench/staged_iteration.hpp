@@ -96,6 +96,9 @@ struct ShortPlayCount {
 // known again) and the whole-record stages. Without `pass_play` that drive is not played: one
 // more short play of the last window, `settle_s` longer (the plant's memory, so that beyond it the
 // drive and so the response are the last full play's), gives its estimated response instead.
+// `pass_guard`: a pass whose drive that estimate puts above the drive it started from (by max
+// m_i) is refused, and the loop goes on from that drive: each stage counts the error only up to
+// its horizon, so a pass can leave the record worse after its stretch.
 // `shorts`: per result step, the short plays so far.
 // `noise`: on each short play's response, as a share of each channel's rms (ShortProbe::noise).
 // A stage with its own short_window (@march) is judged by short plays with any strategy, and its
@@ -103,6 +106,7 @@ struct ShortPlayCount {
 struct ShortStages {
   bool on = false, pass_play = true;
   double settle_s = 2.0, noise = 0.0;
+  bool pass_guard = false;
 };
 inline control::IterationResult staged_iterate(control::Rig& rig, control::Strategy& strategy, OracleNewton* oracle,
                                                const signal::TimeHistory& target, const control::IterationOptions& opt,
@@ -149,6 +153,7 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
   // `iteration`: the proposal that made it (event_horizon_stages tells a refused proposal by it).
   control::IterationStep current = result.steps.front();
   bool current_played = true;
+  control::IterationStep pass_start;  // the drive the running stretch pass started from (pass_guard)
   // @march: the rows on which current.response is a measurement of current.drive (all: a full play).
   bool measured_all = true;
   Eigen::Index measured_first = 0, measured_end = 0;
@@ -187,6 +192,10 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       current_played = true;
       std::printf("      the stretch pass's drive, estimated by a short play to %.2f s: max m_i %.4f\n", static_cast<double>(end) / fs,
                   current.max_error_ratio());
+      if (by_short_opt.pass_guard && current.max_error_ratio() > pass_start.max_error_ratio()) {
+        std::printf("      the pass refused: back to its start's %.4f\n", pass_start.max_error_ratio());
+        current = pass_start;
+      }
     }
     if (!by_short && !current_played) {  // the stretch pass is done: one full play of its drive
       control::IterationStep s = play(current.drive, ++full, step, 0.0);
@@ -214,6 +223,7 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
         measured_end = end;
       }
     } else if (by_short) {
+      if (current_played) pass_start = current;
       oracle->stretch_rows(fs, first, from, end, ramp);
       current.response = short_response(current.drive);
     }
