@@ -776,6 +776,7 @@ void run_case(const Case& c, const Args& case_args) {
       sn.settle_s = args.num("probe_settle_s", sn.settle_s);
       sn.krylov = static_cast<int>(args.num("oracle_krylov", sn.krylov));
       sn.probe_step = args.num("probe_step", sn.probe_step);
+      sn.mild_linear = args.num("sn_mild_linear", sn.mild_linear ? 1 : 0) > 0;
       control::Log log;
       if (args.num("verbose", 0) > 0) log = [](const std::string& line) { std::printf("      stretch-newton: %s\n", line.c_str()); };
       s = std::make_unique<control::StretchNewton>(rig, [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, make_fwls(),

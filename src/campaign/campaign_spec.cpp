@@ -317,6 +317,7 @@ void read_frequency_wls(Section& s, const IterationStep& it, control::FrequencyW
 void read_stretch_newton(Section& s, control::StretchNewtonOptions& o) {
   s.positive_finite("above_tau", o.above_tau, Zero::allowed);
   s.integer("between", 1, 1000, o.between);
+  s.boolean("mild_linear", o.mild_linear);
   s.integer("krylov", 1, 1000, o.krylov);
   s.positive_finite("probe_step", o.probe_step);
   s.positive_finite("lead_in_s", o.lead_in_s, Zero::allowed);

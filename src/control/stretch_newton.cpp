@@ -75,12 +75,23 @@ void StretchNewton::observe(const signal::TimeHistory& drive, const signal::Time
 
 signal::TimeHistory StretchNewton::propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                                            const signal::TimeHistory& best_response) {
+  const double worst = signal::rms_error_ratio(desired, best_response).maxCoeff();
+  if (proposals_++ == 0 && o_.mild_linear && !(worst > o_.above_tau * o_.tau)) {
+    mild_ = true;
+    if (log_) log_(text("the first play's max m_i %.4f is within %g x tau: a mild record, linear iteration's steps", worst, o_.above_tau));
+  }
+  if (mild_) {
+    signal::TimeHistory error = desired;
+    error.data() -= best_response.data();
+    signal::TimeHistory next = best_drive;
+    next.data() += inverse_(error).data();
+    return next;
+  }
   if (whole_left_ > 0) {
     --whole_left_;
     return whole_->propose(desired, best_drive, best_response);
   }
   whole_left_ = o_.between - 1;
-  const double worst = signal::rms_error_ratio(desired, best_response).maxCoeff();
   if (!(worst > o_.above_tau * o_.tau)) {
     if (log_) log_(text("max m_i %.4f is within %g x tau: no stretch pass", worst, o_.above_tau));
     return whole_->propose(desired, best_drive, best_response);

@@ -110,17 +110,19 @@ TEST(CampaignSpecStretchNewton, EveryKeyIsReadAndDefaultsAreTheStrategysOwn) {
   EXPECT_EQ(plain.stretch_newton.tau, 0.02) << "its tau is [iteration]'s";
   EXPECT_EQ(plain.stretch_newton.above_tau, own.above_tau);
   EXPECT_EQ(plain.stretch_newton.krylov, own.krylov);
+  EXPECT_EQ(plain.stretch_newton.mild_linear, own.mild_linear);
   EXPECT_EQ(plain.stretch_newton.probe_step, own.probe_step);
   EXPECT_EQ(plain.stretch_newton.lead_in_s, own.lead_in_s);
 
   const auto spec = campaign::parse_campaign_spec(
-      "[stretch_newton]\nabove_tau = 3\nbetween = 4\nkrylov = 12\nprobe_step = 0.05\nlead_in_s = 2\nback_s = 0.3\n"
+      "[stretch_newton]\nabove_tau = 3\nbetween = 4\nmild_linear = false\nkrylov = 12\nprobe_step = 0.05\nlead_in_s = 2\nback_s = 0.3\n"
       "ramp_s = 0.5\nsettle_s = 1\nhorizon_step_s = 0.1\nhorizon_lead_s = 0\nhorizon_tail_s = 2\nsmooth_s = 0.5\n"
       "share = 0.2\ntaper_s = 0.1\n",
       "c.toml", "/tmp");
   const control::StretchNewtonOptions& o = spec.stretch_newton;
   EXPECT_EQ(o.above_tau, 3.0);
   EXPECT_EQ(o.between, 4);
+  EXPECT_FALSE(o.mild_linear);
   EXPECT_EQ(o.krylov, 12);
   EXPECT_EQ(o.probe_step, 0.05);
   EXPECT_EQ(o.lead_in_s, 2.0);
@@ -140,6 +142,7 @@ TEST(CampaignSpecStretchNewton, EachBadValueIsRefusedNamingFileLineAndKey) {
   expect_refused(t + "krylv = 3\n", "2: key 'stretch_newton.krylv'", "unknown key");
   expect_refused(t + "krylov = 0\n", "2: key 'stretch_newton.krylov'");
   expect_refused(t + "between = 0\n", "2: key 'stretch_newton.between'");
+  expect_refused(t + "mild_linear = 1\n", "2: key 'stretch_newton.mild_linear'");
   expect_refused(t + "probe_step = 0\n", "2: key 'stretch_newton.probe_step'", "must be > 0");
   expect_refused(t + "probe_step = 1.5\n", "2: key 'stretch_newton.probe_step'", "must be below 1");
   expect_refused(t + "share = 1\n", "2: key 'stretch_newton.share'", "must be below 1");

@@ -3,8 +3,9 @@
 // the rig far from linear. Linear iteration with the exact small-signal inverse crawls at the
 // bump; the pass measures the rig's own tangent there by short plays and gets far below it in
 // the same number of full plays. Below its trigger the strategy is the whole-record one play for
-// play; every short play goes through the rig, from the hold position, and is counted; a refused
-// short play ends the pass and the iteration goes on.
+// play (on a record mild from its first play, linear iteration); every short play goes through
+// the rig, from the hold position, and is counted; a refused short play ends the pass and the
+// iteration goes on.
 
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/control/stretch_newton.hpp"
@@ -158,24 +159,42 @@ TEST(StretchNewton, WhereTheGainCollapsesAtOneEventItBeatsLinearIterationByFar) 
   EXPECT_EQ(static_cast<int>(rig.drives.size()) - counted, static_cast<int>(res.steps.size())) << "the rest are the full plays";
 }
 
-TEST(StretchNewton, BelowItsTriggerItIsTheWholeRecordStrategyPlayForPlay) {
+// Below the trigger on the first play (a mild record): linear iteration's steps with
+// mild_linear, else the whole-record strategy's (here linear iteration at half gain), play for play.
+void expect_play_for_play(bool mild_linear, control::Strategy& reference) {
   SaturatingRig truth;
   const TimeHistory desired = truth.play(known_drive());
   const double tau = 1e-3;
   control::StretchNewtonOptions o = options(tau);
   o.above_tau = 1e9;  // never above it
-  SaturatingRig rig, lin_rig;
-  control::StretchNewton sn(rig, deconvolve, linear(), {}, o);
-  control::LinearIteration lin_strategy(deconvolve);
+  o.mild_linear = mild_linear;
+  SaturatingRig rig, ref_rig;
+  control::StretchNewton sn(rig, deconvolve, std::make_unique<control::LinearIteration>(deconvolve, Eigen::VectorXd::Constant(1, 0.5)), {}, o);
   const auto res = control::iterate(rig, sn, desired, loop(4, tau));
-  const auto lin = control::iterate(lin_rig, lin_strategy, desired, loop(4, tau));
-  ASSERT_EQ(res.steps.size(), lin.steps.size());
+  const auto ref = control::iterate(ref_rig, reference, desired, loop(4, tau));
+  ASSERT_EQ(res.steps.size(), ref.steps.size());
   for (std::size_t i = 0; i < res.steps.size(); ++i) {
-    EXPECT_EQ(res.steps[i].max_error_ratio(), lin.steps[i].max_error_ratio()) << "play " << i;
+    EXPECT_EQ(res.steps[i].max_error_ratio(), ref.steps[i].max_error_ratio()) << "play " << i;
     EXPECT_EQ(res.steps[i].short_plays.plays, 0);
   }
   EXPECT_EQ(rig.short_plays(), 0);
   EXPECT_EQ(sn.passes(), 0);
+}
+
+TEST(StretchNewton, OnAMildRecordItIsLinearIterationPlayForPlay) {
+  control::LinearIteration linear_iteration(deconvolve);
+  expect_play_for_play(true, linear_iteration);
+}
+
+TEST(StretchNewton, BelowItsTriggerItIsTheWholeRecordStrategyPlayForPlay) {
+  control::LinearIteration half_gain(deconvolve, Eigen::VectorXd::Constant(1, 0.5));
+  expect_play_for_play(false, half_gain);
+  // And the two differ here, or the tests prove nothing.
+  SaturatingRig truth, a, b;
+  const TimeHistory desired = truth.play(known_drive());
+  control::LinearIteration full(deconvolve), half(deconvolve, Eigen::VectorXd::Constant(1, 0.5));
+  EXPECT_NE(control::iterate(a, full, desired, loop(2, 1e-3)).steps[1].max_error_ratio(),
+            control::iterate(b, half, desired, loop(2, 1e-3)).steps[1].max_error_ratio());
 }
 
 TEST(StretchNewton, ARefusedShortPlayEndsThePassAndTheIterationGoesOn) {

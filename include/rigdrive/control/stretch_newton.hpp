@@ -18,7 +18,8 @@
 // loop plays the result in full. `between` whole-record steps follow a pass before the next one.
 // Every short play goes through the rig the strategy was given, with that rig's checks: a short
 // play the rig refuses ends the pass where it stands. Below the trigger the strategy is the
-// whole-record one, play for play, and no short play is made.
+// whole-record one, play for play, and no short play is made (or, with mild_linear, when the
+// first play is already below it, linear iteration's).
 
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/control/rig.hpp"
@@ -38,6 +39,10 @@ struct StretchNewtonOptions {
   double tau = 0.05;
   double above_tau = 5.0;
   int between = 2;  // whole-record steps after a pass (its own included) before the next pass
+  // A record whose first play is already within the trigger is a mild one: linear iteration's
+  // step (Hinv * e) is then taken throughout, as the industry does where it is fast, instead of
+  // the whole-record strategy's. false: the whole-record strategy's steps on every record.
+  bool mild_linear = true;
   // The stretch: the error energy smoothed over smooth_s, down to `share` of its peak.
   double smooth_s = 0.25, share = 0.1;
   // Horizons from the stretch's start - horizon_lead_s to its end + horizon_tail_s.
@@ -80,6 +85,8 @@ class StretchNewton : public Strategy {
   Log log_;
   std::string label_;
   int whole_left_ = 0;  // whole-record steps before the next pass may run
+  int proposals_ = 0;
+  bool mild_ = false;   // mild_linear and the first play within the trigger
   int passes_ = 0;
   ShortPlayCount count_;
 };
