@@ -23,6 +23,15 @@
 //                                  fwls_trust_first=0/1: the test on the first drive's play too), fwls_bands=12+25
 //                                  (the k-th proposal fits the error up to that edge only) are
 //                                  given; verbose=1 prints each trust test)
+//                                  (stretch-newton: the campaign's "stretch-newton"
+//                                  (control/stretch_newton.hpp) through control::iterate, fwls on
+//                                  the whole record, its defaults unless event_above_tau,
+//                                  event_between, event_step_s, event_lead_s, event_tail_s,
+//                                  event_smooth_s, event_share, probe_back_s, probe_lead_s,
+//                                  probe_ramp_s, probe_settle_s, oracle_krylov, probe_step are
+//                                  given; sn_mild_linear=1, sn_own_steps=1, sn_retry=1 its switches;
+//                                  sn_noise=0: noise of that share of each channel's rms on its
+//                                  short plays)
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
 //                                  tires' contact along the best drive, read from a plant copy;
 //                                  and oracle: Newton-Krylov with the plant's own Jacobian; both
@@ -563,6 +572,7 @@ void run_case(const Case& c, const Args& case_args) {
   }
 
   std::vector<Row> rows;
+  std::vector<std::unique_ptr<NoisyRig>> noisy_rigs;  // stretch-newton's noisy short-play rigs (sn_noise)
   // events=1: the best drive's error by the road's event windows (event_residual.hpp).
   std::vector<EventWindow> events;
   if (args.num("events", 0) > 0) {
@@ -777,10 +787,18 @@ void run_case(const Case& c, const Args& case_args) {
       sn.krylov = static_cast<int>(args.num("oracle_krylov", sn.krylov));
       sn.probe_step = args.num("probe_step", sn.probe_step);
       sn.mild_linear = args.num("sn_mild_linear", sn.mild_linear ? 1 : 0) > 0;
+      sn.own_steps = args.num("sn_own_steps", sn.own_steps ? 1 : 0) > 0;
+      sn.retry_pass_alone = args.num("sn_retry", sn.retry_pass_alone ? 1 : 0) > 0;
       control::Log log;
       if (args.num("verbose", 0) > 0) log = [](const std::string& line) { std::printf("      stretch-newton: %s\n", line.c_str()); };
-      s = std::make_unique<control::StretchNewton>(rig, [&](const signal::TimeHistory& e) { return ident.model.apply(e); }, make_fwls(),
-                                                   it.correction_band, sn, log);
+      // sn_noise > 0: its short plays measured with that share of each channel's rms as noise.
+      control::Rig* short_rig = &rig;
+      if (const double share = args.num("sn_noise", 0.0); share > 0) {
+        noisy_rigs.push_back(std::make_unique<NoisyRig>(rig, signal::rms(a), share));
+        short_rig = noisy_rigs.back().get();
+      }
+      s = std::make_unique<control::StretchNewton>(*short_rig, [&](const signal::TimeHistory& e) { return ident.model.apply(e); },
+                                                   make_fwls(), it.correction_band, sn, log);
       o.gain.reset();
     } else if (key == "oa") {
       s = std::make_unique<control::ObserveAdapt>(composite, d0);

@@ -17,6 +17,8 @@
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <string>
+#include <utility>
 
 namespace rigdrive::bench {
 
@@ -107,5 +109,27 @@ inline void add_probe_noise(Eigen::MatrixXd& x, const Eigen::VectorXd& scale, do
   for (Eigen::Index c = 0; c < x.cols(); ++c)
     for (Eigen::Index t = 0; t < x.rows(); ++t) x(t, c) += share * scale[c] * n(rng);
 }
+
+// A rig whose every answer carries measurement noise of `share` of each channel's rms `scale`
+// (add_probe_noise): stretch-newton's short plays as a noisy rig would measure them.
+class NoisyRig final : public control::Rig {
+ public:
+  NoisyRig(control::Rig& rig, Eigen::VectorXd scale, double share) : rig_(rig), scale_(std::move(scale)), share_(share) {}
+  signal::TimeHistory play(const signal::TimeHistory& drive) override {
+    signal::TimeHistory y = rig_.play(drive);
+    add_probe_noise(y.data(), scale_, share_, rng_);
+    return y;
+  }
+  Eigen::Index drive_channels() const override { return rig_.drive_channels(); }
+  Eigen::Index response_channels() const override { return rig_.response_channels(); }
+  double sample_rate() const override { return rig_.sample_rate(); }
+  std::string describe() const override { return rig_.describe() + " with measurement noise"; }
+
+ private:
+  control::Rig& rig_;
+  Eigen::VectorXd scale_;
+  double share_;
+  std::mt19937 rng_{17};
+};
 
 }  // namespace rigdrive::bench

@@ -223,10 +223,15 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
     if (s.max_error_ratio() > before) {
       s.accepted = false;
       char note[160];
-      std::snprintf(note, sizeof note, "max m_i grew %.4g -> %.4g: kept the previous drive, step %.3g -> %.3g", before,
-                    s.max_error_ratio(), step, step / 2.0);
+      if (strategy.sizes_its_own_steps()) {
+        std::snprintf(note, sizeof note, "max m_i grew %.4g -> %.4g: kept the previous drive (the strategy sizes its own steps)", before,
+                      s.max_error_ratio());
+      } else {
+        std::snprintf(note, sizeof note, "max m_i grew %.4g -> %.4g: kept the previous drive, step %.3g -> %.3g", before,
+                      s.max_error_ratio(), step, step / 2.0);
+        step /= 2.0;
+      }
       s.note = note;
-      step /= 2.0;
     }
     result.steps.push_back(std::move(s));
     if (result.steps.back().accepted) result.best = result.steps.size() - 1;

@@ -71,7 +71,13 @@ StretchNewton::StretchNewton(Rig& rig, InverseFn inverse, std::unique_ptr<Strate
 
 signal::TimeHistory StretchNewton::first_drive(const signal::TimeHistory& desired) { return whole_->first_drive(desired); }
 
-void StretchNewton::observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) { whole_->observe(drive, response); }
+void StretchNewton::observe(const signal::TimeHistory& drive, const signal::TimeHistory& response) {
+  whole_->observe(drive, response);
+  if (pass_ && !pass_->played) {
+    pass_->played = true;
+    pass_->retry = o_.retry_pass_alone && signal::rms_error_ratio(pass_->desired, response).maxCoeff() > pass_->start_m;
+  }
+}
 
 signal::TimeHistory StretchNewton::propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                                            const signal::TimeHistory& best_response) {
@@ -87,6 +93,13 @@ signal::TimeHistory StretchNewton::propose(const signal::TimeHistory& desired, c
     next.data() += inverse_(error).data();
     return next;
   }
+  if (pass_ && pass_->retry) {
+    signal::TimeHistory alone = std::move(pass_->drive);
+    pass_.reset();
+    if (log_) log_("the pass's drive with the whole-record step played worse than the pass's start: its drive alone");
+    return alone;
+  }
+  pass_.reset();
   if (whole_left_ > 0) {
     --whole_left_;
     return whole_->propose(desired, best_drive, best_response);
@@ -97,13 +110,14 @@ signal::TimeHistory StretchNewton::propose(const signal::TimeHistory& desired, c
     return whole_->propose(desired, best_drive, best_response);
   }
   signal::TimeHistory drive = best_drive, response = best_response;
-  run_pass(desired, drive, response);
+  if (run_pass(desired, drive, response)) pass_ = PassDrive{drive, desired, worst};
   return whole_->propose(desired, drive, response);
 }
 
 // One pass (the top of stretch_newton.hpp), from `drive` and its full play's `response`; both
 // end as the pass leaves them, the response estimated by short plays where the drive changed.
-void StretchNewton::run_pass(const signal::TimeHistory& desired, signal::TimeHistory& drive, signal::TimeHistory& response) {
+// False: the pass did not lower the estimate, and both are as they were.
+bool StretchNewton::run_pass(const signal::TimeHistory& desired, signal::TimeHistory& drive, signal::TimeHistory& response) {
   const double fs = desired.sample_rate();
   const Eigen::Index n = desired.samples();
   const ErrorStretch stretch = worst_stretch(desired, response, o_.smooth_s, o_.share);
@@ -121,7 +135,9 @@ void StretchNewton::run_pass(const signal::TimeHistory& desired, signal::TimeHis
   }
   const Eigen::Index from = std::max<Eigen::Index>(0, samples_in(horizons.front() - o_.back_s, fs));
   const Eigen::Index lo = std::max<Eigen::Index>(0, from - samples_in(o_.lead_in_s, fs));
-  const Eigen::Index ramp = samples_in(o_.ramp_s, fs);
+  // From the record's start the short play is the full play's beginning: no ramp of our own,
+  // as the full play has none (the rig ramps in from the hold position either way).
+  const Eigen::Index ramp = lo == 0 ? 0 : samples_in(o_.ramp_s, fs);
   const ShortPlayCount at_start = count_;
   // The response to `u` on rows [lo, end) by a short play; 0 elsewhere.
   auto play_short = [&](const signal::TimeHistory& u, Eigen::Index end) {
@@ -204,7 +220,9 @@ void StretchNewton::run_pass(const signal::TimeHistory& desired, signal::TimeHis
   if (!(after < before)) {
     drive = start_drive;
     response = start_response;
+    return false;
   }
+  return true;
 }
 
 }  // namespace rigdrive::control

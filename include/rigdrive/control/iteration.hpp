@@ -7,7 +7,8 @@
 //   c_0 = BP(strategy.first_drive(a)), play, m_0 = m(a, response)
 //   repeat: candidate = strategy.propose(...) from the best drive so far;
 //           c = c_best + s * BP(candidate - c_best); check the drive; play; m = m(a, response)
-//           if max m_i grew over the best: keep c_best, s /= 2 (said in the step's note)
+//           if max m_i grew over the best: keep c_best, s /= 2 (said in the step's note; not
+//           halved for a strategy that sizes its own steps)
 //           else c becomes the best
 //   until every m_i <= tau (and, when a damage band is set, every channel's pseudo-damage ratio
 //   lies in it), or max_iterations plays after the first, or s < min_step.
@@ -55,6 +56,9 @@ class Strategy {
                                       const signal::TimeHistory& best_response) = 0;
   // Its short plays so far (most strategies make none).
   virtual ShortPlayCount short_plays() const { return {}; }
+  // True: the strategy sizes its own steps (checks them before proposing, and learns from a
+  // rejected play through observe()), so the loop does not halve its step after a rejected play.
+  virtual bool sizes_its_own_steps() const { return false; }
 };
 
 // Maps a response (error) to a drive (correction): Hinv *, as the FIR or the FRF baseline.

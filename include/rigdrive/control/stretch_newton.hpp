@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace rigdrive::control {
@@ -43,6 +44,13 @@ struct StretchNewtonOptions {
   // step (Hinv * e) is then taken throughout, as the industry does where it is fast, instead of
   // the whole-record strategy's. false: the whole-record strategy's steps on every record.
   bool mild_linear = true;
+  // The loop leaves its steps alone (Strategy::sizes_its_own_steps): each pass is judged by its
+  // short plays and frequency-wls adapts its ridge from every play, so a rejected play does not
+  // halve every later change, the passes' included.
+  bool own_steps = true;
+  // When the full play of a pass's drive with the whole-record step on it was rejected, the next
+  // play is the pass's drive alone: the step, not the pass, may be what made it worse.
+  bool retry_pass_alone = true;
   // The stretch: the error energy smoothed over smooth_s, down to `share` of its peak.
   double smooth_s = 0.25, share = 0.1;
   // Horizons from the stretch's start - horizon_lead_s to its end + horizon_tail_s.
@@ -72,10 +80,11 @@ class StretchNewton : public Strategy {
   signal::TimeHistory propose(const signal::TimeHistory& desired, const signal::TimeHistory& best_drive,
                               const signal::TimeHistory& best_response) override;
   ShortPlayCount short_plays() const override { return count_; }
+  bool sizes_its_own_steps() const override { return o_.own_steps && !mild_; }
   int passes() const { return passes_; }
 
  private:
-  void run_pass(const signal::TimeHistory& desired, signal::TimeHistory& drive, signal::TimeHistory& response);
+  bool run_pass(const signal::TimeHistory& desired, signal::TimeHistory& drive, signal::TimeHistory& response);
 
   Rig& rig_;
   InverseFn inverse_;
@@ -86,6 +95,15 @@ class StretchNewton : public Strategy {
   std::string label_;
   int whole_left_ = 0;  // whole-record steps before the next pass may run
   int proposals_ = 0;
+  // The last pass that lowered the estimate: its drive, the desired response and the best play's
+  // max m_i it started from, while its full play (with the whole-record step) is awaited.
+  struct PassDrive {
+    signal::TimeHistory drive, desired;
+    double start_m = 0;
+    bool played = false;  // its full play was observed
+    bool retry = false;   // ... and was worse than its start: play the drive alone next
+  };
+  std::optional<PassDrive> pass_;
   bool mild_ = false;   // mild_linear and the first play within the trigger
   int passes_ = 0;
   ShortPlayCount count_;
