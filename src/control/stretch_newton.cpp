@@ -75,7 +75,8 @@ void StretchNewton::observe(const signal::TimeHistory& drive, const signal::Time
   whole_->observe(drive, response);
   if (pass_ && !pass_->played) {
     pass_->played = true;
-    pass_->retry = o_.retry_pass_alone && signal::rms_error_ratio(pass_->desired, response).maxCoeff() > pass_->start_m;
+    const double m = signal::rms_error_ratio(pass_->desired, response).maxCoeff();
+    pass_->retry = o_.retry_pass_alone && m > pass_->start_m;
   }
 }
 

@@ -16,6 +16,8 @@
 //   3. one more short play, `settle_s` past the last horizon, estimates the pass's response;
 // then the whole-record strategy's step starts from the pass's drive and that estimate, and the
 // loop plays the result in full. `between` whole-record steps follow a pass before the next one.
+// A pass whose estimate is no better than its start is dropped before any full play; one whose
+// full play (with the step on it) is rejected plays its drive alone next.
 // Every short play goes through the rig the strategy was given, with that rig's checks: a short
 // play the rig refuses ends the pass where it stands. Below the trigger the strategy is the
 // whole-record one, play for play, and no short play is made (or, with mild_linear, when the
@@ -38,8 +40,8 @@ struct StretchNewtonOptions {
   // The trigger: a pass only while the best play's max m_i > above_tau x tau (the loop's tau);
   // near the goal, short plays buy little that a whole-record step does not.
   double tau = 0.05;
-  double above_tau = 5.0;
-  int between = 2;  // whole-record steps after a pass (its own included) before the next pass
+  double above_tau = 6.0;
+  int between = 1;  // whole-record steps after a pass (its own included) before the next pass
   // A record whose first play is already within the trigger is a mild one: linear iteration's
   // step (Hinv * e) is then taken throughout, as the industry does where it is fast, instead of
   // the whole-record strategy's. false: the whole-record strategy's steps on every record.
