@@ -3,6 +3,7 @@
 #include "rigdrive/signal/damage.hpp"
 #include "rigdrive/signal/metrics.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <functional>
@@ -173,10 +174,11 @@ IterationResult iterate(Rig& rig, Strategy& strategy, const signal::TimeHistory&
     s.error_ratio = signal::rms_error_ratio(desired, s.response);
     s.damage_ratio = signal::damage_ratio(desired.data(), s.response.data(), {opt.damage_exponent}).row(0).transpose();
     s.damage_exponent = opt.damage_exponent;
-    s.seconds_computing = computing;
     const ShortPlayCount shorts = strategy.short_plays();
-    s.short_plays = {shorts.plays - shorts_before.plays, shorts.seconds - shorts_before.seconds};
+    s.short_plays = {shorts.plays - shorts_before.plays, shorts.seconds - shorts_before.seconds,
+                     shorts.wall_seconds - shorts_before.wall_seconds};
     shorts_before = shorts;
+    s.seconds_computing = std::max(0.0, computing - s.short_plays.wall_seconds);
     const auto t = clock::now();
     strategy.observe(s.drive, s.response);
     observed_seconds = since(t);

@@ -6,6 +6,7 @@
 #include "rigdrive/signal/metrics.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -142,9 +143,11 @@ bool StretchNewton::run_pass(const signal::TimeHistory& desired, signal::TimeHis
   const ShortPlayCount at_start = count_;
   // The response to `u` on rows [lo, end) by a short play; 0 elsewhere.
   auto play_short = [&](const signal::TimeHistory& u, Eigen::Index end) {
+    const auto t0 = std::chrono::steady_clock::now();
     const ShortPlay p = short_play(rig_, u, {.first = from, .last = end, .lead_in = from - lo, .ramp = ramp});
     ++count_.plays;
     count_.seconds += p.seconds;
+    count_.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     Eigen::MatrixXd y = Eigen::MatrixXd::Zero(n, desired.channels());
     y.middleRows(lo, end - lo) = p.response.data();
     return y;

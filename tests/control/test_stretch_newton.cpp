@@ -14,11 +14,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 using namespace rigdrive;
@@ -60,6 +62,7 @@ class SaturatingRig final : public control::Rig {
  public:
   TimeHistory play(const TimeHistory& drive) override {
     if (refuse_short && drive.samples() < kSamples) throw control::DriveRefused("short drives are not allowed here");
+    if (short_play_delay.count() > 0 && drive.samples() < kSamples) std::this_thread::sleep_for(short_play_delay);
     drives.push_back(drive);
     return history(convolve(drive.data().array().tanh().matrix()));
   }
@@ -74,6 +77,7 @@ class SaturatingRig final : public control::Rig {
   }
   std::vector<TimeHistory> drives;
   bool refuse_short = false;
+  std::chrono::milliseconds short_play_delay{0};  // a rig takes time to answer
 };
 
 // Small smooth noise (tanh nearly linear) and one large bump at 4 s, where the gain collapses.
@@ -126,6 +130,7 @@ TEST(StretchNewton, WhereTheGainCollapsesAtOneEventItBeatsLinearIterationByFar) 
   EXPECT_GE(first.last, 410);
 
   SaturatingRig rig;
+  rig.short_play_delay = std::chrono::milliseconds(2);
   std::vector<std::string> lines;
   control::StretchNewton sn(rig, deconvolve, linear(), {}, options(tau), [&](const std::string& l) { lines.push_back(l); });
   const control::IterationResult res = control::iterate(rig, sn, desired, loop(3, tau));
@@ -156,6 +161,11 @@ TEST(StretchNewton, WhereTheGainCollapsesAtOneEventItBeatsLinearIterationByFar) 
     EXPECT_EQ(d(0, 0), 0.0) << "a short play starts at the hold position";
   }
   EXPECT_NEAR(seconds, played, 1e-9);
+  // The time the rig took to answer them is counted apart from the strategy's computation.
+  const control::IterationStep& passed = res.steps[1];
+  ASSERT_GT(passed.short_plays.plays, 0);
+  EXPECT_GE(passed.short_plays.wall_seconds, 0.002 * passed.short_plays.plays);
+  EXPECT_LT(passed.seconds_computing, passed.short_plays.wall_seconds);
   EXPECT_EQ(static_cast<int>(rig.drives.size()) - counted, static_cast<int>(res.steps.size())) << "the rest are the full plays";
 }
 

@@ -41,7 +41,8 @@ namespace rigdrive::control {
 // (short plays of a stretch, short_play.hpp), counted so that their rig time is shown.
 struct ShortPlayCount {
   int plays = 0;
-  double seconds = 0;  // rig time, ramps included
+  double seconds = 0;       // rig time, ramps included
+  double wall_seconds = 0;  // how long the rig took to answer them (not the strategy's computation)
 };
 
 class Strategy {
@@ -125,7 +126,7 @@ struct IterationStep {
   double damage_exponent = 0.0; // the b of damage_ratio (IterationOptions::damage_exponent)
   double step = 1.0;            // s the drive was made with (with a gain schedule: the largest gain)
   bool accepted = true;         // false: its error grew, the best drive was kept
-  double seconds_computing = 0.0;  // the strategy's time for this drive (first_drive/propose + observe of the last play)
+  double seconds_computing = 0.0;  // the strategy's time for this drive (first_drive/propose + observe of the last play), its short plays not counted
   ShortPlayCount short_plays;      // the short plays the strategy made for this drive (rig time, not computation)
   std::string note;
   double max_error_ratio() const { return error_ratio.size() ? error_ratio.maxCoeff() : 0.0; }
