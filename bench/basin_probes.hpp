@@ -12,6 +12,7 @@
 
 #include "rigdrive/campaign/offline_rig.hpp"
 #include "rigdrive/control/conjugate_gradient.hpp"
+#include "rigdrive/control/gmres.hpp"
 #include "rigdrive/control/forward_composite.hpp"
 #include "rigdrive/control/iteration.hpp"
 #include "rigdrive/signal/filter.hpp"
@@ -91,31 +92,13 @@ class OracleNewton : public control::Strategy {
       if (counted.size()) jv = counted.asDiagonal() * jv;
       return jv;
     };
-    // GMRES without restart, modified Gram-Schmidt, on vectorized matrices.
-    const double beta = e.norm();
-    if (!(beta > 0)) return best_drive;  // nothing counted: nothing to correct
-    std::vector<Eigen::MatrixXd> V{e / beta};
-    Eigen::MatrixXd Hh = Eigen::MatrixXd::Zero(krylov_ + 1, krylov_);
-    int k = 0;
-    for (; k < krylov_; ++k) {
-      Eigen::MatrixXd w = jvp(V[static_cast<std::size_t>(k)]);
-      for (int i = 0; i <= k; ++i) {
-        Hh(i, k) = w.cwiseProduct(V[static_cast<std::size_t>(i)]).sum();
-        w -= Hh(i, k) * V[static_cast<std::size_t>(i)];
-      }
-      Hh(k + 1, k) = w.norm();
-      if (Hh(k + 1, k) < 1e-12 * beta) { ++k; break; }
-      V.push_back(w / Hh(k + 1, k));
-    }
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k + 1);
-    rhs[0] = beta;
-    const Eigen::VectorXd y = Hh.topLeftCorner(k + 1, k).colPivHouseholderQr().solve(rhs);
-    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(e.rows(), e.cols());
-    for (int i = 0; i < k; ++i) z += y[i] * V[static_cast<std::size_t>(i)];
+    // GMRES without restart (control/gmres.hpp).
+    const control::GmresSolution g = control::gmres(jvp, e, krylov_);
+    if (g.vectors == 0) return best_drive;  // nothing counted: nothing to correct
+    const Eigen::MatrixXd& z = g.x;
     std::printf("      oracle-newton%s: %d Krylov vectors, linearized residual %.3g of |e|; probes so far: %d short plays (%.0f s), %d full "
                 "plays (%.0f s)\n",
-                short_probe ? " (short plays)" : "", k, (Hh.topLeftCorner(k + 1, k) * y - rhs).norm() / beta, short_plays_, short_seconds_,
-                full_plays_, full_seconds_);
+                short_probe ? " (short plays)" : "", g.vectors, g.relative_residual, short_plays_, short_seconds_, full_plays_, full_seconds_);
     signal::TimeHistory dz = best_response;
     dz.data() = z;
     Eigen::MatrixXd dd = inverse_(dz).data();

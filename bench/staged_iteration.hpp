@@ -14,6 +14,7 @@
 #include "basin_probes.hpp"
 
 #include "rigdrive/control/iteration.hpp"
+#include "rigdrive/control/worst_stretch.hpp"
 #include "rigdrive/signal/filter.hpp"
 #include "rigdrive/signal/metrics.hpp"
 
@@ -315,26 +316,12 @@ inline StageFn homotopy_stages(const signal::TimeHistory& target, std::vector<do
   };
 }
 
-// The stretch that holds the most error: the per-sample error energy (each channel over its
-// target's mean square) averaged over `smooth_s`, its peak, and from it back and forth to where
-// that average falls below `share` of the peak. Measured from the record alone, as a rig can.
+// The stretch that holds the most error (control/worst_stretch.hpp), in seconds.
 inline std::pair<double, double> worst_stretch(const signal::TimeHistory& target, const signal::TimeHistory& response, double smooth_s,
                                                double share) {
+  const control::ErrorStretch s = control::worst_stretch(target, response, smooth_s, share);
   const double fs = target.sample_rate();
-  const Eigen::MatrixXd e = (target.data() - response.data()) * signal::rms(target).cwiseInverse().asDiagonal();
-  const Eigen::VectorXd energy = e.rowwise().squaredNorm();
-  const Eigen::Index n = energy.size(), half = std::max<Eigen::Index>(1, static_cast<Eigen::Index>(0.5 * smooth_s * fs));
-  Eigen::VectorXd smooth(n);
-  for (Eigen::Index t = 0; t < n; ++t) {
-    const Eigen::Index a = std::max<Eigen::Index>(0, t - half), b = std::min(n, t + half + 1);
-    smooth[t] = energy.segment(a, b - a).mean();
-  }
-  Eigen::Index peak = 0;
-  smooth.maxCoeff(&peak);
-  Eigen::Index from = peak, to = peak;
-  while (from > 0 && smooth[from - 1] >= share * smooth[peak]) --from;
-  while (to + 1 < n && smooth[to + 1] >= share * smooth[peak]) ++to;
-  return {static_cast<double>(from) / fs, static_cast<double>(to + 1) / fs};
+  return {static_cast<double>(s.first) / fs, static_cast<double>(s.last) / fs};
 }
 
 // Time-horizon continuation event by event, from the measured error only (a rig can run it):

@@ -62,6 +62,16 @@ inline std::string error_of(const std::string& text) {
   return "";
 }
 
+// The error of `text` must start at the file and line and name the key ("c.toml:3: key
+// 'frequency_wls.lambda'"), and say `why` when given.
+inline void expect_refused(const std::string& text, const std::string& where_and_key, const std::string& why = "") {
+  const std::string e = error_of(text);
+  EXPECT_EQ(e.rfind("c.toml:" + where_and_key, 0), 0u) << text << "\n-> " << e;
+  if (!why.empty()) {
+    EXPECT_NE(e.find(why), std::string::npos) << text << "\n-> " << e;
+  }
+}
+
 // A campaign ready for its first play: its file read, its directory prepared for a fresh start
 // (a directory with another campaign's plays is refused), its rig made.
 struct PreparedCampaign {

@@ -17,19 +17,6 @@
 using namespace rigdrive;
 using namespace rigdrive::campaign::testing;
 
-namespace {
-
-// The error of `text` must start at the file and line and name the key: "c.toml:3: key 'frequency_wls.lambda'".
-void expect_refused(const std::string& text, const std::string& where_and_key, const std::string& why = "") {
-  const std::string e = error_of(text);
-  EXPECT_EQ(e.rfind("c.toml:" + where_and_key, 0), 0u) << text << "\n-> " << e;
-  if (!why.empty()) {
-    EXPECT_NE(e.find(why), std::string::npos) << text << "\n-> " << e;
-  }
-}
-
-}  // namespace
-
 TEST(CampaignSpecFrequencyWls, EveryKeyIsReadAndDefaultsAreTheStrategysOwn) {
   const control::FrequencyWlsOptions own;
   const auto plain = campaign::parse_campaign_spec("", "c.toml", "/tmp");

@@ -39,14 +39,6 @@ void keep_first_plays(const fs::path& dir, int keep) {
   std::ofstream(dir / "journal.tsv", std::ios::trunc) << kept;
 }
 
-void expect_refused(const std::string& text, const std::string& where_and_key, const std::string& why = "") {
-  const std::string e = error_of(text);
-  EXPECT_EQ(e.rfind("c.toml:" + where_and_key, 0), 0u) << text << "\n-> " << e;
-  if (!why.empty()) {
-    EXPECT_NE(e.find(why), std::string::npos) << text << "\n-> " << e;
-  }
-}
-
 }  // namespace
 
 TEST(CampaignStretchNewton, ShortPlaysAreJournaledCountedAndResumedInsideAPass) {
