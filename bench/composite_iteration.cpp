@@ -75,7 +75,12 @@
 //                                ends), then event_between=4 whole-record proposals, and again;
 //                                event_min_share=0: a pass stepped only when its stretch holds at
 //                                least that share of the error energy, event_above_tau=0: and only
-//                                while the max m_i is above that many times tau (else event_between more)
+//                                while the max m_i is above that many times tau (else event_between more);
+//                                event_stretches=1: the k worst disjoint stretches a pass, each
+//                                stepped through in time order (multi_event_stages.hpp), at least
+//                                event_gap_s=3 apart; event_worst_channel=1: picked by the error of
+//                                the channel with the max m_i only; event_max_s=0 (> 0: each
+//                                stretch cut to at most that long about its peak)
 //                                @march: time-marching (march_stages.hpp): windows of
 //                                march_window_s=1 every march_hop_s (= the window) in time order,
 //                                each iterated on short plays only (march_lead_s=1 of lead-in before
@@ -143,6 +148,7 @@
 #include "lift_model.hpp"
 #include "local_tangent.hpp"
 #include "march_stages.hpp"
+#include "multi_event_stages.hpp"
 #include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
 
@@ -820,7 +826,13 @@ void run_case(const Case& c, const Args& case_args) {
                        "event_min_share in [0, 1), event_above_tau >= 0\n");
           std::exit(2);
         }
-        stages = event_horizon_stages(a, eo);
+        const int stretches = static_cast<int>(args.num("event_stretches", 1));
+        if (stretches > 1 || args.num("event_worst_channel", 0) > 0 || args.num("event_max_s", 0) > 0) {
+          stages = multi_event_stages(a, {eo, std::max(1, stretches), args.num("event_gap_s", 3.0), args.num("event_worst_channel", 0) > 0,
+                                          args.num("event_max_s", 0.0)});
+        } else {
+          stages = event_horizon_stages(a, eo);
+        }
       } else if (remedy == "march") {
         MarchOptions mo;
         mo.window_s = args.num("march_window_s", 1.0);

@@ -214,7 +214,18 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
         measured_end = end;
       }
     } else if (by_short) {
-      oracle->stretch_rows(fs, first, from, end, ramp);
+      Eigen::Index next_first = 0, next_from = 0, next_end = 0, next_ramp = 0;
+      oracle->stretch_rows(fs, next_first, next_from, next_end, next_ramp);
+      if (!current_played && !by_short_opt.pass_play && next_from != from) {
+        // A pass over several stretches (multi_event_stages) moves on to the next: the one it
+        // leaves is estimated `settle_s` past its last horizon first, as at the pass's end.
+        end = std::min(current.drive.samples(), end + static_cast<Eigen::Index>(std::lround(by_short_opt.settle_s * fs)));
+        current.response = short_response(current.drive);
+      }
+      first = next_first;
+      from = next_from;
+      end = next_end;
+      ramp = next_ramp;
       current.response = short_response(current.drive);
     }
     t0 = clock::now();
