@@ -47,6 +47,7 @@
 //                                  the table's iterations then count full plays only;
 //                                  probe_pass_play=0: that drive not played either, its response
 //                                  estimated by a short play of the last window probe_settle_s=2 longer
+//                                  (probe_pass_check=1: and played in full, uncounted, a diagnostic)
 //                                  gn-local: as oracle-rig (run as gn-local@event with
 //                                  probe_stage_by_short=1 probe_whole=gn-secant), but the stretch's
 //                                  tangent from H plus an SVR trained on the pass's short plays of the
@@ -893,7 +894,8 @@ void run_case(const Case& c, const Args& case_args) {
             }
             std::fflush(stdout);
           },
-          ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0), args.num("probe_noise", 0.0)},
+          ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0), args.num("probe_noise", 0.0),
+                      args.num("probe_pass_check", 0) > 0},
           oracle || row.by_short ? &row.shorts : nullptr);
       if (const auto* local = dynamic_cast<const LocalTangentGaussNewton*>(oracle); local && local->check_sums().count > 0) {
         const auto& cs = local->check_sums();

@@ -23,12 +23,14 @@ namespace rigdrive::bench {
 // The library's short play (control/short_play.hpp) in the bench's rows: the lead-in from `first`
 // (before the record: clamped at 0, the lead-in shortened) up to the stretch [from, last) (last
 // clamped at the record's end); the response on [max(0, first), last). `seconds` counts the rig
-// time, ramp included.
+// time, ramp included. A play from the record's start (first <= 0) is not ramped in: it begins as
+// the full play begins, so its response is the full play's exactly; a ramp there would put the
+// plant in another state at the record's first sample.
 inline Eigen::MatrixXd short_play(control::Rig& rig, const signal::TimeHistory& drive, Eigen::Index first, Eigen::Index from,
                                   Eigen::Index last, Eigen::Index ramp, double* seconds) {
   const Eigen::Index lo = std::max<Eigen::Index>(0, first);
-  const control::ShortPlay p =
-      control::short_play(rig, drive, {.first = from, .last = std::min(drive.samples(), last), .lead_in = from - lo, .ramp = ramp});
+  const control::ShortPlay p = control::short_play(
+      rig, drive, {.first = from, .last = std::min(drive.samples(), last), .lead_in = from - lo, .ramp = first <= 0 ? 0 : ramp});
   if (seconds) *seconds += p.seconds;
   return p.response.data();
 }

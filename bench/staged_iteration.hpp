@@ -100,9 +100,12 @@ struct ShortPlayCount {
 // `noise`: on each short play's response, as a share of each channel's rms (ShortProbe::noise).
 // A stage with its own short_window (@march) is judged by short plays with any strategy, and its
 // window's response is measured again only when the window moved or the drive changed elsewhere.
+// `check_estimate` (a diagnostic, no rig would do it): the estimated drive also played in full,
+// uncounted, to print how far the estimate's max m_i is from the measured one.
 struct ShortStages {
   bool on = false, pass_play = true;
   double settle_s = 2.0, noise = 0.0;
+  bool check_estimate = false;
 };
 inline control::IterationResult staged_iterate(control::Rig& rig, control::Strategy& strategy, OracleNewton* oracle,
                                                const signal::TimeHistory& target, const control::IterationOptions& opt,
@@ -185,8 +188,15 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       current.response = short_response(current.drive);
       current.error_ratio = signal::rms_error_ratio(target, current.response);
       current_played = true;
-      std::printf("      the stretch pass's drive, estimated by a short play to %.2f s: max m_i %.4f\n", static_cast<double>(end) / fs,
+      std::printf("      the stretch pass's drive, estimated by a short play to %.2f s: max m_i %.4f", static_cast<double>(end) / fs,
                   current.max_error_ratio());
+      if (by_short_opt.check_estimate) {
+        const signal::TimeHistory measured = rig.play(current.drive);
+        std::printf(" (played in full, uncounted: %.4f; the estimate against that play: max m_i %.4f)",
+                    signal::rms_error_ratio(target, measured).maxCoeff(),
+                    signal::rms_error_ratio(measured, current.response).maxCoeff());
+      }
+      std::printf("\n");
     }
     if (!by_short && !current_played) {  // the stretch pass is done: one full play of its drive
       control::IterationStep s = play(current.drive, ++full, step, 0.0);
