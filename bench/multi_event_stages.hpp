@@ -77,13 +77,19 @@ inline std::vector<std::pair<double, double>> worst_stretches(const Eigen::Vecto
 
 // event_horizon_stages with `stretches` stretches a pass (EventHorizonOptions as there; `gap_s`
 // between stretches, `max_s` as in worst_stretches, `worst_channel` as in smoothed_error_energy). Every horizon carries its
-// stretch's start (the short probe's window); a refused horizon is tried once more.
+// stretch's start (the short probe's window); a refused horizon is tried once more. `horizons` > 0:
+// that many horizons a stretch, evenly spaced up to its end + tail_s, instead of one every
+// step_s (each horizon is a Newton step on short plays, so they are the pass's cost); `repeat`:
+// each horizon proposed that many times in a row; `min_stretch_share`: a stretch holding less of
+// the error energy than that is left out of the pass.
 struct MultiEventOptions {
   EventHorizonOptions event;
   int stretches = 2;
   double gap_s = 3.0;
   bool worst_channel = false;
   double max_s = 0;
+  int horizons = 0, repeat = 1;
+  double min_stretch_share = 0;
 };
 inline StageFn multi_event_stages(const signal::TimeHistory& target, const MultiEventOptions& o) {
   struct Horizon {
@@ -111,10 +117,22 @@ inline StageFn multi_event_stages(const signal::TimeHistory& target, const Multi
       for (const auto& [from, to] : found) {
         const auto a = static_cast<Eigen::Index>(from * fs), b = static_cast<Eigen::Index>(to * fs);
         const double share = e.middleRows(a, b - a).squaredNorm() / e.squaredNorm();
+        std::printf(" %.2f-%.2f s (%.1f %%%s)", from, to, 100.0 * share, share < o.min_stretch_share ? ", left out" : "");
+        if (share < o.min_stretch_share) continue;
         held += share;
-        std::printf(" %.2f-%.2f s (%.1f %%)", from, to, 100.0 * share);
         const double start = std::max(o.event.step_s, from - o.event.lead_s);
-        for (double h = start; h < to + o.event.tail_s + 1e-9; h += o.event.step_s) horizons->push_back({std::min(h, target.duration()), start});
+        std::vector<double> hs;
+        if (o.horizons > 0) {
+          for (int j = 1; j <= o.horizons; ++j) hs.push_back(start + (to + o.event.tail_s - start) * j / o.horizons);
+        } else {
+          for (double h = start; h < to + o.event.tail_s + 1e-9; h += o.event.step_s) hs.push_back(h);
+        }
+        // Horizons past the record's end are one (the whole record), proposed once.
+        for (double& h : hs) h = std::min(h, target.duration());
+        hs.erase(std::unique(hs.begin(), hs.end()), hs.end());
+        for (double h : hs) {
+          for (int r = 0; r < std::max(1, o.repeat); ++r) horizons->push_back({h, start});
+        }
       }
       *next = 0;
       const bool share_low = held < o.event.min_share, near_goal = current.max_error_ratio() <= o.event.min_max_m;
