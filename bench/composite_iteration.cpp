@@ -85,7 +85,8 @@
 //                                (> 0: that many a stretch, evenly up to its end + event_tail_s,
 //                                instead of one every event_step_s), event_repeat=1 (each horizon
 //                                proposed that many times in a row), event_stretch_share=0 (a
-//                                stretch with less of the error energy left out of the pass)
+//                                stretch with less of the error energy left out of the pass),
+//                                event_first_stretches=0 (> 0: the first pass over that many only)
 //                                @march: time-marching (march_stages.hpp): windows of
 //                                march_window_s=1 every march_hop_s (= the window) in time order,
 //                                each iterated on short plays only (march_lead_s=1 of lead-in before
@@ -833,10 +834,11 @@ void run_case(const Case& c, const Args& case_args) {
         }
         const int stretches = static_cast<int>(args.num("event_stretches", 1));
         if (stretches > 1 || args.num("event_worst_channel", 0) > 0 || args.num("event_max_s", 0) > 0 || args.num("event_horizons", 0) > 0 ||
-            args.num("event_repeat", 1) > 1 || args.num("event_stretch_share", 0) > 0) {
+            args.num("event_repeat", 1) > 1 || args.num("event_stretch_share", 0) > 0 || args.num("event_first_stretches", 0) > 0) {
           stages = multi_event_stages(a, {eo, std::max(1, stretches), args.num("event_gap_s", 3.0), args.num("event_worst_channel", 0) > 0,
                                           args.num("event_max_s", 0.0), static_cast<int>(args.num("event_horizons", 0)),
-                                          static_cast<int>(args.num("event_repeat", 1)), args.num("event_stretch_share", 0.0)});
+                                          static_cast<int>(args.num("event_repeat", 1)), args.num("event_stretch_share", 0.0),
+                                          static_cast<int>(args.num("event_first_stretches", 0))});
         } else {
           stages = event_horizon_stages(a, eo);
         }

@@ -81,7 +81,8 @@ inline std::vector<std::pair<double, double>> worst_stretches(const Eigen::Vecto
 // that many horizons a stretch, evenly spaced up to its end + tail_s, instead of one every
 // step_s (each horizon is a Newton step on short plays, so they are the pass's cost); `repeat`:
 // each horizon proposed that many times in a row; `min_stretch_share`: a stretch holding less of
-// the error energy than that is left out of the pass.
+// the error energy than that is left out of the pass; `first_stretches` > 0: the first pass over
+// that many stretches only (the trailer's first pass must go to its one event alone).
 struct MultiEventOptions {
   EventHorizonOptions event;
   int stretches = 2;
@@ -90,6 +91,7 @@ struct MultiEventOptions {
   double max_s = 0;
   int horizons = 0, repeat = 1;
   double min_stretch_share = 0;
+  int first_stretches = 0;
 };
 inline StageFn multi_event_stages(const signal::TimeHistory& target, const MultiEventOptions& o) {
   struct Horizon {
@@ -99,6 +101,7 @@ inline StageFn multi_event_stages(const signal::TimeHistory& target, const Multi
   auto next = std::make_shared<std::size_t>(0);
   auto whole_left = std::make_shared<int>(o.event.plain);
   auto retried = std::make_shared<bool>(false);
+  auto passes = std::make_shared<int>(0);
   const int between = std::max(1, o.event.between);
   return [=](int proposal, const control::IterationStep&, const control::IterationStep& current) {
     const double fs = target.sample_rate();
@@ -108,8 +111,9 @@ inline StageFn multi_event_stages(const signal::TimeHistory& target, const Multi
       return Stage{target, horizon_weight(target.samples(), fs, z.h, 0.0), label, z.from};
     };
     if (*whole_left <= 0 && *next >= horizons->size()) {  // a new pass: find the stretches
+      const int k = *passes == 0 && o.first_stretches > 0 ? o.first_stretches : o.stretches;
       const auto found =
-          worst_stretches(smoothed_error_energy(target, current.response, o.event.smooth_s, o.worst_channel), fs, o.stretches, o.event.share, o.gap_s, o.max_s);
+          worst_stretches(smoothed_error_energy(target, current.response, o.event.smooth_s, o.worst_channel), fs, k, o.event.share, o.gap_s, o.max_s);
       const Eigen::MatrixXd e = (target.data() - current.response.data()) * signal::rms(target).cwiseInverse().asDiagonal();
       horizons->clear();
       double held = 0;
@@ -143,6 +147,7 @@ inline StageFn multi_event_stages(const signal::TimeHistory& target, const Multi
         *whole_left = between - 1;
         return Stage{target, {}, "whole"};
       }
+      ++*passes;
     }
     const bool refused = *next > 0 && *next <= horizons->size() && current.iteration != proposal - 1;
     if (refused && !*retried && (*next < horizons->size() || *whole_left == between)) {
