@@ -57,7 +57,8 @@
 //                                  for the drive a stretch pass leaves and the whole-record stages:
 //                                  the table's iterations then count full plays only;
 //                                  probe_pass_play=0: that drive not played either, its response
-//                                  estimated by a short play of the last window probe_settle_s=2 longer;
+//                                  estimated by a short play of the last window probe_settle_s=2 longer
+//                                  (probe_pass_check=1: and played in full, uncounted, a diagnostic);
 //                                  probe_pass_guard=1: a pass that estimate puts above its start refused
 //                                  gn-local: as oracle-rig (run as gn-local@event with
 //                                  probe_stage_by_short=1 probe_whole=gn-secant), but the stretch's
@@ -87,7 +88,17 @@
 //                                ends), then event_between=4 whole-record proposals, and again;
 //                                event_min_share=0: a pass stepped only when its stretch holds at
 //                                least that share of the error energy, event_above_tau=0: and only
-//                                while the max m_i is above that many times tau (else event_between more)
+//                                while the max m_i is above that many times tau (else event_between more);
+//                                event_stretches=1: the k worst disjoint stretches a pass, each
+//                                stepped through in time order (multi_event_stages.hpp), at least
+//                                event_gap_s=3 apart; event_worst_channel=1: picked by the error of
+//                                the channel with the max m_i only; event_max_s=0 (> 0: each
+//                                stretch cut to at most that long about its peak), event_horizons=0
+//                                (> 0: that many a stretch, evenly up to its end + event_tail_s,
+//                                instead of one every event_step_s), event_repeat=1 (each horizon
+//                                proposed that many times in a row), event_stretch_share=0 (a
+//                                stretch with less of the error energy left out of the pass),
+//                                event_first_stretches=0 (> 0: the first pass over that many only)
 //                                @march: time-marching (march_stages.hpp): windows of
 //                                march_window_s=1 every march_hop_s (= the window) in time order,
 //                                each iterated on short plays only (march_lead_s=1 of lead-in before
@@ -155,6 +166,7 @@
 #include "lift_model.hpp"
 #include "local_tangent.hpp"
 #include "march_stages.hpp"
+#include "multi_event_stages.hpp"
 #include "staged_iteration.hpp"
 #include "strut_schedule.hpp"
 
@@ -867,7 +879,16 @@ void run_case(const Case& c, const Args& case_args) {
                        "event_min_share in [0, 1), event_above_tau >= 0\n");
           std::exit(2);
         }
-        stages = event_horizon_stages(a, eo);
+        const int stretches = static_cast<int>(args.num("event_stretches", 1));
+        if (stretches > 1 || args.num("event_worst_channel", 0) > 0 || args.num("event_max_s", 0) > 0 || args.num("event_horizons", 0) > 0 ||
+            args.num("event_repeat", 1) > 1 || args.num("event_stretch_share", 0) > 0 || args.num("event_first_stretches", 0) > 0) {
+          stages = multi_event_stages(a, {eo, std::max(1, stretches), args.num("event_gap_s", 3.0), args.num("event_worst_channel", 0) > 0,
+                                          args.num("event_max_s", 0.0), static_cast<int>(args.num("event_horizons", 0)),
+                                          static_cast<int>(args.num("event_repeat", 1)), args.num("event_stretch_share", 0.0),
+                                          static_cast<int>(args.num("event_first_stretches", 0))});
+        } else {
+          stages = event_horizon_stages(a, eo);
+        }
       } else if (remedy == "march") {
         MarchOptions mo;
         mo.window_s = args.num("march_window_s", 1.0);
@@ -929,7 +950,7 @@ void run_case(const Case& c, const Args& case_args) {
             std::fflush(stdout);
           },
           ShortStages{row.by_short, args.num("probe_pass_play", 1) > 0, args.num("probe_settle_s", 2.0), args.num("probe_noise", 0.0),
-                      args.num("probe_pass_guard", 0) > 0},
+                      args.num("probe_pass_guard", 0) > 0, args.num("probe_pass_check", 0) > 0},
           oracle || row.by_short ? &row.shorts : nullptr);
       if (const auto* local = dynamic_cast<const LocalTangentGaussNewton*>(oracle); local && local->check_sums().count > 0) {
         const auto& cs = local->check_sums();

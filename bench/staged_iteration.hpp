@@ -101,10 +101,13 @@ using ShortPlayCount = control::ShortPlayCount;
 // `noise`: on each short play's response, as a share of each channel's rms (ShortProbe::noise).
 // A stage with its own short_window (@march) is judged by short plays with any strategy, and its
 // window's response is measured again only when the window moved or the drive changed elsewhere.
+// `check_estimate` (a diagnostic, no rig would do it): the estimated drive also played in full,
+// uncounted, to print how far the estimate's max m_i is from the measured one.
 struct ShortStages {
   bool on = false, pass_play = true;
   double settle_s = 2.0, noise = 0.0;
   bool pass_guard = false;
+  bool check_estimate = false;
 };
 inline control::IterationResult staged_iterate(control::Rig& rig, control::Strategy& strategy, OracleNewton* oracle,
                                                const signal::TimeHistory& target, const control::IterationOptions& opt,
@@ -188,8 +191,15 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       current.response = short_response(current.drive);
       current.error_ratio = signal::rms_error_ratio(target, current.response);
       current_played = true;
-      std::printf("      the stretch pass's drive, estimated by a short play to %.2f s: max m_i %.4f\n", static_cast<double>(end) / fs,
+      std::printf("      the stretch pass's drive, estimated by a short play to %.2f s: max m_i %.4f", static_cast<double>(end) / fs,
                   current.max_error_ratio());
+      if (by_short_opt.check_estimate) {
+        const signal::TimeHistory measured = rig.play(current.drive);
+        std::printf(" (played in full, uncounted: %.4f; the estimate against that play: max m_i %.4f)",
+                    signal::rms_error_ratio(target, measured).maxCoeff(),
+                    signal::rms_error_ratio(measured, current.response).maxCoeff());
+      }
+      std::printf("\n");
       if (by_short_opt.pass_guard && current.max_error_ratio() > pass_start.max_error_ratio()) {
         std::printf("      the pass refused: back to its start's %.4f\n", pass_start.max_error_ratio());
         current = pass_start;
@@ -222,7 +232,18 @@ inline control::IterationResult staged_iterate(control::Rig& rig, control::Strat
       }
     } else if (by_short) {
       if (current_played) pass_start = current;
-      oracle->stretch_rows(fs, first, from, end, ramp);
+      Eigen::Index next_first = 0, next_from = 0, next_end = 0, next_ramp = 0;
+      oracle->stretch_rows(fs, next_first, next_from, next_end, next_ramp);
+      if (!current_played && !by_short_opt.pass_play && next_from != from) {
+        // A pass over several stretches (multi_event_stages) moves on to the next: the one it
+        // leaves is estimated `settle_s` past its last horizon first, as at the pass's end.
+        end = std::min(current.drive.samples(), end + static_cast<Eigen::Index>(std::lround(by_short_opt.settle_s * fs)));
+        current.response = short_response(current.drive);
+      }
+      first = next_first;
+      from = next_from;
+      end = next_end;
+      ramp = next_ramp;
       current.response = short_response(current.drive);
     }
     t0 = clock::now();
