@@ -29,7 +29,9 @@
 //                                  event_between, event_step_s, event_lead_s, event_tail_s,
 //                                  event_smooth_s, event_share, probe_back_s, probe_lead_s,
 //                                  probe_ramp_s, probe_settle_s, oracle_krylov, probe_step are
-//                                  given; sn_mild_linear=1, sn_own_steps=1, sn_retry=1 its switches;
+//                                  given (and event_stretches, event_first_stretches, event_gap_s,
+//                                  event_stretch_share); sn_mild_linear=1, sn_own_steps=1, sn_retry=1
+//                                  its switches;
 //                                  sn_noise=0: noise of that share of each channel's rms on its
 //                                  short plays)
 //                                  (also oa, gn, gn-secant, gn-linear; gn-gated: H gated by the
@@ -799,6 +801,10 @@ void run_case(const Case& c, const Args& case_args) {
       sn.krylov = static_cast<int>(args.num("oracle_krylov", sn.krylov));
       sn.probe_step = args.num("probe_step", sn.probe_step);
       sn.mild_linear = args.num("sn_mild_linear", sn.mild_linear ? 1 : 0) > 0;
+      sn.stretches = static_cast<int>(args.num("event_stretches", sn.stretches));
+      sn.first_stretches = static_cast<int>(args.num("event_first_stretches", sn.first_stretches));
+      sn.gap_s = args.num("event_gap_s", sn.gap_s);
+      sn.min_stretch_share = args.num("event_stretch_share", sn.min_stretch_share);
       sn.own_steps = args.num("sn_own_steps", sn.own_steps ? 1 : 0) > 0;
       sn.retry_pass_alone = args.num("sn_retry", sn.retry_pass_alone ? 1 : 0) > 0;
       control::Log log;

@@ -329,10 +329,15 @@ void read_stretch_newton(Section& s, control::StretchNewtonOptions& o) {
   s.positive_finite("horizon_tail_s", o.horizon_tail_s, Zero::allowed);
   s.positive_finite("smooth_s", o.smooth_s);
   s.positive_finite("share", o.share);
+  s.integer("stretches", 1, 1000, o.stretches);
+  s.integer("first_stretches", 1, 1000, o.first_stretches);
+  s.positive_finite("gap_s", o.gap_s, Zero::allowed);
+  s.positive_finite("min_stretch_share", o.min_stretch_share, Zero::allowed);
   s.positive_finite("taper_s", o.taper_s, Zero::allowed);
   s.refuse_unknown();
   if (!(o.probe_step < 1)) s.fail("probe_step", "must be below 1 (a share of the drive on the stretch)");
   if (!(o.share < 1)) s.fail("share", "must be below 1 (a share of the error's peak)");
+  if (!(o.min_stretch_share < 1)) s.fail("min_stretch_share", "must be below 1 (a share of the error energy)");
 }
 
 void read_limits(Section& s, const fs::path& base_dir, RigKind rig, LimitsStep& limits) {

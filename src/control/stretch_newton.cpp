@@ -53,6 +53,8 @@ void validate(const StretchNewtonOptions& o) {
   need(o.above_tau >= 0 && std::isfinite(o.above_tau), "above_tau must be >= 0");
   need(o.between >= 1, "between must be >= 1");
   need(o.smooth_s > 0, "smooth_s must be > 0");
+  need(o.stretches >= 1 && o.first_stretches >= 1, "stretches and first_stretches must be >= 1");
+  need(o.gap_s >= 0 && o.min_stretch_share >= 0 && o.min_stretch_share < 1, "gap_s must be >= 0 and min_stretch_share in [0, 1)");
   need(o.share > 0 && o.share < 1, "share must lie in (0, 1)");
   need(o.horizon_step_s > 0, "horizon_step_s must be > 0");
   need(o.horizon_lead_s >= 0 && o.horizon_tail_s >= 0, "horizon_lead_s and horizon_tail_s must be >= 0");
@@ -122,45 +124,62 @@ signal::TimeHistory StretchNewton::propose(const signal::TimeHistory& desired, c
 bool StretchNewton::run_pass(const signal::TimeHistory& desired, signal::TimeHistory& drive, signal::TimeHistory& response) {
   const double fs = desired.sample_rate();
   const Eigen::Index n = desired.samples();
-  const ErrorStretch stretch = worst_stretch(desired, response, o_.smooth_s, o_.share);
-  std::vector<double> horizons;
-  const double from_s = static_cast<double>(stretch.first) / fs, to_s = static_cast<double>(stretch.last) / fs;
-  for (double h = std::max(o_.horizon_step_s, from_s - o_.horizon_lead_s); h < to_s + o_.horizon_tail_s + 1e-9; h += o_.horizon_step_s) {
-    horizons.push_back(h);
-  }
+  const int count = passes_ == 0 ? o_.first_stretches : o_.stretches;
+  std::vector<ErrorStretch> stretches = worst_stretches(desired, response, o_.smooth_s, o_.share, count, o_.gap_s);
+  // A stretch holding too little of the error is not worth its short plays; the worst one always is.
+  const ErrorStretch worst = *std::max_element(stretches.begin(), stretches.end(),
+                                               [](const ErrorStretch& x, const ErrorStretch& y) { return x.share < y.share; });
+  std::erase_if(stretches, [&](const ErrorStretch& x) { return x.share < o_.min_stretch_share && x.first != worst.first; });
   ++passes_;
   const double before = signal::rms_error_ratio(desired, response).maxCoeff();
   const signal::TimeHistory start_drive = drive, start_response = response;
   if (log_) {
-    log_(text("pass %d: the worst stretch %.2f-%.2f s holds %.1f %% of the error energy; %zu horizons", passes_, from_s, to_s,
-              100.0 * stretch.share, horizons.size()));
+    std::string where;
+    double held = 0;
+    for (const auto& x : stretches) {
+      where += text("%s%.2f-%.2f s (%.1f %%)", where.empty() ? "" : ", ", static_cast<double>(x.first) / fs, static_cast<double>(x.last) / fs,
+                    100.0 * x.share);
+      held += x.share;
+    }
+    log_(text("pass %d: %s %s, %.1f %% of the error energy", passes_, stretches.size() == 1 ? "the worst stretch" : "the worst stretches",
+              where.c_str(), 100.0 * held));
   }
-  const Eigen::Index from = std::max<Eigen::Index>(0, samples_in(horizons.front() - o_.back_s, fs));
-  const Eigen::Index lo = std::max<Eigen::Index>(0, from - samples_in(o_.lead_in_s, fs));
-  // From the record's start the short play is the full play's beginning: no ramp of our own,
-  // as the full play has none (the rig ramps in from the hold position either way).
-  const Eigen::Index ramp = lo == 0 ? 0 : samples_in(o_.ramp_s, fs);
   const ShortPlayCount at_start = count_;
-  // The response to `u` on rows [lo, end) by a short play; 0 elsewhere.
-  auto play_short = [&](const signal::TimeHistory& u, Eigen::Index end) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const ShortPlay p = short_play(rig_, u, {.first = from, .last = end, .lead_in = from - lo, .ramp = ramp});
-    ++count_.plays;
-    count_.seconds += p.seconds;
-    count_.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    Eigen::MatrixXd y = Eigen::MatrixXd::Zero(n, desired.channels());
-    y.middleRows(lo, end - lo) = p.response.data();
-    return y;
-  };
-  auto splice = [&](signal::TimeHistory& into, const Eigen::MatrixXd& y, Eigen::Index end) {
-    into.data().middleRows(from, end - from) = y.middleRows(from, end - from);
-  };
   auto in_band = [&](const Eigen::MatrixXd& x) -> Eigen::MatrixXd {
     return band_.f_low_hz > 0.0 || band_.f_high_hz > 0.0 ? signal::band_pass(x, fs, band_) : x;
   };
   const Eigen::Index edge = samples_in(o_.taper_s, fs);
-  Eigen::Index end = from;
-  try {
+  Eigen::Index reached = 0;  // the last row a short play estimated, for the log
+  // One stretch, in time order: its horizons, then a short play `settle_s` past the last, so that
+  // the response after it is the drive's again before the next stretch (or the whole-record step).
+  auto step_through = [&](const ErrorStretch& stretch) {
+    const double from_s = static_cast<double>(stretch.first) / fs, to_s = static_cast<double>(stretch.last) / fs;
+    std::vector<double> horizons;
+    for (double h = std::max(o_.horizon_step_s, from_s - o_.horizon_lead_s); h < to_s + o_.horizon_tail_s + 1e-9; h += o_.horizon_step_s) {
+      horizons.push_back(std::min(h, desired.duration()));  // past the record's end: the whole record, once
+    }
+    horizons.erase(std::unique(horizons.begin(), horizons.end()), horizons.end());
+    const Eigen::Index from = std::max<Eigen::Index>(0, samples_in(horizons.front() - o_.back_s, fs));
+    const Eigen::Index lo = std::max<Eigen::Index>(0, from - samples_in(o_.lead_in_s, fs));
+    // From the record's start the short play is the full play's beginning: no ramp of our own,
+    // as the full play has none (the rig ramps in from the hold position either way).
+    const Eigen::Index ramp = lo == 0 ? 0 : samples_in(o_.ramp_s, fs);
+    // The response to `u` on rows [lo, end) by a short play; 0 elsewhere.
+    auto play_short = [&](const signal::TimeHistory& u, Eigen::Index end) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const ShortPlay p = short_play(rig_, u, {.first = from, .last = end, .lead_in = from - lo, .ramp = ramp});
+      ++count_.plays;
+      count_.seconds += p.seconds;
+      count_.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      Eigen::MatrixXd y = Eigen::MatrixXd::Zero(n, desired.channels());
+      y.middleRows(lo, end - lo) = p.response.data();
+      return y;
+    };
+    auto splice = [&](signal::TimeHistory& into, const Eigen::MatrixXd& y, Eigen::Index end) {
+      into.data().middleRows(from, end - from) = y.middleRows(from, end - from);
+      reached = std::max(reached, end);
+    };
+    Eigen::Index end = from;
     for (const double h : horizons) {
       end = 0;
       while (end < n && static_cast<double>(end) / fs - h <= 0) ++end;
@@ -209,14 +228,16 @@ bool StretchNewton::run_pass(const signal::TimeHistory& desired, signal::TimeHis
     }
     const Eigen::Index settled = std::min(n, end + samples_in(o_.settle_s, fs));
     splice(response, play_short(drive, settled), settled);
-    end = settled;
+  };
+  try {
+    for (const ErrorStretch& stretch : stretches) step_through(stretch);
   } catch (const DriveRefused& e) {
     if (log_) log_(std::string("  a short play was refused, the pass ends here: ") + e.what());
   }
   const double after = signal::rms_error_ratio(desired, response).maxCoeff();
   if (log_) {
     log_(text("pass %d done: max m_i %.4f -> %.4f (estimated by short plays to %.2f s); %d short plays, %.0f s of rig time%s", passes_,
-              before, after, static_cast<double>(end) / fs, count_.plays - at_start.plays, count_.seconds - at_start.seconds,
+              before, after, static_cast<double>(reached) / fs, count_.plays - at_start.plays, count_.seconds - at_start.seconds,
               after < before ? "" : "; no better: the whole-record step starts from the best play instead"));
   }
   // Each horizon's step is judged up to that horizon only, so the response after the last can

@@ -109,7 +109,7 @@ TEST(CampaignSpecStretchNewton, EveryKeyIsReadAndDefaultsAreTheStrategysOwn) {
   const auto spec = campaign::parse_campaign_spec(
       "[stretch_newton]\nabove_tau = 3\nbetween = 4\nmild_linear = false\nkrylov = 12\nprobe_step = 0.05\nlead_in_s = 2\nback_s = 0.3\n"
       "ramp_s = 0.5\nsettle_s = 1\nhorizon_step_s = 0.1\nhorizon_lead_s = 0\nhorizon_tail_s = 2\nsmooth_s = 0.5\n"
-      "share = 0.2\ntaper_s = 0.1\n",
+      "share = 0.2\ntaper_s = 0.1\nstretches = 6\nfirst_stretches = 2\ngap_s = 1.5\nmin_stretch_share = 0.05\n",
       "c.toml", "/tmp");
   const control::StretchNewtonOptions& o = spec.stretch_newton;
   EXPECT_EQ(o.above_tau, 3.0);
@@ -127,6 +127,10 @@ TEST(CampaignSpecStretchNewton, EveryKeyIsReadAndDefaultsAreTheStrategysOwn) {
   EXPECT_EQ(o.smooth_s, 0.5);
   EXPECT_EQ(o.share, 0.2);
   EXPECT_EQ(o.taper_s, 0.1);
+  EXPECT_EQ(o.stretches, 6);
+  EXPECT_EQ(o.first_stretches, 2);
+  EXPECT_EQ(o.gap_s, 1.5);
+  EXPECT_EQ(o.min_stretch_share, 0.05);
 }
 
 TEST(CampaignSpecStretchNewton, EachBadValueIsRefusedNamingFileLineAndKey) {
@@ -138,6 +142,9 @@ TEST(CampaignSpecStretchNewton, EachBadValueIsRefusedNamingFileLineAndKey) {
   expect_refused(t + "probe_step = 0\n", "2: key 'stretch_newton.probe_step'", "must be > 0");
   expect_refused(t + "probe_step = 1.5\n", "2: key 'stretch_newton.probe_step'", "must be below 1");
   expect_refused(t + "share = 1\n", "2: key 'stretch_newton.share'", "must be below 1");
+  expect_refused(t + "stretches = 0\n", "2: key 'stretch_newton.stretches'");
+  expect_refused(t + "min_stretch_share = 1\n", "2: key 'stretch_newton.min_stretch_share'", "must be below 1");
+  expect_refused(t + "gap_s = -1\n", "2: key 'stretch_newton.gap_s'", "must be >= 0");
   expect_refused(t + "ramp_s = 0\n", "2: key 'stretch_newton.ramp_s'", "must be > 0");
   expect_refused(t + "lead_in_s = -1\n", "2: key 'stretch_newton.lead_in_s'", "must be >= 0");
   expect_refused(t + "above_tau = inf\n", "2: key 'stretch_newton.above_tau'", "must be finite");

@@ -225,6 +225,29 @@ TEST(StretchNewton, ARefusedShortPlayEndsThePassAndTheIterationGoesOn) {
   EXPECT_EQ(sn.short_plays().plays, 0);
 }
 
+TEST(StretchNewton, APassOverTwoStretchesReachesBothEvents) {
+  // Two bumps far apart: a pass over one stretch corrects one of them, a pass over two both.
+  TimeHistory two_bumps = known_drive();
+  for (Eigen::Index k = 150; k < 180; ++k) two_bumps(k, 0) += 2.5 * std::sin(std::numbers::pi * static_cast<double>(k - 150) / 30.0);
+  SaturatingRig truth;
+  const TimeHistory desired = truth.play(two_bumps);
+  const double tau = 1e-3;
+  auto after_one_play = [&](int stretches, std::vector<std::string>& lines) {
+    SaturatingRig rig;
+    control::StretchNewtonOptions o = options(tau);
+    o.stretches = o.first_stretches = stretches;
+    o.gap_s = 1.0;  // the bumps are 2.4 s apart
+    control::StretchNewton sn(rig, deconvolve, linear(), {}, o, [&](const std::string& l) { lines.push_back(l); });
+    return control::iterate(rig, sn, desired, loop(1, tau)).best_step().max_error_ratio();
+  };
+  std::vector<std::string> one_lines, two_lines;
+  const double one = after_one_play(1, one_lines), two = after_one_play(2, two_lines);
+  std::printf("  max m_i after one play: one stretch a pass %.4g, two %.4g\n", one, two);
+  EXPECT_THAT(two_lines, testing::Contains(testing::HasSubstr("pass 1: the worst stretches ")));
+  EXPECT_THAT(one_lines, testing::Contains(testing::HasSubstr("pass 1: the worst stretch ")));
+  EXPECT_LT(two, 0.5 * one);
+}
+
 TEST(StretchNewton, RefusesOptionsOutOfRange) {
   SaturatingRig rig;
   auto make = [&](auto change) {

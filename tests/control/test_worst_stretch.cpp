@@ -9,6 +9,7 @@
 #include <numbers>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 using namespace rigdrive;
 using signal::TimeHistory;
@@ -59,4 +60,35 @@ TEST(WorstStretch, RefusesMismatchedRecordsAndBadOptions) {
   EXPECT_THROW((void)control::worst_stretch(a, a, 0.0, 0.1), std::invalid_argument);
   EXPECT_THROW((void)control::worst_stretch(a, a, 0.2, 1.0), std::invalid_argument);
   EXPECT_THROW((void)control::worst_stretch(a, a, 0.2, 0.0), std::invalid_argument);
+}
+
+TEST(WorstStretch, SeveralStretchesComeInTimeOrderApartByTheGapWorstFirstFound) {
+  const Eigen::Index n = 1500;
+  Eigen::MatrixXd desired(n, 1), response(n, 1);
+  for (Eigen::Index t = 0; t < n; ++t) desired(t, 0) = response(t, 0) = std::sin(2 * std::numbers::pi * 0.9 * static_cast<double>(t) / kRate);
+  // Three bursts: the largest late, a middle one early, a small one between them.
+  for (Eigen::Index t = 1100; t < 1150; ++t) response(t, 0) += 3.0;
+  for (Eigen::Index t = 200; t < 250; ++t) response(t, 0) += 2.0;
+  for (Eigen::Index t = 700; t < 720; ++t) response(t, 0) += 0.5;
+  const TimeHistory a = history(desired), y = history(response);
+  const std::vector<control::ErrorStretch> s = control::worst_stretches(a, y, 0.2, 0.1, 3, 1.0);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_LT(s[0].first, 250);
+  EXPECT_GT(s[1].first, 600);
+  EXPECT_LT(s[1].last, 800);
+  EXPECT_GT(s[2].first, 1000);
+  for (std::size_t i = 0; i + 1 < s.size(); ++i) EXPECT_GE(s[i + 1].first - s[i].last, 100) << "at least the gap apart";
+  EXPECT_GT(s[2].share, s[0].share);
+  EXPECT_GT(s[0].share, s[1].share);
+  // One stretch is the worst one, the late burst.
+  const control::ErrorStretch one = control::worst_stretch(a, y, 0.2, 0.1);
+  EXPECT_EQ(one.first, s[2].first);
+  EXPECT_EQ(one.last, s[2].last);
+  // Two: the late one and the early one, in time order.
+  const auto two = control::worst_stretches(a, y, 0.2, 0.1, 2, 1.0);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0].first, s[0].first);
+  EXPECT_EQ(two[1].first, s[2].first);
+  EXPECT_THROW((void)control::worst_stretches(a, y, 0.2, 0.1, 0, 1.0), std::invalid_argument);
+  EXPECT_THROW((void)control::worst_stretches(a, y, 0.2, 0.1, 2, -1.0), std::invalid_argument);
 }

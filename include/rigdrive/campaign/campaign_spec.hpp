@@ -32,7 +32,8 @@
 //                     like [forward] and [nonlinear], whether or not the strategy is listed
 //   [stretch_newton]  strategy "stretch-newton"'s options (control/stretch_newton.hpp): above_tau,
 //                     between, mild_linear, krylov, probe_step, lead_in_s, back_s, ramp_s, settle_s,
-//                     horizon_step_s, horizon_lead_s, horizon_tail_s, smooth_s, share, taper_s
+//                     horizon_step_s, horizon_lead_s, horizon_tail_s, smooth_s, share, stretches,
+//                     first_stretches, gap_s, min_stretch_share, taper_s
 //   [limits]          what an iteration's drive beyond an actuator's limits becomes:
 //                     policy = "optimize" (default: the limit-respecting drive whose predicted
 //                     response is nearest the computed drive's, limits/constrain.hpp, through

@@ -5,7 +5,8 @@
 // tangent, measured by short plays of that stretch alone.
 //
 // propose(), while max m_i > above_tau x tau, runs one pass before the whole-record step:
-//   1. the worst stretch of the best play's error (worst_stretch.hpp);
+//   1. the worst stretch of the best play's error, or the `stretches` worst (worst_stretch.hpp),
+//      each stepped through as follows, in time order;
 //   2. horizons from just before it to `horizon_tail_s` after it, every `horizon_step_s`: for each,
 //      a Newton step on the error counted from `back_s` before the stretch up to the horizon,
 //      GMRES right-preconditioned by Hinv, J v measured by forward differences of short plays
@@ -55,6 +56,12 @@ struct StretchNewtonOptions {
   bool retry_pass_alone = true;
   // The stretch: the error energy smoothed over smooth_s, down to `share` of its peak.
   double smooth_s = 0.25, share = 0.1;
+  // Stretches a pass (worst_stretches, in time order, `gap_s` apart), the first pass's apart: where
+  // the error is spread over the record (the corners rig), one stretch holds a tenth of it; where
+  // one event holds it (the trailer), the first pass must go to that event alone. A stretch holding
+  // less than min_stretch_share of the error energy is left out (the worst one never).
+  int stretches = 1, first_stretches = 1;
+  double gap_s = 3.0, min_stretch_share = 0.03;
   // Horizons from the stretch's start - horizon_lead_s to its end + horizon_tail_s.
   double horizon_step_s = 0.2, horizon_lead_s = 0.1, horizon_tail_s = 1.0;
   // The short plays: the error counted from back_s before the first horizon, lead_in_s of drive

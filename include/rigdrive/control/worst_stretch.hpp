@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 
+#include <vector>
+
 namespace rigdrive::control {
 
 struct ErrorStretch {
@@ -20,5 +22,13 @@ struct ErrorStretch {
 // average falls below `share` of the peak. Throws std::invalid_argument for mismatched records,
 // smooth_s <= 0 or share outside (0, 1).
 ErrorStretch worst_stretch(const signal::TimeHistory& desired, const signal::TimeHistory& response, double smooth_s, double share);
+
+// Up to `count` disjoint stretches, in time order: each next one found as worst_stretch finds the
+// first, from the highest peak outside the stretches found so far widened by `gap_s` either side
+// (so that one stretch's lead-in and settling do not run into another's). Where the error is
+// spread over a record, one stretch holds a tenth of it. Throws as worst_stretch, and for
+// count < 1 or gap_s < 0.
+std::vector<ErrorStretch> worst_stretches(const signal::TimeHistory& desired, const signal::TimeHistory& response, double smooth_s,
+                                          double share, int count, double gap_s);
 
 }  // namespace rigdrive::control
