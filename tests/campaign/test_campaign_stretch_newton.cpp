@@ -160,3 +160,11 @@ TEST(CampaignSpecStretchNewton, ThePresetReads) {
   ASSERT_TRUE(spec.target.road.has_value());
   EXPECT_EQ(spec.target.road->bumps, 20);
 }
+
+TEST(CampaignSpecStretchNewton, TheCornersPresetReadsWithSixStretchesAPass) {
+  const auto spec = campaign::load_campaign_spec(fs::path(RIGDRIVE_SOURCE_DIR) / "config/campaign-corners-stretch-newton.toml");
+  EXPECT_EQ(spec.rig.plant, "corners");
+  EXPECT_EQ(spec.stretch_newton.stretches, 6);
+  EXPECT_EQ(spec.stretch_newton.first_stretches, 1);
+  EXPECT_EQ(spec.stretch_newton.tau, 0.005);
+}
