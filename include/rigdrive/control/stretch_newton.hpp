@@ -60,7 +60,7 @@ struct StretchNewtonOptions {
   // the error is spread over the record (the corners rig), one stretch holds a tenth of it; where
   // one event holds it (the trailer), the first pass must go to that event alone. A stretch holding
   // less than min_stretch_share of the error energy is left out (the worst one never).
-  int stretches = 1, first_stretches = 1;
+  int stretches = 6, first_stretches = 1;
   double gap_s = 3.0, min_stretch_share = 0.03;
   // Horizons from the stretch's start - horizon_lead_s to its end + horizon_tail_s.
   double horizon_step_s = 0.2, horizon_lead_s = 0.1, horizon_tail_s = 1.0;
