@@ -5,8 +5,8 @@
 // tangent, measured by short plays of that stretch alone.
 //
 // propose(), while max m_i > above_tau x tau, runs one pass before the whole-record step:
-//   1. the worst stretch of the best play's error, or the `stretches` worst (worst_stretch.hpp),
-//      each stepped through as follows, in time order;
+//   1. the `stretches` worst stretches of the best play's error (`first_stretches` on the first
+//      pass; worst_stretch.hpp), each stepped through as follows, in time order;
 //   2. horizons from just before it to `horizon_tail_s` after it, every `horizon_step_s`: for each,
 //      a Newton step on the error counted from `back_s` before the stretch up to the horizon,
 //      GMRES right-preconditioned by Hinv, J v measured by forward differences of short plays
@@ -56,7 +56,7 @@ struct StretchNewtonOptions {
   bool retry_pass_alone = true;
   // The stretch: the error energy smoothed over smooth_s, down to `share` of its peak.
   double smooth_s = 0.25, share = 0.1;
-  // Stretches a pass (worst_stretches, in time order, `gap_s` apart), the first pass's apart: where
+  // Stretches a pass, and on the first pass (worst_stretches, in time order, `gap_s` apart): where
   // the error is spread over the record (the corners rig), one stretch holds a tenth of it; where
   // one event holds it (the trailer), the first pass must go to that event alone. A stretch holding
   // less than min_stretch_share of the error energy is left out (the worst one never).
