@@ -312,8 +312,9 @@ void read_frequency_wls(Section& s, const IterationStep& it, control::FrequencyW
   }
 }
 
-// [stretch_newton]: the trigger, the horizons and the short plays (control/stretch_newton.hpp);
-// the class's own check names what is out of range beyond the keys' types.
+// [stretch_newton]: the trigger, the horizons and the short plays (control/stretch_newton.hpp).
+// Each key is checked here as control::validate checks it, so that a bad value is named with its
+// line before anything plays, not when the strategy is made after the noise run.
 void read_stretch_newton(Section& s, control::StretchNewtonOptions& o) {
   s.positive_finite("above_tau", o.above_tau, Zero::allowed);
   s.integer("between", 1, 1000, o.between);

@@ -70,9 +70,9 @@ const std::vector<StrategyKind>& strategy_table() {
              in.forward->fir(), [&hinv](const signal::TimeHistory& e) { return hinv.apply(e); }, o, in.log);
        }},
       // frequency-wls's steps, and while max m_i is far above tau a pass through the error's worst
-      // stretch before each third of them, its Newton steps measured on short plays of the stretch
-      // (control/stretch_newton.hpp); the one setting of bench_composite_iteration that met the
-      // trailer's criteria, its options those of the campaign file's [stretch_newton].
+      // stretches before each of them, its Newton steps measured on short plays of the stretches
+      // (control/stretch_newton.hpp); its defaults measured in bench_composite_iteration, its
+      // options those of the campaign file's [stretch_newton].
       {"stretch-newton", false, PsiUse::none, true,
        [](const StrategyInputs& in) -> S {
          if (!in.short_rig) throw std::logic_error("stretch-newton needs the rig its short plays go to");

@@ -33,8 +33,7 @@ Eigen::VectorXd stretch_mask(Eigen::Index samples, Eigen::Index from, Eigen::Ind
 
 // max over channels of the error ratio on rows [0, end): what a horizon's step is judged by.
 double max_m_up_to(const Eigen::MatrixXd& desired, const Eigen::MatrixXd& response, Eigen::Index end) {
-  const Eigen::MatrixXd e = desired.topRows(end) - response.topRows(end);
-  return (e.colwise().norm().array() / desired.topRows(end).colwise().norm().array()).maxCoeff();
+  return signal::rms_error_ratio(desired.topRows(end), response.topRows(end)).maxCoeff();
 }
 
 std::string text(const char* format, auto... values) {
@@ -66,7 +65,7 @@ void validate(const StretchNewtonOptions& o) {
 
 StretchNewton::StretchNewton(Rig& rig, InverseFn inverse, std::unique_ptr<Strategy> whole, signal::BandPass band,
                              StretchNewtonOptions o, Log log, std::string label)
-    : rig_(rig), inverse_(std::move(inverse)), whole_(std::move(whole)), band_(band), o_(o), log_(std::move(log)),
+    : rig_(rig), inverse_(std::move(inverse)), linear_(inverse_), whole_(std::move(whole)), band_(band), o_(o), log_(std::move(log)),
       label_(std::move(label)) {
   validate(o_);
   if (!whole_) throw std::invalid_argument("stretch-newton: needs a whole-record strategy");
@@ -90,13 +89,7 @@ signal::TimeHistory StretchNewton::propose(const signal::TimeHistory& desired, c
     mild_ = true;
     if (log_) log_(text("the first play's max m_i %.4f is within %g x tau: a mild record, linear iteration's steps", worst, o_.above_tau));
   }
-  if (mild_) {
-    signal::TimeHistory error = desired;
-    error.data() -= best_response.data();
-    signal::TimeHistory next = best_drive;
-    next.data() += inverse_(error).data();
-    return next;
-  }
+  if (mild_) return linear_.propose(desired, best_drive, best_response);
   if (pass_ && pass_->retry) {
     signal::TimeHistory alone = std::move(pass_->drive);
     pass_.reset();
@@ -141,8 +134,8 @@ bool StretchNewton::run_pass(const signal::TimeHistory& desired, signal::TimeHis
                     100.0 * x.share);
       held += x.share;
     }
-    log_(text("pass %d: %s %s, %.1f %% of the error energy", passes_, stretches.size() == 1 ? "the worst stretch" : "the worst stretches",
-              where.c_str(), 100.0 * held));
+    log_(text("pass %d: ", passes_) + (stretches.size() == 1 ? "the worst stretch " : "the worst stretches ") + where +
+         text(", %.1f %% of the error energy", 100.0 * held));
   }
   const ShortPlayCount at_start = count_;
   auto in_band = [&](const Eigen::MatrixXd& x) -> Eigen::MatrixXd {

@@ -120,8 +120,8 @@ struct TargetStep {
 // "observe-adapt", "observe-adapt-diff", "gauss-newton-secant" (damped Gauss-Newton steps through
 // the forward model and the plays' secants, control/forward_composite.hpp), "frequency-wls" (the
 // whole-record step solved per frequency through the forward model, control/frequency_wls.hpp),
-// "stretch-newton" (frequency-wls's steps, with passes through the error's worst stretch on short
-// plays of it while max m_i is far above tau, control/stretch_newton.hpp).
+// "stretch-newton" (frequency-wls's steps, with passes through the error's worst stretches on short
+// plays of them while max m_i is far above tau, control/stretch_newton.hpp).
 // The table of them:
 // src/campaign/strategy_table.cpp.
 struct IterationStep {

@@ -97,6 +97,7 @@ class StretchNewton : public Strategy {
 
   Rig& rig_;
   InverseFn inverse_;
+  LinearIteration linear_;  // the steps on a mild record (mild_linear)
   std::unique_ptr<Strategy> whole_;
   signal::BandPass band_;
   StretchNewtonOptions o_;
